@@ -1,0 +1,56 @@
+"""Exception hierarchy of the :mod:`irl` package.
+
+Every error raised on bad input derives from :class:`IrlError`, so callers can catch one type.
+Messages name the offending file, line or parameter and say how to fix it.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+__all__ = [
+    "IrlError",
+    "InvalidParameterError",
+    "DemonstrationError",
+    "SkeletonFormatError",
+    "NoBoundaryError",
+]
+
+
+class IrlError(Exception):
+    """Base class of every error raised by :mod:`irl`."""
+
+
+class InvalidParameterError(IrlError, ValueError):
+    """A parameter is out of range, of the wrong shape or not finite."""
+
+
+class DemonstrationError(IrlError, ValueError):
+    """Demonstrations are empty, non-finite, outside the grid or otherwise unusable."""
+
+
+class SkeletonFormatError(IrlError, ValueError):
+    """A motion-capture file does not follow its format.
+
+    Attributes:
+        path: The file that failed to parse (``None`` for in-memory text).
+        line: 1-based line number of the offending line (``None`` when not line-specific).
+        expected: What the parser expected to find there.
+    """
+
+    def __init__(self, path: str | Path | None, line: int | None, expected: str) -> None:
+        self.path = None if path is None else Path(path)
+        self.line = line
+        self.expected = expected
+        where = str(self.path) if self.path is not None else "<text>"
+        if line is not None:
+            where = f"{where}:{line}"
+        super().__init__(f"{where}: {expected}")
+
+
+class NoBoundaryError(IrlError):
+    """The learned reward has no boundary along phi1 that exceeds the threshold.
+
+    Raised instead of returning a meaningless radius. The message gives the largest gradient
+    found so the caller can choose a lower threshold.
+    """

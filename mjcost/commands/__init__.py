@@ -1,0 +1,1 @@
+"""Subcommands of the ``mjcost`` command line, one module each."""

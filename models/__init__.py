@@ -1,0 +1,1 @@
+"""MJCF models shipped with mjcost (arm, human, scene)."""
