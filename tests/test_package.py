@@ -15,7 +15,9 @@ import mjcost
 
 def _modules(pkg) -> list[str]:
     return [pkg.__name__] + [
-        f"{pkg.__name__}.{m.name}" for m in pkgutil.iter_modules(pkg.__path__) if m.name != "__main__"
+        f"{pkg.__name__}.{m.name}"
+        for m in pkgutil.iter_modules(pkg.__path__)
+        if m.name != "__main__"
     ]
 
 

@@ -1,0 +1,95 @@
+"""Figures of the paper: reward maps on the (phi0, phi1) grid, visitation density, ∂R̂/∂phi1
+with the radius marked, and training curves. Matplotlib with the Agg backend; files are written
+atomically.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import numpy.typing as npt  # noqa: E402
+
+from irl.grid import FeatureGrid  # noqa: E402
+from irl.io import atomic_path  # noqa: E402
+from irl.optimize import IterLog  # noqa: E402
+
+__all__ = ["plot_feature_map", "save_feature_map", "save_training_curves"]
+
+
+def plot_feature_map(
+    ax: plt.Axes,
+    values: npt.ArrayLike,
+    grid: FeatureGrid,
+    *,
+    title: str,
+    cmap: str = "viridis",
+    label: str = "",
+    radius: float | None = None,
+    true_radius: float | None = None,
+    symmetric: bool = False,
+) -> None:
+    """Draw a (n0, n1) map with phi1 (distance to the human) across and phi0 (to the goal) up."""
+    V = np.asarray(values, dtype=float).reshape(grid.shape)
+    z0, z1 = grid.z
+    extent = (
+        grid.lower[1] - z1 / 2,
+        grid.upper[1] + z1 / 2,
+        grid.lower[0] - z0 / 2,
+        grid.upper[0] + z0 / 2,
+    )
+    kw = {}
+    if symmetric:
+        lim = np.nanmax(np.abs(V)) if np.any(np.isfinite(V)) else 1.0
+        kw = {"vmin": -lim, "vmax": lim}
+    im = ax.imshow(V, origin="lower", extent=extent, aspect="auto", cmap=cmap, **kw)
+    ax.figure.colorbar(im, ax=ax, label=label)
+    if radius is not None:
+        ax.axvline(radius, color="red", lw=1.5, ls="--", label=f"learned radius {radius:.2f} m")
+    if true_radius is not None:
+        ax.axvline(true_radius, color="white", lw=1.0, ls=":", label=f"true {true_radius:.2f} m")
+    if radius is not None or true_radius is not None:
+        ax.legend(loc="upper left", fontsize=7)
+    ax.set_xlabel("φ1: distance to the human's hand [m]")
+    ax.set_ylabel("φ0: distance to the goal [m]")
+    ax.set_title(title)
+
+
+def save_feature_map(
+    path: str | os.PathLike[str], values: npt.ArrayLike, grid: FeatureGrid, **kw
+) -> None:
+    """Write one :func:`plot_feature_map` panel to a PNG file."""
+    fig, ax = plt.subplots(figsize=(5.2, 4.2), dpi=110)
+    plot_feature_map(ax, values, grid, **kw)
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png")
+    plt.close(fig)
+
+
+def save_training_curves(
+    path: str | os.PathLike[str],
+    logs: Mapping[str, Sequence[IterLog]],
+    *,
+    title: str = "Training curve",
+) -> None:
+    """Write NLL per iteration for one or more runs (the paper's Fig. 3) to a PNG file."""
+    fig, ax = plt.subplots(figsize=(5.2, 3.6), dpi=110)
+    for name, log in logs.items():
+        if len(log):
+            ax.plot([e.iteration for e in log], [e.nll for e in log], label=name)
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("negative log-likelihood per demonstration")
+    ax.set_title(title)
+    if logs:
+        ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png")
+    plt.close(fig)
