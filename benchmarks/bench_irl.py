@@ -44,21 +44,27 @@ def main() -> None:
     p0 = np.zeros(S)
     p0[0] = 1.0
 
-    def sparse_gradient():
-        back = soft_value_iteration(mdp, reward, H)
-        return state_visitation(mdp, back, p0).sum(axis=0)
+    def gradient(backend):
+        back = soft_value_iteration(mdp, reward, H, backend=backend)
+        return state_visitation(mdp, back, p0, backend=backend).sum(axis=0)
 
-    D = sparse_gradient()
-    t_sparse = _best(sparse_gradient, args.repeat)
+    D = gradient("numpy")
+    gradient("auto")  # compile (or load) the numba kernels outside the timing
+    t_numpy = _best(lambda: gradient("numpy"), args.repeat)
+    t_sparse = _best(lambda: gradient("auto"), args.repeat)
     x = rng.random(S * A * H)
     t_exp = _best(lambda: np.exp(x), args.repeat)
 
     print(f"grid 50x50, A={A}, H={H}: S*A*H = {S * A * H / 1e6:.2f} M (s,a,t)")
     print(
-        f"  mjcost sparse/stencil gradient : {t_sparse * 1e3:8.2f} ms  ({S * A * H / t_sparse / 1e6:.0f} M (s,a,t)/s)"
+        f"  mjcost gradient, numpy path    : {t_numpy * 1e3:8.2f} ms  ({S * A * H / t_numpy / 1e6:.0f} M (s,a,t)/s)"
+    )
+    print(
+        f"  mjcost gradient, numba kernel  : {t_sparse * 1e3:8.2f} ms  ({S * A * H / t_sparse / 1e6:.0f} M (s,a,t)/s)"
     )
     print(f"  numpy: S*A*H exponentials      : {t_exp * 1e3:8.2f} ms")
-    print(f"  ratio to the exp floor         : {t_sparse / t_exp:8.2f}x   (target <= 5x)")
+    print(f"  ratio to the exp floor (numba) : {t_sparse / t_exp:8.2f}x   (target <= 5x)")
+    print(f"  ratio to the exp floor (numpy) : {t_numpy / t_exp:8.2f}x")
     if not args.skip_dense:
         T = dense_transitions(mdp)
 
@@ -73,7 +79,8 @@ def main() -> None:
         print(
             f"  dense-transition reference     : {t_dense * 1e3:8.0f} ms  (T = {T.nbytes / 1e6:.0f} MB; max |D - D_dense| = {err:.1e})"
         )
-        print(f"  speed-up over dense            : {t_dense / t_sparse:8.0f}x   (target >= 300x)")
+        print(f"  speed-up over dense (numba)    : {t_dense / t_sparse:8.0f}x   (target >= 300x)")
+        print(f"  speed-up over dense (numpy)    : {t_dense / t_numpy:8.0f}x")
 
 
 if __name__ == "__main__":

@@ -36,12 +36,14 @@ from collections.abc import Sequence
 import numpy as np
 import numpy.typing as npt
 
+from irl import _kernels
 from irl.errors import DemonstrationError, InvalidParameterError
 from irl.grid import StateActionSequence
 from irl.mdp import DeterministicMDP
 from irl.optimize import OptimizeResult, Status, minimize
 
 __all__ = [
+    "BACKENDS",
     "SoftBackward",
     "soft_value_iteration",
     "policy",
@@ -116,8 +118,27 @@ def _logsumexp_rows(x: np.ndarray) -> np.ndarray:
         )
 
 
+#: Kernel backends of the passes: "numba" (compiled, used by "auto" when available) or "numpy".
+BACKENDS = ("auto", "numba", "numpy")
+
+
+def _use_numba(backend: str) -> bool:
+    if backend not in BACKENDS:
+        raise InvalidParameterError(
+            f"unknown backend {backend!r}; valid choices: {', '.join(BACKENDS)}"
+        )
+    if backend == "numba" and not _kernels.AVAILABLE:
+        raise InvalidParameterError("backend 'numba' requested but numba is not installed")
+    return backend != "numpy" and _kernels.AVAILABLE
+
+
 def soft_value_iteration(
-    mdp: DeterministicMDP, reward: npt.ArrayLike, horizon: int, *, exact: bool = False
+    mdp: DeterministicMDP,
+    reward: npt.ArrayLike,
+    horizon: int,
+    *,
+    exact: bool = False,
+    backend: str = "auto",
 ) -> SoftBackward:
     """Backward soft value iteration over a finite horizon (see the module docstring).
 
@@ -131,16 +152,27 @@ def soft_value_iteration(
         reward: (S,) finite per-state reward.
         horizon: H >= 1, the maximum number of states in an episode.
         exact: Skip the scaled recursion and use the log-space one directly.
+        backend: ``"auto"`` (numba kernel when installed), ``"numba"`` or ``"numpy"``; the
+            log-space recursion is numpy only.
 
     Returns:
         The values, shifts and policy normalisers of every step.
     """
     r, H = _check_backward_args(mdp, reward, horizon)
     if not exact:
-        fast = _scaled_backward(mdp, r, H)
+        if _use_numba(backend):
+            W, Z, L, ok = _kernels.scaled_backward(mdp.nxt, mdp.terminal, r, H)
+            fast = _from_scaled(r, W, Z, L) if ok else None
+        else:
+            fast = _scaled_backward(mdp, r, H)
         if fast is not None:
             return fast
     return _log_backward(mdp, r, H)
+
+
+def _from_scaled(r: np.ndarray, W: np.ndarray, Z: np.ndarray, L: np.ndarray) -> SoftBackward:
+    empty = np.empty(0, np.int64)
+    return SoftBackward(reward=r, shift=L, W=W, Z=Z, fallback=(empty,) * Z.shape[0])
 
 
 def _check_backward_args(
@@ -219,8 +251,7 @@ def _scaled_backward(mdp: DeterministicMDP, r: np.ndarray, H: int) -> SoftBackwa
         lost = (W[:-1] < _TINY) & ((Z > 0) | term)
         if np.any(lost) or np.any((W[-1] > 0) & (W[-1] < _TINY)):
             return None
-    empty = np.empty(0, np.int64)
-    return SoftBackward(reward=r, shift=L, W=W, Z=Z, fallback=(empty,) * max(H - 1, 0))
+    return _from_scaled(r, W, Z, L)
 
 
 def _log_backward(mdp: DeterministicMDP, r: np.ndarray, H: int) -> SoftBackward:
@@ -277,7 +308,7 @@ def policy(mdp: DeterministicMDP, backward: SoftBackward, t: int) -> np.ndarray:
 
 
 def state_visitation(
-    mdp: DeterministicMDP, backward: SoftBackward, p0: npt.ArrayLike
+    mdp: DeterministicMDP, backward: SoftBackward, p0: npt.ArrayLike, *, backend: str = "auto"
 ) -> np.ndarray:
     """Forward pass: (H, S) expected visitation ``D[t, s]`` of the soft-optimal policy.
 
@@ -285,6 +316,7 @@ def state_visitation(
         mdp: The MDP of ``backward``.
         backward: Result of :func:`soft_value_iteration`.
         p0: (S,) initial state distribution (non-negative, sums to 1).
+        backend: ``"auto"``, ``"numba"`` or ``"numpy"`` (see :func:`soft_value_iteration`).
     """
     p = np.asarray(p0, dtype=np.float64)
     S = mdp.n_states
@@ -293,6 +325,8 @@ def state_visitation(
     if np.any(p < 0) or not np.isclose(p.sum(), 1.0):
         raise InvalidParameterError("p0 must be a probability distribution (>= 0, sums to 1)")
     H = backward.horizon
+    if _use_numba(backend) and backward.exact_V is None:
+        return _kernels.scaled_forward(mdp.nxt, mdp.terminal, backward.W, backward.Z, p)
     MT = mdp.predecessor_matrix
     moving = (~mdp.terminal).astype(np.float64)
     D = np.empty((H, S))

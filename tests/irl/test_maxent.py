@@ -250,3 +250,33 @@ def test_scaled_recursion_equals_the_log_space_one(rng, scale) -> None:
         assert np.allclose(
             state_visitation(mdp, fast, p0), state_visitation(mdp, exact, p0), atol=1e-10
         )
+
+
+@pytest.mark.parametrize("terminal", [False, True])
+def test_numba_kernels_equal_the_numpy_reference(rng, terminal) -> None:
+    """The compiled passes compute the same numbers as the tested numpy path."""
+    from irl import _kernels
+
+    assert _kernels.AVAILABLE, "numba is a declared dependency and must be importable"
+    g = FeatureGrid.from_bounds([0, 0], [0.7, 0.5], 0.05)
+    mdp = grid_mdp(g, goal_row_terminals(g) if terminal else None)
+    r = 3.0 * rng.normal(size=g.n_states)
+    p0 = np.zeros(g.n_states)
+    p0[[-1, -5, -20]] = [0.5, 0.3, 0.2]
+    a = soft_value_iteration(mdp, r, 45, backend="numba")
+    b = soft_value_iteration(mdp, r, 45, backend="numpy")
+    assert np.allclose(a.W, b.W, rtol=1e-13, atol=0) and np.allclose(a.shift, b.shift, rtol=1e-14)
+    Da = state_visitation(mdp, a, p0, backend="numba")
+    Db = state_visitation(mdp, b, p0, backend="numpy")
+    assert np.allclose(Da, Db, rtol=1e-12, atol=1e-15)
+
+
+def test_numba_kernel_hands_underflow_to_the_exact_path(rng) -> None:
+    g = FeatureGrid.from_bounds([0, 0], [0.6, 0.6], 0.05)
+    mdp = grid_mdp(g, goal_row_terminals(g))
+    r = 80.0 * rng.choice([-1.0, 1.0], size=g.n_states)
+    a = soft_value_iteration(mdp, r, 60, backend="numba")
+    b = soft_value_iteration(mdp, r, 60, exact=True)
+    assert a.exact_V is not None
+    fin = np.isfinite(b.V)
+    assert np.allclose(a.V[fin], b.V[fin], rtol=1e-12)
