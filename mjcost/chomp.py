@@ -1,0 +1,496 @@
+r"""CHOMP trajectory optimization (Ratliff et al. 2009; Zucker et al. 2013) with costmap terms.
+
+The trajectory ``Q`` has ``n`` waypoints × ``d`` joints on a uniform time grid of step ``dt``;
+the first and last waypoints are fixed and the ``n - 2`` interior ones, ``X``, are optimized.
+
+Objective ``U = w_s f_smooth + sum_k w_k f_obs,k``:
+
+* ``f_smooth = sum_j w_j / 2 * dt^(1 - 2j) * |D_j Q|^2`` for finite-difference operators of
+  order j (velocity j = 1, acceleration j = 2), the discretised ``∫ |q^(j)|^2 dt``; it is the
+  quadratic ``1/2 X^T A X + X^T B + c``, and ``A`` is also the metric of the covariant update.
+* ``f_obs = dt * sum_i sum_p c(d_ip) * s_ip`` over interior waypoints i and body points p, with
+  CHOMP's smoothed potential ``c`` of the signed distance ``d`` (negative inside) and the
+  arc-length weight ``s_ip = sqrt(|v_ip|^2 + v_ref^2)``, ``v_ip`` the point's central-difference
+  velocity. The floor ``v_ref`` keeps a point that rests inside a *moving* costmap costly (pure
+  arc-length weighting would make it free). The gradient is the exact gradient of this sum (it
+  contains CHOMP's curvature term through the derivative of ``s``), so finite differences check it.
+
+Update (covariant gradient descent): ``X ← X − α A⁻¹ ∇U``, each joint's change capped at
+``max_step`` per iteration; ``α`` grows after an accepted (cost-decreasing) step and shrinks
+after a rejected one, so every iteration costs exactly one kinematics evaluation. Joint limits
+are enforced after each step by CHOMP's smooth projection along the columns of ``A⁻¹``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import time
+from collections.abc import Callable
+
+import numpy as np
+import numpy.typing as npt
+import scipy.linalg
+
+from mjcost.errors import InvalidParameterError
+
+__all__ = [
+    "ChompConfig",
+    "Status",
+    "IterLog",
+    "ChompResult",
+    "FieldDistances",
+    "Evaluation",
+    "smoothness_matrix",
+    "smoothness_cost",
+    "chomp_potential",
+    "obstacle_cost",
+    "project_joint_limits",
+    "optimize",
+]
+
+
+class Status(enum.Enum):
+    """Why the optimizer stopped, or what it could not fix."""
+
+    COLLISION_FREE = "no penetration, stopped after the extra iterations"
+    CONVERGED = "cost converged"
+    MAX_ITER = "reached max_iter"
+    START_IN_COSTMAP = "the fixed start configuration penetrates a costmap"
+    GOAL_IN_COSTMAP = "the fixed goal configuration penetrates a costmap"
+    FAILED = "the cost became non-finite"
+
+
+@dataclasses.dataclass(frozen=True)
+class ChompConfig:
+    """Parameters of :func:`optimize` (defaults tuned for 64 waypoints over a few seconds).
+
+    Attributes:
+        w_smooth: Weight of the smoothness term.
+        w_velocity: Weight of ``∫|q'|^2`` inside the smoothness term.
+        w_acceleration: Weight of ``∫|q''|^2`` inside the smoothness term.
+        obstacle_weights: Weight of each distance field's term, by field name; fields not
+            listed get ``default_obstacle_weight``.
+        default_obstacle_weight: Weight of an unlisted field.
+        epsilon: [m] clearance band of CHOMP's potential (cost is zero beyond it).
+        v_ref: [m/s] speed floor of the arc-length weight.
+        max_step: [rad] largest change of any joint in one iteration.
+        max_iter: Iteration cap.
+        extra_iter_after_free: Iterations to continue once no point penetrates (MoveIt: 5).
+        rel_tol: Stop when an accepted step lowers the cost by less than this fraction.
+        grow: Step-scale factor after an accepted step.
+        shrink: Step-scale factor after a rejected step.
+        limit_margin: [rad] keep joints this far inside their limits.
+    """
+
+    w_smooth: float = 1.0
+    w_velocity: float = 0.0
+    w_acceleration: float = 1.0
+    obstacle_weights: tuple[tuple[str, float], ...] = ()
+    default_obstacle_weight: float = 100.0
+    epsilon: float = 0.03
+    v_ref: float = 0.1
+    max_step: float = 0.1
+    max_iter: int = 200
+    extra_iter_after_free: int = 5
+    rel_tol: float = 1e-4
+    grow: float = 1.5
+    shrink: float = 0.4
+    limit_margin: float = 1e-3
+
+    def __post_init__(self) -> None:
+        for name in ("epsilon", "v_ref", "max_step", "grow"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v > 0):
+                raise InvalidParameterError(f"ChompConfig.{name} must be > 0, got {v!r}")
+        for name in (
+            "w_smooth",
+            "w_velocity",
+            "w_acceleration",
+            "default_obstacle_weight",
+            "rel_tol",
+        ):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v >= 0):
+                raise InvalidParameterError(f"ChompConfig.{name} must be >= 0, got {v!r}")
+        if self.w_velocity == 0 and self.w_acceleration == 0:
+            raise InvalidParameterError("ChompConfig needs w_velocity > 0 or w_acceleration > 0")
+        if not 0 < self.shrink < 1:
+            raise InvalidParameterError(f"ChompConfig.shrink must be in (0, 1), got {self.shrink}")
+        if self.max_iter < 1 or self.extra_iter_after_free < 0:
+            raise InvalidParameterError(
+                "ChompConfig.max_iter must be >= 1, extra_iter_after_free >= 0"
+            )
+
+    def weight(self, field: str) -> float:
+        """The obstacle weight of a distance field."""
+        return dict(self.obstacle_weights).get(field, self.default_obstacle_weight)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class FieldDistances:
+    """Signed distances of all body points to one field, at every waypoint.
+
+    Attributes:
+        distance: (n, P) [m] signed distance of each point sphere (negative inside).
+        normal: (n, P, 3) gradient of ``distance`` w.r.t. the point's position.
+    """
+
+    distance: np.ndarray
+    normal: np.ndarray
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Evaluation:
+    """Kinematics of the body points along a whole trajectory, and their distances.
+
+    Attributes:
+        positions: (n, P, 3) [m] body-point positions.
+        jacobians: (n, P, 3, d) [m/rad] body-point Jacobians.
+        fields: Distances to each named field (costmap sphere, static SDF, ...).
+    """
+
+    positions: np.ndarray
+    jacobians: np.ndarray
+    fields: dict[str, FieldDistances]
+
+
+#: Computes an :class:`Evaluation` for a full (n, d) trajectory.
+Evaluator = Callable[[np.ndarray], Evaluation]
+
+
+@dataclasses.dataclass(frozen=True)
+class IterLog:
+    """One CHOMP iteration.
+
+    Attributes:
+        iteration: 1-based iteration number.
+        cost: Total objective of the current trajectory.
+        smoothness: Weighted smoothness term.
+        obstacle: Weighted obstacle term of each field.
+        max_penetration: [m] deepest penetration of any field (0 when none).
+        step_scale: Step scale α used for the proposal.
+        accepted: Whether the proposal lowered the cost.
+        seconds: Time since the start [s].
+    """
+
+    iteration: int
+    cost: float
+    smoothness: float
+    obstacle: dict[str, float]
+    max_penetration: float
+    step_scale: float
+    accepted: bool
+    seconds: float
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class ChompResult:
+    """Outcome of :func:`optimize`.
+
+    Attributes:
+        trajectory: (n, d) [rad] the best trajectory found (endpoints unchanged).
+        status: Why it stopped (or what it could not fix).
+        iterations: Iterations run.
+        cost: Objective of ``trajectory``.
+        max_penetration: [m] deepest penetration of ``trajectory``.
+        log: Per-iteration records.
+        seconds: Wall-clock time [s].
+        evaluations: Number of kinematics evaluations (the MuJoCo work done).
+    """
+
+    trajectory: np.ndarray
+    status: Status
+    iterations: int
+    cost: float
+    max_penetration: float
+    log: tuple[IterLog, ...]
+    seconds: float
+    evaluations: int
+
+    @property
+    def collision_free(self) -> bool:
+        """No body point penetrates any field at any waypoint."""
+        return self.max_penetration <= 0.0
+
+
+# --------------------------------------------------------------------------- pure functions
+def _difference_operator(n: int, order: int) -> np.ndarray:
+    """(n - order, n) finite-difference matrix of the given order (1: velocity, 2: acc.)."""
+    D = np.eye(n)
+    for _ in range(order):
+        D = D[1:] - D[:-1]
+    return D
+
+
+def smoothness_matrix(
+    n: int, dt: float, *, w_velocity: float = 0.0, w_acceleration: float = 1.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """Quadratic form of the smoothness cost over the interior of an n-waypoint trajectory.
+
+    Returns:
+        ``(A, C)``: A (n - 2, n - 2) positive definite, and C (n - 2, 2) coupling the interior to
+        the fixed endpoints, so that ``f = 1/2 X^T A X + X^T C E + const`` with E the (2, d)
+        endpoints and gradient ``A X + C E``.
+    """
+    if n < 3:
+        raise InvalidParameterError(f"a trajectory needs at least 3 waypoints, got {n}")
+    if not dt > 0:
+        raise InvalidParameterError(f"dt must be > 0 [s], got {dt}")
+    full = np.zeros((n, n))
+    for order, w in ((1, w_velocity), (2, w_acceleration)):
+        if w:
+            D = _difference_operator(n, order)
+            full += w * dt ** (1 - 2 * order) * (D.T @ D)
+    A = full[1:-1, 1:-1]
+    C = full[1:-1][:, [0, n - 1]]
+    return A, C
+
+
+def smoothness_cost(Q: np.ndarray, dt: float, *, w_velocity: float, w_acceleration: float) -> float:
+    """``sum_j w_j / 2 * dt^(1 - 2j) |D_j Q|^2`` of a full (n, d) trajectory."""
+    total = 0.0
+    for order, w in ((1, w_velocity), (2, w_acceleration)):
+        if w:
+            diff = np.diff(Q, n=order, axis=0)
+            total += 0.5 * w * dt ** (1 - 2 * order) * float(np.sum(diff * diff))
+    return total
+
+
+def chomp_potential(d: npt.ArrayLike, epsilon: float) -> tuple[np.ndarray, np.ndarray]:
+    """CHOMP's smoothed obstacle potential c(d) and its derivative.
+
+    ``c = -d + ε/2`` for ``d < 0``; ``(d - ε)^2 / (2ε)`` for ``0 <= d <= ε``; 0 beyond.
+    """
+    d = np.asarray(d, dtype=np.float64)
+    inside = d < 0
+    band = (d >= 0) & (d <= epsilon)
+    c = np.where(
+        inside, -d + 0.5 * epsilon, np.where(band, (d - epsilon) ** 2 / (2 * epsilon), 0.0)
+    )
+    dc = np.where(inside, -1.0, np.where(band, (d - epsilon) / epsilon, 0.0))
+    return c, dc
+
+
+def obstacle_cost(
+    positions: np.ndarray,
+    jacobians: np.ndarray,
+    field: FieldDistances,
+    dt: float,
+    *,
+    epsilon: float,
+    v_ref: float,
+) -> tuple[float, np.ndarray]:
+    """Arc-length-weighted obstacle cost of one field and its exact gradient.
+
+    Args:
+        positions: (n, P, 3) [m] body points along the full trajectory.
+        jacobians: (n, P, 3, d) their Jacobians.
+        field: Distances (n, P) and normals (n, P, 3).
+        dt: [s] time step.
+        epsilon: [m] clearance band of :func:`chomp_potential`.
+        v_ref: [m/s] speed floor of the arc-length weight.
+
+    Returns:
+        ``(cost, grad)`` with grad (n - 2, d) w.r.t. the interior waypoints.
+    """
+    x = positions
+    v = (x[2:] - x[:-2]) / (2 * dt)  # (n-2, P, 3) central-difference velocity
+    s = np.sqrt(np.sum(v * v, axis=-1) + v_ref * v_ref)  # (n-2, P)
+    c, dc = chomp_potential(field.distance[1:-1], epsilon)  # (n-2, P)
+    cost = dt * float(np.sum(c * s))
+    # d/dx_i of c(d_i) s_i, plus d/dx_i of the neighbours' weights s_{i±1}.
+    gx = dt * (dc * s)[..., None] * field.normal[1:-1]  # (n-2, P, 3)
+    w = (c / s)[..., None] * v * (0.5)  # dt * c v/s / (2 dt), (n-2, P, 3)
+    gx[1:] += w[:-1]  # s_{i-1} depends on +x_i
+    gx[:-1] -= w[1:]  # s_{i+1} depends on -x_i
+    grad = np.einsum("tpk,tpkn->tn", gx, jacobians[1:-1])
+    return cost, grad
+
+
+def project_joint_limits(
+    X: np.ndarray, A_inv: np.ndarray, lower: np.ndarray, upper: np.ndarray, *, repeats: int = 10
+) -> np.ndarray:
+    """CHOMP's smooth projection onto joint limits along the columns of ``A⁻¹``.
+
+    For each joint, the worst violation at waypoint i is removed exactly by adding
+    ``(violation / A⁻¹[i, i]) * A⁻¹[:, i]``, a smooth bump that keeps the endpoints fixed;
+    repeated while violations remain (at most ``repeats`` times per joint), then clipped.
+    """
+    X = X.copy()
+    for k in range(X.shape[1]):
+        for _ in range(repeats):
+            over = X[:, k] - upper[k]
+            under = lower[k] - X[:, k]
+            viol = np.where(over > 0, -over, np.where(under > 0, under, 0.0))
+            i = int(np.argmax(np.abs(viol)))
+            if viol[i] == 0:
+                break
+            X[:, k] += viol[i] / A_inv[i, i] * A_inv[:, i]
+        np.clip(X[:, k], lower[k], upper[k], out=X[:, k])
+    return X
+
+
+# --------------------------------------------------------------------------- optimizer
+def _max_penetration(ev: Evaluation, rows: slice = slice(None)) -> float:
+    worst = 0.0
+    for f in ev.fields.values():
+        worst = max(worst, float(-np.min(f.distance[rows], initial=0.0)))
+    return worst
+
+
+def optimize(
+    Q0: npt.ArrayLike,
+    evaluate: Evaluator,
+    dt: float,
+    lower: npt.ArrayLike,
+    upper: npt.ArrayLike,
+    config: ChompConfig = ChompConfig(),
+    *,
+    iter_callback: Callable[[IterLog], None] | None = None,
+) -> ChompResult:
+    """Optimize the interior of a trajectory with covariant gradient descent.
+
+    Args:
+        Q0: (n, d) [rad] initial trajectory; its first and last rows are kept fixed.
+        evaluate: Body-point kinematics and field distances of a full trajectory.
+        dt: [s] time between waypoints.
+        lower: (d,) [rad] joint lower limits.
+        upper: (d,) [rad] joint upper limits.
+        config: Optimizer parameters.
+        iter_callback: Called with each iteration's log.
+
+    Returns:
+        The best trajectory seen, with a :class:`Status`; never raises on non-convergence.
+    """
+    t0 = time.perf_counter()
+    Q = np.array(Q0, dtype=np.float64)
+    if Q.ndim != 2 or Q.shape[0] < 3:
+        raise InvalidParameterError(f"Q0 must be (n >= 3, d), got shape {Q.shape}")
+    if not np.all(np.isfinite(Q)):
+        raise InvalidParameterError("Q0 must be finite")
+    n, dof = Q.shape
+    lo = np.asarray(lower, dtype=np.float64) + config.limit_margin
+    hi = np.asarray(upper, dtype=np.float64) - config.limit_margin
+    if lo.shape != (dof,) or hi.shape != (dof,):
+        raise InvalidParameterError(f"joint limits must have shape ({dof},)")
+    A, C = smoothness_matrix(
+        n, dt, w_velocity=config.w_velocity, w_acceleration=config.w_acceleration
+    )
+    A = config.w_smooth * A
+    C = config.w_smooth * C
+    chol = scipy.linalg.cho_factor(A)
+    A_inv = scipy.linalg.cho_solve(chol, np.eye(n - 2))
+    E = Q[[0, -1]]  # (2, d) fixed endpoints
+    Q[1:-1] = project_joint_limits(Q[1:-1], A_inv, lo, hi)
+
+    def total(Qf: np.ndarray) -> tuple[float, np.ndarray, float, dict[str, float], Evaluation]:
+        ev = evaluate(Qf)
+        smooth = config.w_smooth * smoothness_cost(
+            Qf, dt, w_velocity=config.w_velocity, w_acceleration=config.w_acceleration
+        )
+        X = Qf[1:-1]
+        grad = A @ X + C @ E
+        parts: dict[str, float] = {}
+        cost = smooth
+        for name, field in ev.fields.items():
+            w = config.weight(name)
+            if w == 0:
+                continue
+            c, g = obstacle_cost(
+                ev.positions, ev.jacobians, field, dt, epsilon=config.epsilon, v_ref=config.v_ref
+            )
+            parts[name] = w * c
+            cost += w * c
+            grad = grad + w * g
+        return cost, grad, smooth, parts, ev
+
+    cost, grad, smooth, parts, ev = total(Q)
+    evaluations = 1
+    start_bad = _max_penetration(ev, slice(0, 1)) > 0
+    goal_bad = _max_penetration(ev, slice(n - 1, n)) > 0
+    inner = slice(1, n - 1)  # the endpoints are fixed: only the interior can be cleared
+    pen = _max_penetration(ev, inner)
+    best = (cost, Q.copy(), pen)
+    best_free = (cost, Q.copy()) if pen <= 0 else None
+    log: list[IterLog] = []
+    direction = scipy.linalg.cho_solve(chol, grad)
+    alpha = config.max_step / max(float(np.max(np.abs(direction))), 1e-12)
+    status = Status.MAX_ITER
+    free_since: int | None = 0 if pen <= 0 else None
+    small_steps = 0
+    if not np.isfinite(cost):
+        status = Status.FAILED
+    for it in range(1, config.max_iter + 1 if np.isfinite(cost) else 1):
+        step = alpha * direction
+        cap = np.max(np.abs(step), axis=0)  # per joint
+        scale = np.where(cap > config.max_step, config.max_step / np.maximum(cap, 1e-300), 1.0)
+        X_new = project_joint_limits(Q[1:-1] - step * scale, A_inv, lo, hi)
+        Q_new = Q.copy()
+        Q_new[1:-1] = X_new
+        c_new, g_new, s_new, p_new, ev_new = total(Q_new)
+        evaluations += 1
+        accepted = bool(np.isfinite(c_new) and c_new < cost)
+        if accepted:
+            rel = (cost - c_new) / max(abs(cost), 1e-12)
+            Q, cost, grad, smooth, parts, ev = Q_new, c_new, g_new, s_new, p_new, ev_new
+            direction = scipy.linalg.cho_solve(chol, grad)
+            alpha *= config.grow
+            pen = _max_penetration(ev, inner)
+            if cost < best[0]:
+                best = (cost, Q.copy(), pen)
+            if pen <= 0 and (best_free is None or cost < best_free[0]):
+                best_free = (cost, Q.copy())
+            small_steps = small_steps + 1 if rel < config.rel_tol else 0
+        else:
+            alpha *= config.shrink
+            small_steps += 1 if np.max(np.abs(alpha * direction)) < 1e-7 else 0
+        entry = IterLog(
+            iteration=it,
+            cost=cost,
+            smoothness=smooth,
+            obstacle=dict(parts),
+            max_penetration=pen,
+            step_scale=alpha,
+            accepted=accepted,
+            seconds=time.perf_counter() - t0,
+        )
+        log.append(entry)
+        if iter_callback is not None:
+            iter_callback(entry)
+        if not np.isfinite(cost):
+            status = Status.FAILED
+            break
+        if pen <= 0:
+            free_since = it if free_since is None else free_since
+            if it - free_since >= config.extra_iter_after_free:
+                status = Status.COLLISION_FREE
+                break
+        else:
+            free_since = None
+        if small_steps >= 3:
+            status = Status.CONVERGED
+            break
+    if best_free is not None:
+        cost_out, Q_out = best_free
+    else:
+        cost_out, Q_out, _ = best
+    if start_bad:
+        status = Status.START_IN_COSTMAP
+    elif goal_bad:
+        status = Status.GOAL_IN_COSTMAP
+    pen_out = (
+        _max_penetration(evaluate(Q_out))
+        if (start_bad or goal_bad)
+        else (0.0 if best_free is not None else best[2])
+    )
+    return ChompResult(
+        trajectory=Q_out,
+        status=status,
+        iterations=len(log),
+        cost=float(cost_out),
+        max_penetration=float(pen_out),
+        log=tuple(log),
+        seconds=time.perf_counter() - t0,
+        evaluations=evaluations,
+    )
