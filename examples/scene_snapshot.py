@@ -1,0 +1,69 @@
+"""Replay a synthetic two-person recording in the MuJoCo scene and write one PNG per camera.
+
+The robot takes the demonstrator's place (arm base at r's right shoulder, facing the partner h);
+h is replayed as a capsule skeleton with the costmap sphere of the given radius on its right
+hand. The whole clip is replayed (mj_forward per frame) and the last frame is rendered.
+
+    python examples/scene_snapshot.py --radius 0.5 --out out/scene_snapshot
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # off-screen rendering; must precede importing mujoco
+
+import imageio.v3 as iio
+import numpy as np
+
+from irl.io import atomic_path
+from mjcost.replay import HumanReplay
+from mjcost.scene import build_scene
+from mjcost.toy import toy_two_person_recording
+
+HUMAN_BODY, ROBOT_BODY = 0, 1
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Build, replay, render; returns the exit code."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--radius", type=float, default=0.5, help="costmap sphere radius [m]")
+    parser.add_argument(
+        "--out", type=Path, default=Path("out/scene_snapshot"), help="output folder"
+    )
+    parser.add_argument("--width", type=int, default=960)
+    parser.add_argument("--height", type=int, default=720)
+    parser.add_argument("--cameras", nargs="+", default=["front", "side"])
+    parser.add_argument("--cylinder", action="store_true", help="also show the cylinder baseline")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args(argv)
+
+    rng = np.random.default_rng(args.seed)
+    recording = toy_two_person_recording(n_frames=90, noise=0.003, rng=rng, human_body=HUMAN_BODY)
+    replay = HumanReplay(recording, HUMAN_BODY, ROBOT_BODY)
+    traj = replay.sample(recording.times)
+    with build_scene({"task": args.radius}, placement=replay.placement) as scene:
+        scene.set_cylinder_enabled(args.cylinder)
+        for k in range(len(traj)):
+            scene.set_human_frame(traj, k)
+            scene.forward()
+        r_hand = replay.robot_hand_path(recording.times)[-1]
+        print(
+            f"{len(traj)} frames replayed; pedestal {scene.base_pos[2]:.2f} m; "
+            f"h's hand at {np.round(scene.hand_pos(), 2)}, r's hand at {np.round(r_hand, 2)} "
+            f"({np.linalg.norm(r_hand - scene.hand_pos()):.2f} m apart, radius {args.radius} m)"
+        )
+        for camera in args.cameras:
+            image = scene.render(camera, width=args.width, height=args.height)
+            path = args.out / f"{camera}.png"
+            with atomic_path(path) as tmp:
+                iio.imwrite(tmp, image)
+            print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

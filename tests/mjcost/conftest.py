@@ -1,0 +1,58 @@
+"""Fixtures for the MuJoCo-side tests: small hand-built two-person recordings and scenes.
+
+Toy recordings have the partner h as body 0 and the demonstrator r as body 1.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+
+from irl.recording import Recording
+from mjcost.scene import Scene, build_scene
+from mjcost.toy import toy_two_person_recording
+
+
+def _make_recording(**kwargs) -> Recording:
+    kwargs.setdefault("n_frames", 60)
+    kwargs.setdefault("human_body", 0)
+    return toy_two_person_recording(**kwargs)
+
+
+@pytest.fixture
+def make_recording() -> Callable[..., Recording]:
+    """Factory of two-person recordings: 25 joints per body, camera frame (y up, z away from the
+    camera), 30 Hz, h = body 0, r = body 1, r's right hand (joint 11) moving towards h.
+    Keywords go to :func:`mjcost.toy.toy_two_person_recording`."""
+    return _make_recording
+
+
+@pytest.fixture
+def recording() -> Recording:
+    """The default toy recording (60 frames)."""
+    return _make_recording()
+
+
+@pytest.fixture(scope="module")
+def scene() -> Scene:
+    """A two-task scene shared by a module's read-only tests (compiling costs ~0.1 s)."""
+    return build_scene({"A107": 0.5, "A113": 0.2})
+
+
+@pytest.fixture
+def fresh_scene() -> Scene:
+    """A scene of its own for tests that edit or simulate it."""
+    return build_scene({"A107": 0.5, "A113": 0.2})
+
+
+@pytest.fixture
+def random_q() -> Callable[[Scene, np.random.Generator, int], np.ndarray]:
+    """Draw (n, n_arm) configurations uniformly inside a scene's joint limits."""
+
+    def draw(scene: Scene, rng: np.random.Generator, n: int) -> np.ndarray:
+        lo, hi = scene.joint_limits.T
+        return rng.uniform(lo, hi, size=(n, scene.n_arm))
+
+    return draw
