@@ -22,6 +22,7 @@ from __future__ import annotations
 import dataclasses
 import enum
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -388,6 +389,8 @@ class HumanReplay:
             ``robot_body``), else :meth:`Placement.facing_robot` when ``robot_body`` is None.
         min_tracking: Minimum Kinect tracking state of a usable sample (1: inferred or tracked;
             2: tracked only).
+        ee_joint: r's end-effector joint, the default of :meth:`robot_hand_path` and
+            :meth:`valid_interval` (h's costmap centre is always its HandRight).
 
     Raises:
         InvalidParameterError: Bad body indices, or h's right hand is never valid.
@@ -401,8 +404,10 @@ class HumanReplay:
         placement: Placement | None = None,
         *,
         min_tracking: int = 1,
+        ee_joint: int | str = _HAND_RIGHT,
     ) -> None:
         self.recording = recording
+        self.ee_joint = joint_index(ee_joint)
         self.human_body = _check_body(recording, human_body, "human_body")
         self.robot_body = (
             None if robot_body is None else _check_body(recording, robot_body, "robot_body")
@@ -425,6 +430,13 @@ class HumanReplay:
                 f"tracking >= {self.min_tracking}: nothing to centre the costmap on"
             )
 
+    @classmethod
+    def from_demo(cls, demo: Any, placement: Placement | None = None, **kwargs: Any) -> HumanReplay:
+        """Replay an :class:`irl.demos.TwoPersonDemo` (or anything with its ``recording``,
+        ``human_body``, ``robot_body`` and ``ee_joint`` attributes); keywords as for the class."""
+        kwargs.setdefault("ee_joint", demo.ee_joint)
+        return cls(demo.recording, demo.human_body, demo.robot_body, placement, **kwargs)
+
     @property
     def times(self) -> np.ndarray:
         """(F,) [s] the recording's frame times."""
@@ -435,19 +447,20 @@ class HumanReplay:
         """Time of the last frame [s]."""
         return float(self.times[-1])
 
-    def valid_interval(self, *, robot_joint: int | str = _HAND_RIGHT) -> tuple[float, float]:
+    def valid_interval(self, *, robot_joint: int | str | None = None) -> tuple[float, float]:
         """[t0, t1] [s] from the first to the last frame where h's right hand is valid, and
-        r's ``robot_joint`` too when ``robot_body`` is set: a planner grid inside it holds
-        nothing at the ends."""
+        r's ``robot_joint`` (default ``ee_joint``) too when ``robot_body`` is set: a planner
+        grid inside it holds nothing at the ends."""
         ok = self._valid[:, self.human_body, _HAND_RIGHT].copy()
         if self.robot_body is not None:
-            ok &= self._valid[:, self.robot_body, joint_index(robot_joint)]
+            j = self.ee_joint if robot_joint is None else joint_index(robot_joint)
+            ok &= self._valid[:, self.robot_body, j]
         frames = np.flatnonzero(ok)
         if frames.size == 0:
             raise InvalidParameterError("no frame has both end effectors valid")
         return float(self.times[frames[0]]), float(self.times[frames[-1]])
 
-    def time_grid(self, n: int, *, robot_joint: int | str = _HAND_RIGHT) -> np.ndarray:
+    def time_grid(self, n: int, *, robot_joint: int | str | None = None) -> np.ndarray:
         """(n,) [s] evenly spaced times over :meth:`valid_interval`."""
         if n < 2:
             raise InvalidParameterError(f"a time grid needs n >= 2 points, got {n}")
@@ -475,16 +488,18 @@ class HumanReplay:
         return JointTrack(times=times, pos=pos[:, 0], status=status[:, 0])
 
     def robot_hand_path(
-        self, times: npt.ArrayLike, *, joint: int | str = _HAND_RIGHT
+        self, times: npt.ArrayLike, *, joint: int | str | None = None
     ) -> np.ndarray:
-        """(T, 3) [m] r's hand (or another joint) in the world: the path the arm retargets.
+        """(T, 3) [m] r's end effector (``ee_joint``, or ``joint``) in the world: the path the
+        arm retargets. Interpolated between valid samples only, held beyond them (see
+        :meth:`track` for the flags).
 
         Raises:
             InvalidParameterError: The replay has no ``robot_body``.
         """
         if self.robot_body is None:
             raise InvalidParameterError("robot_hand_path needs HumanReplay(robot_body=...)")
-        return self.track(self.robot_body, joint, times).pos
+        return self.track(self.robot_body, self.ee_joint if joint is None else joint, times).pos
 
     def sample(self, times: npt.ArrayLike) -> HumanTrajectory:
         """h on a time grid: joint positions, bone poses and cylinder baseline, world frame.

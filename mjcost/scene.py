@@ -600,7 +600,8 @@ def build_scene(
             of penetration, so a penetrating arm is pushed out gently).
 
     Returns:
-        The compiled :class:`Scene`, arm at home, human in the default standing pose.
+        The compiled :class:`Scene`: arm at home, the human in a standing pose at ``human_xy``
+        facing the arm (until :meth:`Scene.set_human_frame` replays a recording).
 
     Raises:
         ModelError: A model file is missing or does not compile.
@@ -626,10 +627,8 @@ def build_scene(
         raise InvalidParameterError(f"base_pos must be finite (x, y, z >= 0) [m], got {base}")
     heading = np.array([np.cos(yaw), np.sin(yaw), 0.0])
     left = np.array([-heading[1], heading[0], 0.0])
-    if human_xy is None:
-        human = base + _DEFAULT_HUMAN_DISTANCE * heading
-    else:
-        human = np.r_[np.asarray(human_xy, dtype=float)[:2], 0.0]
+    human_xy = base[:2] + _DEFAULT_HUMAN_DISTANCE * heading[:2] if human_xy is None else human_xy
+    human = np.r_[np.asarray(human_xy, dtype=float)[:2], 0.0]  # on the floor
 
     arm_spec, home = _validate_arm(arm)
     _strip_world_statics(arm_spec)
@@ -657,7 +656,11 @@ def build_scene(
 
     human_spec = _load_spec(model_path("human.xml"), "human")
     _strip_world_statics(human_spec)
-    spec.attach(human_spec, frame=world.add_frame(), prefix=_HUMAN_PREFIX)
+    # until a replay moves it, the human stands at human_xy facing the arm (not inside it)
+    to_base = base[:2] - human[:2]
+    human_yaw = float(np.arctan2(to_base[1], to_base[0])) if np.linalg.norm(to_base) > 0 else 0.0
+    human_frame = world.add_frame(pos=human, quat=_yaw_quat(human_yaw))
+    spec.attach(human_spec, frame=human_frame, prefix=_HUMAN_PREFIX)
 
     hand = spec.body("human_hand_right")
     for task, r in radii.items():

@@ -174,3 +174,16 @@ def test_bad_bodies_are_refused(make_recording) -> None:
     lost = make_recording(dropouts=[(H, 11, 0, 60)])
     with pytest.raises(InvalidParameterError, match="HandRight"):
         HumanReplay(lost, H, R)
+
+
+def test_from_demo_uses_the_demo_roles_and_end_effector(make_recording) -> None:
+    from types import SimpleNamespace
+
+    rec = make_recording(human_body=1)
+    demo = SimpleNamespace(recording=rec, human_body=1, robot_body=0, ee_joint=10)  # WristRight
+    replay = HumanReplay.from_demo(demo)
+    assert (replay.human_body, replay.robot_body, replay.ee_joint) == (1, 0, 10)
+    times = rec.times[[0, 30]]
+    np.testing.assert_allclose(
+        replay.robot_hand_path(times), _world(rec, replay.placement, 0)[[0, 30], 10]
+    )

@@ -72,6 +72,10 @@ def test_composed_scene_compiles_with_cached_ids(scene: Scene) -> None:
     np.testing.assert_allclose(scene.home_q, [0, 0, 0, -1.5708, 0, 1.5708, -0.7853])
     np.testing.assert_allclose(scene.arm_q(), scene.home_q)
     np.testing.assert_array_equal(scene.arm_actuator_ids, np.arange(7))
+    assert scene.data.ncon == 0  # the default standing human's sphere does not touch the arm
+    feet = [scene.data.xpos[m.body(f"human_{f}").id] for f in ("foot_left", "foot_right")]
+    # 1.2 m in front of the base, toes (0.1 m ahead of the ankles) towards the arm
+    np.testing.assert_allclose(np.mean(feet, axis=0), (1.1, 0.0, 0.03), atol=1e-9)
     assert scene.joint_limits.shape == (7, 2) and np.all(
         scene.joint_limits[:, 0] < scene.joint_limits[:, 1]
     )
