@@ -313,3 +313,31 @@ def test_render_draws_the_scene_from_named_cameras(fresh_scene: Scene) -> None:
             s.render("overhead")
     finally:
         s.close()
+
+
+_CUBE_OBJ = "\n".join(
+    [
+        f"v {x} {y} {z}"
+        for z in (-0.05, 0.05)
+        for x, y in ((-0.05, -0.05), (0.05, -0.05), (0.05, 0.05), (-0.05, 0.05))
+    ]
+    + ["f 1 3 2", "f 1 4 3", "f 5 6 7", "f 5 7 8", "f 1 2 6", "f 1 6 5"]
+    + ["f 2 3 7", "f 2 7 6", "f 3 4 8", "f 3 8 7", "f 4 1 5", "f 4 5 8"]
+)
+
+
+def test_user_arm_with_mesh_assets_resolves_them_relative_to_its_file(tmp_path) -> None:
+    (tmp_path / "assets").mkdir()
+    (tmp_path / "assets" / "cube.obj").write_text(_CUBE_OBJ)
+    (tmp_path / "mesh_arm.xml").write_text(
+        '<mujoco><compiler meshdir="assets"/><asset><mesh name="cube" file="cube.obj"/></asset>'
+        '<worldbody><body name="b"><joint name="j" axis="0 0 1"/>'
+        '<geom name="box" type="mesh" mesh="cube" pos="0.2 0 0"/><site name="tip" pos="0.3 0 0"/>'
+        "</body></worldbody></mujoco>"
+    )
+    s = build_scene(0.3, arm=ArmConfig(tmp_path / "mesh_arm.xml", "tip", ("j",)))
+    g = s.model.geom("arm/box").id
+    assert s.model.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH
+    np.testing.assert_allclose(s.model.geom_aabb[g, 3:], 0.05, atol=1e-6)
+    points = ArmDistance(s).points
+    assert set(points.geom_ids) == {g} and np.all(points.radii >= np.sqrt(2) * 0.05)
