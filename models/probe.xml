@@ -1,1 +1,0 @@
-<mujoco model="probe"><worldbody/></mujoco>
