@@ -45,6 +45,7 @@ __all__ = [
     "smoothness_cost",
     "chomp_potential",
     "obstacle_cost",
+    "obstacle_workspace_gradient",
     "project_joint_limits",
     "optimize",
 ]
@@ -146,13 +147,25 @@ class Evaluation:
 
     Attributes:
         positions: (n, P, 3) [m] body-point positions.
-        jacobians: (n, P, 3, d) [m/rad] body-point Jacobians.
         fields: Distances to each named field (costmap sphere, static SDF, ...).
+        jacobian_transpose: Maps workspace vectors on the points, (n, P, 3), to joint space,
+            (n, d): ``sum_p J_tp^T v_tp``. The optimizer never needs the Jacobians themselves.
     """
 
     positions: np.ndarray
-    jacobians: np.ndarray
     fields: dict[str, FieldDistances]
+    jacobian_transpose: Callable[[np.ndarray], np.ndarray]
+
+    @classmethod
+    def from_jacobians(
+        cls, positions: np.ndarray, jacobians: np.ndarray, fields: dict[str, FieldDistances]
+    ) -> Evaluation:
+        """Build from explicit (n, P, 3, d) point Jacobians."""
+        return cls(
+            positions=positions,
+            fields=fields,
+            jacobian_transpose=lambda v: np.einsum("tpk,tpkn->tn", v, jacobians),
+        )
 
 
 #: Computes an :class:`Evaluation` for a full (n, d) trajectory.
@@ -272,40 +285,58 @@ def chomp_potential(d: npt.ArrayLike, epsilon: float) -> tuple[np.ndarray, np.nd
     return c, dc
 
 
-def obstacle_cost(
+def obstacle_workspace_gradient(
     positions: np.ndarray,
-    jacobians: np.ndarray,
     field: FieldDistances,
     dt: float,
     *,
     epsilon: float,
     v_ref: float,
 ) -> tuple[float, np.ndarray]:
-    """Arc-length-weighted obstacle cost of one field and its exact gradient.
+    """Arc-length-weighted obstacle cost of one field and its gradient w.r.t. point positions.
 
     Args:
         positions: (n, P, 3) [m] body points along the full trajectory.
-        jacobians: (n, P, 3, d) their Jacobians.
         field: Distances (n, P) and normals (n, P, 3).
         dt: [s] time step.
         epsilon: [m] clearance band of :func:`chomp_potential`.
         v_ref: [m/s] speed floor of the arc-length weight.
 
     Returns:
-        ``(cost, grad)`` with grad (n - 2, d) w.r.t. the interior waypoints.
+        ``(cost, gx)`` with gx (n, P, 3) (zero on the fixed endpoints).
     """
     x = positions
     v = (x[2:] - x[:-2]) / (2 * dt)  # (n-2, P, 3) central-difference velocity
     s = np.sqrt(np.sum(v * v, axis=-1) + v_ref * v_ref)  # (n-2, P)
     c, dc = chomp_potential(field.distance[1:-1], epsilon)  # (n-2, P)
     cost = dt * float(np.sum(c * s))
+    gx = np.zeros_like(x)
+    inner = gx[1:-1]
     # d/dx_i of c(d_i) s_i, plus d/dx_i of the neighbours' weights s_{i±1}.
-    gx = dt * (dc * s)[..., None] * field.normal[1:-1]  # (n-2, P, 3)
-    w = (c / s)[..., None] * v * (0.5)  # dt * c v/s / (2 dt), (n-2, P, 3)
-    gx[1:] += w[:-1]  # s_{i-1} depends on +x_i
-    gx[:-1] -= w[1:]  # s_{i+1} depends on -x_i
-    grad = np.einsum("tpk,tpkn->tn", gx, jacobians[1:-1])
-    return cost, grad
+    inner += dt * (dc * s)[..., None] * field.normal[1:-1]
+    w = (0.5 * c / s)[..., None] * v  # dt * c v / s / (2 dt), (n-2, P, 3)
+    inner[1:] += w[:-1]  # s_{i-1} depends on +x_i
+    inner[:-1] -= w[1:]  # s_{i+1} depends on -x_i
+    return cost, gx
+
+
+def obstacle_cost(
+    evaluation: Evaluation,
+    field: str,
+    dt: float,
+    *,
+    epsilon: float,
+    v_ref: float,
+) -> tuple[float, np.ndarray]:
+    """Obstacle cost of one named field and its exact gradient w.r.t. the interior waypoints.
+
+    Returns:
+        ``(cost, grad)`` with grad (n - 2, d).
+    """
+    cost, gx = obstacle_workspace_gradient(
+        evaluation.positions, evaluation.fields[field], dt, epsilon=epsilon, v_ref=v_ref
+    )
+    return cost, evaluation.jacobian_transpose(gx)[1:-1]
 
 
 def project_joint_limits(
@@ -317,6 +348,8 @@ def project_joint_limits(
     ``(violation / A⁻¹[i, i]) * A⁻¹[:, i]``, a smooth bump that keeps the endpoints fixed;
     repeated while violations remain (at most ``repeats`` times per joint), then clipped.
     """
+    if np.all(X >= lower) and np.all(X <= upper):
+        return X
     X = X.copy()
     for k in range(X.shape[1]):
         for _ in range(repeats):
@@ -389,20 +422,22 @@ def optimize(
         smooth = config.w_smooth * smoothness_cost(
             Qf, dt, w_velocity=config.w_velocity, w_acceleration=config.w_acceleration
         )
-        X = Qf[1:-1]
-        grad = A @ X + C @ E
+        grad = A @ Qf[1:-1] + C @ E
         parts: dict[str, float] = {}
         cost = smooth
+        gx_total = None
         for name, field in ev.fields.items():
             w = config.weight(name)
             if w == 0:
                 continue
-            c, g = obstacle_cost(
-                ev.positions, ev.jacobians, field, dt, epsilon=config.epsilon, v_ref=config.v_ref
+            c, gx = obstacle_workspace_gradient(
+                ev.positions, field, dt, epsilon=config.epsilon, v_ref=config.v_ref
             )
             parts[name] = w * c
             cost += w * c
-            grad = grad + w * g
+            gx_total = w * gx if gx_total is None else gx_total + w * gx
+        if gx_total is not None:
+            grad = grad + ev.jacobian_transpose(gx_total)[1:-1]
         return cost, grad, smooth, parts, ev
 
     cost, grad, smooth, parts, ev = total(Q)
@@ -414,7 +449,7 @@ def optimize(
     best = (cost, Q.copy(), pen)
     best_free = (cost, Q.copy()) if pen <= 0 else None
     log: list[IterLog] = []
-    direction = scipy.linalg.cho_solve(chol, grad)
+    direction = A_inv @ grad
     alpha = config.max_step / max(float(np.max(np.abs(direction))), 1e-12)
     status = Status.MAX_ITER
     free_since: int | None = 0 if pen <= 0 else None
@@ -434,7 +469,7 @@ def optimize(
         if accepted:
             rel = (cost - c_new) / max(abs(cost), 1e-12)
             Q, cost, grad, smooth, parts, ev = Q_new, c_new, g_new, s_new, p_new, ev_new
-            direction = scipy.linalg.cho_solve(chol, grad)
+            direction = A_inv @ grad
             alpha *= config.grow
             pen = _max_penetration(ev, inner)
             if cost < best[0]:

@@ -35,6 +35,7 @@ __all__ = [
     "ArmDistance",
     "ArmPoints",
     "PointDistances",
+    "PointFrames",
     "PointKinematics",
     "cylinder_distance",
     "sphere_distance",
@@ -168,6 +169,26 @@ class PointKinematics:
 
     positions: np.ndarray
     jacobians: np.ndarray
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class PointFrames:
+    """Body points with the joint frames that move them, without explicit Jacobians.
+
+    For hinge joints the Jacobian column of point p and joint k is ``axis_k × (x_p − anchor_k)``
+    (zero unless k moves p), so ``J^T v`` for workspace vectors v needs only these frames:
+    ``(J^T v)_k = axis_k · Σ_p mask_pk (x_p − anchor_k) × v_p``, O(P + n) per waypoint instead
+    of forming (P, 3, n) Jacobians (see :meth:`ArmDistance.apply_jacobian_transpose`).
+
+    Attributes:
+        positions: (T, P, 3) [m] world positions of the points.
+        anchors: (T, n, 3) [m] world positions of the arm joints' anchors.
+        axes: (T, n, 3) unit world axes of the arm joints.
+    """
+
+    positions: np.ndarray
+    anchors: np.ndarray
+    axes: np.ndarray
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -331,6 +352,12 @@ class ArmDistance:
         self._qslice = slice(int(qadr[0]), int(qadr[0]) + len(qadr)) if contiguous else qadr
         self._jacp = np.zeros((3, m.nv))
         self._jacr = np.zeros((3, m.nv))
+        # frames(): copy only the contiguous block of bodies that carry points or joints
+        used = np.union1d(self.points.body_ids, jbody)
+        self._frame_slice = (int(used.min()), int(used.max()) + 1)
+        self._frame_bodies = np.arange(*self._frame_slice)
+        self._frame_point_body = self.points.body_ids - self._frame_slice[0]
+        self._frame_joint_body = jbody - self._frame_slice[0]
 
     @property
     def n_points(self) -> int:
@@ -400,6 +427,62 @@ class ArmDistance:
             jac = jp[:, self._pt_body] + _cross_cols(jr[:, self._pt_body], r)
         return PointKinematics(positions=pos, jacobians=jac)
 
+    def frames(self, q: npt.ArrayLike) -> PointFrames:
+        """Point positions and joint frames for configurations q (no Jacobians; fast).
+
+        Args:
+            q: (T, n) or (n,) arm joint positions.
+        """
+        q = self._check_q(q)
+        m, d = self.model, self.data
+        n_t = q.shape[0]
+        bodies = self._frame_bodies
+        xpos = np.empty((n_t, len(bodies), 3))
+        xmat = np.empty((n_t, len(bodies), 9))
+        qslice = self._qslice
+        qpos_v, xpos_v, xmat_v = d.qpos, d.xpos, d.xmat
+        kinematics = mujoco.mj_kinematics
+        lo, hi = self._frame_slice
+        for t in range(n_t):
+            qpos_v[qslice] = q[t]
+            kinematics(m, d)
+            xpos[t] = xpos_v[lo:hi]
+            xmat[t] = xmat_v[lo:hi]
+        pb = self._frame_point_body
+        rot = xmat[:, pb].reshape(n_t, -1, 3, 3)  # (T, P, 3, 3)
+        pos = xpos[:, pb] + np.einsum("tpij,pj->tpi", rot, self.points.local_pos)
+        jb = self._frame_joint_body
+        jrot = xmat[:, jb].reshape(n_t, -1, 3, 3)  # (T, n, 3, 3)
+        anchor = xpos[:, jb] + np.einsum("tkij,kj->tki", jrot, self._jpos)
+        axis = np.einsum("tkij,kj->tki", jrot, self._jaxis)
+        return PointFrames(positions=pos, anchors=anchor, axes=axis)
+
+    def apply_jacobian_transpose(self, frames: PointFrames, v: npt.ArrayLike) -> np.ndarray:
+        """``sum_p J_tp^T v_tp``: map workspace vectors on the points to joint space.
+
+        Args:
+            frames: From :meth:`frames` for the same configurations.
+            v: (T, P, 3) workspace vectors (e.g. cost gradients w.r.t. point positions).
+
+        Returns:
+            (T, n) joint-space vectors, equal to ``einsum("tpi,tpin->tn", v, J)`` with the
+            Jacobians of :meth:`kinematics`.
+        """
+        v = np.asarray(v, dtype=float)
+        x = frames.positions
+        torque = _cross(x, v)  # (T, P, 3) x_p × v_p
+        # (T, 3, P) @ (P, n): per-joint sums over the points each joint moves
+        s1 = np.swapaxes(torque, 1, 2) @ self._mask  # (T, 3, n)
+        s2 = np.swapaxes(v, 1, 2) @ self._mask  # (T, 3, n)
+        a = np.swapaxes(frames.axes, 1, 2)  # (T, 3, n)
+        o = np.swapaxes(frames.anchors, 1, 2)
+        # hinge: a_k · (S1 - o_k × S2);  slide: a_k · S2
+        hinge = np.sum(a * (s1 - _cross(o, s2, axis=1)), axis=1)
+        if self._is_hinge.all():
+            return hinge
+        slide = np.sum(a * s2, axis=1)
+        return np.where(self._is_hinge[None, :], hinge, slide)
+
     def to_sphere(
         self,
         q: npt.ArrayLike,
@@ -442,6 +525,13 @@ def _axis_columns(
         slide = ~is_hinge
         jac[:, :, :, slide] = np.swapaxes(axis[:, None, slide, :], -1, -2)
     return jac
+
+
+def _cross(a: np.ndarray, b: np.ndarray, axis: int = -1) -> np.ndarray:
+    """Cross product along ``axis`` by components (np.cross is slower on small batches)."""
+    ax, ay, az = (np.take(a, i, axis=axis) for i in range(3))
+    bx, by, bz = (np.take(b, i, axis=axis) for i in range(3))
+    return np.stack([ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx], axis=axis)
 
 
 def _cross_cols(w: np.ndarray, r: np.ndarray) -> np.ndarray:

@@ -10,6 +10,7 @@ is only computed once per machine.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import os
 from collections.abc import Sequence
@@ -76,31 +77,47 @@ class GridSDF:
         p = np.asarray(points, dtype=np.float64)
         shape = p.shape[:-1]
         p = p.reshape(-1, 3)
-        n = np.asarray(self.values.shape)
-        u = (p - self.origin) / self.spacing  # (N, 3) grid coordinates
-        u = np.clip(u, 0.0, n - 1 - 1e-9)
-        i = np.floor(u).astype(np.int64)
+        n = self._shape
+        u = (p - self.origin) * (1.0 / self.spacing)  # (N, 3) grid coordinates
+        np.clip(u, 0.0, n - 1 - 1e-9, out=u)
+        i = u.astype(np.int64)  # floor, since u >= 0
         f = u - i  # (N, 3) in [0, 1)
-        V = self.values
-        x0, y0, z0 = i[:, 0], i[:, 1], i[:, 2]
-        c = np.empty((len(p), 2, 2, 2))
-        for a in (0, 1):
-            for b in (0, 1):
-                for e in (0, 1):
-                    c[:, a, b, e] = V[x0 + a, y0 + b, z0 + e]
-        fx, fy, fz = f[:, 0:1], f[:, 1:2], f[:, 2:3]
+        flat = (i[:, 0] * self._stride[0] + i[:, 1] * self._stride[1] + i[:, 2])[:, None]
+        c = self._flat[flat + self._corners]  # (N, 8): corners (x, y, z) in binary order
+        c = c.reshape(-1, 2, 2, 2)
+        fx, fy, fz = f[:, 0, None], f[:, 1, None], f[:, 2, None]
         # Interpolate along z, then y, then x; differentiate each stage for the gradient.
-        cz = c[:, :, :, 0] * (1 - fz[:, :, None]) + c[:, :, :, 1] * fz[:, :, None]  # (N, 2, 2)
-        dz = c[:, :, :, 1] - c[:, :, :, 0]  # (N, 2, 2)
-        cy = cz[:, :, 0] * (1 - fy) + cz[:, :, 1] * fy  # (N, 2)
+        cz = c[..., 0] + (c[..., 1] - c[..., 0]) * fz[:, :, None]  # (N, 2, 2)
+        dz = c[..., 1] - c[..., 0]
+        cy = cz[:, :, 0] + (cz[:, :, 1] - cz[:, :, 0]) * fy  # (N, 2)
         dy = cz[:, :, 1] - cz[:, :, 0]
-        dzy = dz[:, :, 0] * (1 - fy) + dz[:, :, 1] * fy
-        d = cy[:, 0] * (1 - fx[:, 0]) + cy[:, 1] * fx[:, 0]
-        gx = cy[:, 1] - cy[:, 0]
-        gy = dy[:, 0] * (1 - fx[:, 0]) + dy[:, 1] * fx[:, 0]
-        gz = dzy[:, 0] * (1 - fx[:, 0]) + dzy[:, 1] * fx[:, 0]
-        grad = np.stack([gx, gy, gz], axis=-1) / self.spacing
+        dzy = dz[:, :, 0] + (dz[:, :, 1] - dz[:, :, 0]) * fy
+        fx1 = fx[:, 0]
+        d = cy[:, 0] + (cy[:, 1] - cy[:, 0]) * fx1
+        grad = np.empty((len(p), 3))
+        grad[:, 0] = cy[:, 1] - cy[:, 0]
+        grad[:, 1] = dy[:, 0] + (dy[:, 1] - dy[:, 0]) * fx1
+        grad[:, 2] = dzy[:, 0] + (dzy[:, 1] - dzy[:, 0]) * fx1
+        grad *= 1.0 / self.spacing
         return d.reshape(shape), grad.reshape(*shape, 3)
+
+    @functools.cached_property
+    def _shape(self) -> np.ndarray:
+        return np.asarray(self.values.shape)
+
+    @functools.cached_property
+    def _flat(self) -> np.ndarray:
+        return np.ascontiguousarray(self.values, dtype=np.float64).ravel()
+
+    @functools.cached_property
+    def _stride(self) -> tuple[int, int]:
+        nx, ny, nz = self.values.shape
+        return ny * nz, nz
+
+    @functools.cached_property
+    def _corners(self) -> np.ndarray:
+        sx, sy = self._stride
+        return np.array([a * sx + b * sy + e for a in (0, 1) for b in (0, 1) for e in (0, 1)])
 
 
 def static_geom_ids(model: mujoco.MjModel, *, exclude_bodies: Sequence[int] = ()) -> list[int]:
@@ -219,10 +236,32 @@ def build_static_sdf(
     return sdf
 
 
-def _signed_distance(meshes: Sequence[trimesh.Trimesh], points: np.ndarray) -> np.ndarray:
-    """Exact signed distance (negative inside) to a union of closed meshes."""
+def _box_distance(points: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Signed distance to an axis-aligned box (exact; negative inside)."""
+    c, h = (lo + hi) / 2, (hi - lo) / 2
+    q = np.abs(points - c) - h
+    outside = np.linalg.norm(np.maximum(q, 0.0), axis=1)
+    inside = np.minimum(q.max(axis=1), 0.0)
+    return outside + inside
+
+
+def _signed_distance(
+    meshes: Sequence[trimesh.Trimesh], points: np.ndarray, *, band: float = 0.2, chunk: int = 20000
+) -> np.ndarray:
+    """Signed distance (negative inside) to a union of closed meshes.
+
+    Exact (trimesh) within ``band`` of each mesh's bounding box; beyond it the distance to the
+    box, a lower bound that is exact for boxes and far outside every cost's support anyway.
+    """
     d = np.full(len(points), np.inf)
     for m in meshes:
-        # trimesh's convention is positive inside; flip it, and take the union's minimum.
-        d = np.minimum(d, -trimesh.proximity.signed_distance(m, points))
+        lo, hi = m.bounds
+        approx = _box_distance(points, lo, hi)
+        near = np.flatnonzero(approx < band)
+        exact = approx.copy()
+        for k in range(0, len(near), chunk):
+            idx = near[k : k + chunk]
+            # trimesh's convention is positive inside; flip it.
+            exact[idx] = -trimesh.proximity.signed_distance(m, points[idx])
+        d = np.minimum(d, exact)
     return d

@@ -54,9 +54,7 @@ def _sphere_field(positions, centre, radius, point_radius=0.02):
 def _evaluator(centre, radius):
     def evaluate(Q):
         x, J = _planar_points(Q)
-        return Evaluation(
-            positions=x, jacobians=J, fields={"sphere": _sphere_field(x, centre, radius)}
-        )
+        return Evaluation.from_jacobians(x, J, {"sphere": _sphere_field(x, centre, radius)})
 
     return evaluate
 
@@ -98,10 +96,7 @@ def test_obstacle_gradient_matches_finite_differences(rng) -> None:
     assert np.any(ev.fields["sphere"].distance < 0.03), "the test must touch the band"
 
     def f(Qf):
-        e = evaluate(Qf)
-        return obstacle_cost(
-            e.positions, e.jacobians, e.fields["sphere"], 0.1, epsilon=0.03, v_ref=0.1
-        )
+        return obstacle_cost(evaluate(Qf), "sphere", 0.1, epsilon=0.03, v_ref=0.1)
 
     cost, grad = f(Q)
     eps = 1e-6

@@ -222,3 +222,20 @@ def test_bounding_spheres_contain_every_solid(tmp_path, rng) -> None:
             - pts.radii[mine]
         )
         assert gap.min(axis=1).max() <= 1e-12, name
+
+
+def test_jacobian_transpose_from_frames_equals_explicit_jacobians(rng) -> None:
+    """The planner's J^T v from joint frames matches the explicit MuJoCo-checked Jacobians."""
+    from mjcost.distance import ArmDistance
+    from mjcost.scene import build_scene
+
+    scene = build_scene(0.4)
+    dist = ArmDistance(scene, spacing=0.06)
+    q = scene.home_q + 0.4 * rng.standard_normal((9, scene.n_arm))
+    q = np.clip(q, scene.joint_limits[:, 0], scene.joint_limits[:, 1])
+    kin = dist.kinematics(q)
+    frames = dist.frames(q)
+    assert np.allclose(frames.positions, kin.positions, atol=1e-12)
+    v = rng.standard_normal(frames.positions.shape)
+    expected = np.einsum("tpi,tpin->tn", v, kin.jacobians)
+    assert np.allclose(dist.apply_jacobian_transpose(frames, v), expected, atol=1e-10)

@@ -1,0 +1,451 @@
+"""Plan arm trajectories around a replayed human with the learned costmap: the paper's scenario.
+
+A :class:`PlanningProblem` ties a scene, a human replay and a time grid together: the arm's body
+points (:class:`mjcost.distance.ArmDistance`), the active costmap sphere on h's moving hand, and
+the static obstacles as a precomputed signed distance field. It provides
+
+* initial trajectories: a straight line in joint space, or the demonstrator's (r's) recorded
+  hand path retargeted by IK (:class:`mjcost.ik.PositionIK`), blended from the arm's start;
+* goal handling: a Cartesian goal by IK, detection of a goal inside the costmap, and
+  ``goal_policy="project"`` which moves it radially out to the costmap boundary;
+* :meth:`PlanningProblem.optimize`: CHOMP (:mod:`mjcost.chomp`) from an initial trajectory;
+* :func:`trajectory_metrics`: clearance, penetration, static collisions, joint-limit violation,
+  jerk and path length of any trajectory on the problem's grid.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import mujoco
+import numpy as np
+import numpy.typing as npt
+
+from mjcost.chomp import ChompConfig, ChompResult, Evaluation, FieldDistances, Status, optimize
+from mjcost.distance import ArmDistance
+from mjcost.errors import InvalidParameterError
+from mjcost.ik import PositionIK
+from mjcost.replay import HumanReplay, HumanTrajectory
+from mjcost.scene import Scene
+from mjcost.sdf import GridSDF, build_static_sdf, static_geom_ids
+
+__all__ = [
+    "GOAL_POLICIES",
+    "INITS",
+    "GoalInfo",
+    "PlanningProblem",
+    "PlanOutcome",
+    "trajectory_metrics",
+]
+
+#: Values of ``goal_policy``.
+GOAL_POLICIES = ("project", "keep")
+#: Values of ``init``.
+INITS = ("retarget", "line")
+
+# Static obstacles are those within this distance [m] of the arm's reach when the SDF is built.
+_SDF_MARGIN = 0.15
+# The Panda's reach from its base [m], used to bound the SDF grid for unknown arms too.
+_DEFAULT_REACH = 1.2
+
+
+@dataclasses.dataclass(frozen=True)
+class GoalInfo:
+    """What happened to the goal.
+
+    Attributes:
+        q: (n,) [rad] goal configuration used.
+        target_m: (3,) [m] Cartesian end-effector target used (None for a joint goal).
+        requested_m: (3,) [m] the target asked for (None for a joint goal).
+        in_costmap: The requested goal put an arm point inside the costmap at the final time.
+        projected: The goal was moved out to the costmap boundary.
+        shift_m: [m] how far the target moved.
+        ik_error_m: [m] end-effector error of the goal IK.
+        still_in_costmap: The goal used still penetrates (then the plan cannot be clear).
+    """
+
+    q: np.ndarray
+    target_m: np.ndarray | None
+    requested_m: np.ndarray | None
+    in_costmap: bool
+    projected: bool
+    shift_m: float
+    ik_error_m: float
+    still_in_costmap: bool
+
+    def summary(self) -> dict[str, object]:
+        """JSON-ready fields."""
+        return {
+            "goal_in_costmap": self.in_costmap,
+            "goal_projected": self.projected,
+            "goal_shift_m": self.shift_m,
+            "goal_ik_error_m": self.ik_error_m,
+            "goal_still_in_costmap": self.still_in_costmap,
+            "goal_target_m": None if self.target_m is None else self.target_m.tolist(),
+            "goal_requested_m": None if self.requested_m is None else self.requested_m.tolist(),
+        }
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class PlanOutcome:
+    """Initial and optimized trajectories with their metrics.
+
+    Attributes:
+        times: (n,) [s] the time grid (recording time).
+        initial: (n, d) [rad] initial trajectory.
+        optimized: (n, d) [rad] CHOMP's result.
+        chomp: The optimizer's result (status, log).
+        goal: Goal handling details.
+        init_method: ``"retarget"`` or ``"line"``.
+        init_seconds: Time spent building the initial trajectory (IK) [s].
+        metrics: ``{"initial": {...}, "optimized": {...}}`` from :func:`trajectory_metrics`,
+            plus status, timing and iteration fields.
+    """
+
+    times: np.ndarray
+    initial: np.ndarray
+    optimized: np.ndarray
+    chomp: ChompResult
+    goal: GoalInfo
+    init_method: str
+    init_seconds: float
+    metrics: dict[str, dict[str, object]]
+
+
+class PlanningProblem:
+    """A scene, a replayed human and a time grid: everything CHOMP needs.
+
+    Args:
+        scene: The scene (its active costmap sphere and radius are used).
+        replay: The replayed recording (h's hand carries the costmap; r's hand is retargeted).
+        times: (n,) [s] the planner's time grid (e.g. ``replay.time_grid(64)``).
+        point_spacing: [m] spacing of the arm's body points.
+        sdf_spacing: [m] grid spacing of the static signed distance field.
+        sdf_cache_dir: Where SDF grids are cached (None: the default cache).
+    """
+
+    def __init__(
+        self,
+        scene: Scene,
+        replay: HumanReplay,
+        times: npt.ArrayLike,
+        *,
+        point_spacing: float = 0.06,
+        sdf_spacing: float = 0.03,
+        sdf_cache_dir: str | None = None,
+    ) -> None:
+        t = np.asarray(times, dtype=float)
+        if t.ndim != 1 or len(t) < 3 or np.any(np.diff(t) <= 0):
+            raise InvalidParameterError("times must be increasing with at least 3 entries [s]")
+        dt = np.diff(t)
+        if np.ptp(dt) > 1e-9 * max(1.0, dt.mean()):
+            raise InvalidParameterError("times must be evenly spaced")
+        self.scene = scene
+        self.replay = replay
+        self.times = t
+        self.dt = float(dt.mean())
+        self.human: HumanTrajectory = replay.sample(t)
+        self.hand = self.human.hand  # (n, 3) [m] costmap centre over time
+        self.distance = ArmDistance(scene, spacing=point_spacing)
+        self.point_radii = self.distance.points.radii
+        self.ik = PositionIK(scene)
+        self.lower = scene.joint_limits[:, 0]
+        self.upper = scene.joint_limits[:, 1]
+        self.sdf = self._static_sdf(sdf_spacing, sdf_cache_dir)
+
+    # ------------------------------------------------------------------ geometry
+    @property
+    def radius(self) -> float:
+        """[m] the active costmap sphere's radius."""
+        return self.scene.active_radius
+
+    @property
+    def n(self) -> int:
+        """Number of waypoints."""
+        return len(self.times)
+
+    def _static_sdf(self, spacing: float, cache_dir: str | None) -> GridSDF | None:
+        m = self.scene.model
+        pedestal = [g for g in range(m.ngeom) if m.geom(g).name == "pedestal"]
+        arm = self.scene.arm_body_ids  # the arm's own welded base is not an obstacle
+        geoms = [g for g in static_geom_ids(m, exclude_bodies=arm) if g not in pedestal]
+        if not geoms:
+            return None
+        base = self.scene.base_pos
+        reach = _DEFAULT_REACH + _SDF_MARGIN
+        lower = np.array([base[0] - reach, base[1] - reach, max(0.0, base[2] - reach) - 0.05])
+        upper = np.array([base[0] + reach, base[1] + reach, base[2] + reach])
+        return build_static_sdf(m, geoms, lower, upper, spacing=spacing, cache_dir=cache_dir)
+
+    def fields(self, positions: np.ndarray) -> dict[str, FieldDistances]:
+        """Signed distances of body points (n, P, 3) to the costmap and the static obstacles."""
+        sph = sphere_distance_only(positions, self.point_radii, self.hand, self.radius)
+        out = {"costmap": sph}
+        if self.sdf is not None:
+            d, g = self.sdf.query(positions)
+            out["static"] = FieldDistances(distance=d - self.point_radii, normal=g)
+        return out
+
+    def evaluate(self, Q: np.ndarray) -> Evaluation:
+        """Body-point kinematics and field distances of a full (n, d) trajectory."""
+        frames = self.distance.frames(Q)
+        return Evaluation(
+            positions=frames.positions,
+            fields=self.fields(frames.positions),
+            jacobian_transpose=lambda v: self.distance.apply_jacobian_transpose(frames, v),
+        )
+
+    def ee_positions(self, Q: npt.ArrayLike) -> np.ndarray:
+        """(n, 3) [m] end-effector site positions along a trajectory."""
+        Q = np.atleast_2d(np.asarray(Q, dtype=float))
+        m, d = self.scene.model, self.distance.data
+        out = np.empty((len(Q), 3))
+        for t, q in enumerate(Q):
+            d.qpos[self.scene.arm_qpos_adr] = q
+            mujoco.mj_kinematics(m, d)
+            out[t] = d.site_xpos[self.scene.ee_site_id]
+        return out
+
+    def costmap_clearance(self, q: npt.ArrayLike, k: int) -> float:
+        """[m] smallest signed distance of the arm at ``q`` to the costmap at waypoint ``k``."""
+        pos = self.distance.frames(np.atleast_2d(q)).positions
+        d = sphere_distance_only(pos, self.point_radii, self.hand[k : k + 1], self.radius)
+        return float(d.distance.min())
+
+    # ------------------------------------------------------------------ goals and inits
+    def goal_from_target(
+        self,
+        target: npt.ArrayLike,
+        q_seed: npt.ArrayLike,
+        *,
+        policy: str = "project",
+        margin: float = 0.02,
+        max_tries: int = 12,
+    ) -> GoalInfo:
+        """Solve the goal IK for a Cartesian target, moving it out of the costmap if asked.
+
+        Args:
+            target: (3,) [m] requested end-effector position at the final time.
+            q_seed: (n,) [rad] IK warm start.
+            policy: ``"project"`` (move the target radially out of the sphere until no arm
+                point penetrates) or ``"keep"``.
+            margin: [m] extra clearance added per projection attempt.
+            max_tries: Projection attempts.
+        """
+        if policy not in GOAL_POLICIES:
+            raise InvalidParameterError(
+                f"unknown goal_policy {policy!r}; valid choices: {', '.join(GOAL_POLICIES)}"
+            )
+        req = np.asarray(target, dtype=float)
+        res = self.ik.solve(req, q_seed, tol=1e-3, max_iter=200)
+        k = self.n - 1
+        inside = self.costmap_clearance(res.q, k) < 0
+        if not inside or policy == "keep":
+            return GoalInfo(res.q, req, req, inside, False, 0.0, res.error_m, inside)
+        centre = self.hand[k]
+        u = req - centre
+        dist = float(np.linalg.norm(u))
+        u = u / dist if dist > 1e-9 else np.array([0.0, 0.0, 1.0])
+        q = res.q
+        tgt = req
+        err = res.error_m
+        clear = False
+        ee_extent = 0.0
+        for attempt in range(max_tries):
+            # Start at the boundary plus the gripper's extent beyond the site, then widen.
+            if attempt == 0:
+                ee_extent = self._ee_extent(q)
+            tgt = centre + u * (self.radius + ee_extent + margin * (attempt + 1))
+            sol = self.ik.solve(tgt, q, tol=1e-3, max_iter=200)
+            q, err = sol.q, sol.error_m
+            if self.costmap_clearance(q, k) >= 0:
+                clear = True
+                break
+        return GoalInfo(q, tgt, req, True, True, float(np.linalg.norm(tgt - req)), err, not clear)
+
+    def _ee_extent(self, q: np.ndarray) -> float:
+        """[m] how far the arm's body-point spheres reach beyond the end-effector site."""
+        pos = self.distance.frames(np.atleast_2d(q)).positions
+        ee = self.ee_positions(q)[0]
+        near = np.linalg.norm(pos[0] - ee, axis=-1) < 0.15
+        if not near.any():
+            return 0.05
+        return float(np.max(self.point_radii[near]))
+
+    def line(self, q_start: npt.ArrayLike, q_goal: npt.ArrayLike) -> np.ndarray:
+        """(n, d) straight line in joint space."""
+        s = np.linspace(0.0, 1.0, self.n)[:, None]
+        return (1 - s) * np.asarray(q_start, float) + s * np.asarray(q_goal, float)
+
+    def retarget(
+        self,
+        q_start: npt.ArrayLike,
+        q_goal: npt.ArrayLike,
+        *,
+        goal_target: npt.ArrayLike | None = None,
+        blend: float = 0.25,
+    ) -> np.ndarray:
+        """(n, d) IK of r's recorded hand path, blended from the start and into the goal.
+
+        The path starts where the arm's end effector is at ``q_start`` (the demonstrator's hand
+        hung somewhere else) and merges into r's path over the first ``blend`` fraction of the
+        waypoints; over the last ``blend`` it merges into ``goal_target`` (the possibly
+        projected goal). The endpoints are exactly ``q_start`` and ``q_goal``.
+        """
+        path = self.replay.robot_hand_path(self.times)  # (n, 3)
+        ee0 = self.ee_positions(q_start)[0]
+        s = np.linspace(0.0, 1.0, self.n)
+        ramp = _smoothstep(np.clip(s / blend, 0, 1))[:, None]  # 0 -> 1 over the first part
+        targets = path + (1 - ramp) * (ee0 - path[0])
+        if goal_target is not None:
+            end = _smoothstep(np.clip((s - (1 - blend)) / blend, 0, 1))[:, None]
+            targets = targets + end * (np.asarray(goal_target, float) - path[-1])
+        Q, _ = self.ik.track(targets, q_start)
+        Q[0] = np.asarray(q_start, float)
+        Q[-1] = np.asarray(q_goal, float)
+        return np.clip(Q, self.lower, self.upper)
+
+    # ------------------------------------------------------------------ planning
+    def optimize(self, Q0: npt.ArrayLike, config: ChompConfig | None = None) -> ChompResult:
+        """Run CHOMP from ``Q0`` (its endpoints stay fixed)."""
+        config = ChompConfig() if config is None else config
+        return optimize(Q0, self.evaluate, self.dt, self.lower, self.upper, config)
+
+    def plan(
+        self,
+        *,
+        q_start: npt.ArrayLike | None = None,
+        goal_q: npt.ArrayLike | None = None,
+        goal_xyz: npt.ArrayLike | None = None,
+        init: str = "retarget",
+        goal_policy: str = "project",
+        config: ChompConfig | None = None,
+    ) -> PlanOutcome:
+        """The whole pipeline: start, goal, initial trajectory, CHOMP, metrics.
+
+        Defaults follow the paper's scenario: start at the arm's home pose, goal = IK of r's
+        terminal hand position, initial trajectory retargeted from r's hand path.
+
+        Args:
+            q_start: (n,) [rad] start configuration (default home).
+            goal_q: (n,) [rad] goal configuration (exclusive with ``goal_xyz``).
+            goal_xyz: (3,) [m] Cartesian end-effector goal (default: r's terminal hand).
+            init: ``"retarget"`` or ``"line"``.
+            goal_policy: ``"project"`` or ``"keep"`` for a goal inside the costmap.
+            config: CHOMP parameters.
+        """
+        if init not in INITS:
+            raise InvalidParameterError(f"unknown init {init!r}; valid choices: {', '.join(INITS)}")
+        if goal_q is not None and goal_xyz is not None:
+            raise InvalidParameterError("give goal_q or goal_xyz, not both")
+        qs = self.scene.home_q.copy() if q_start is None else _check_q(q_start, self, "q_start")
+        t0 = time.perf_counter()
+        if goal_q is not None:
+            qg = _check_q(goal_q, self, "goal_q")
+            inside = self.costmap_clearance(qg, self.n - 1) < 0
+            goal = GoalInfo(qg, None, None, inside, False, 0.0, 0.0, inside)
+        else:
+            if goal_xyz is None:
+                goal_xyz = self.replay.robot_hand_path(self.times[-1:])[0]
+            seed = qs
+            if init == "retarget":  # seed the goal IK near the end of r's path
+                seed = self.ik.track(self.replay.robot_hand_path(self.times[-8:]), qs)[0][-1]
+            goal = self.goal_from_target(goal_xyz, seed, policy=goal_policy)
+        if init == "retarget":
+            Q0 = self.retarget(qs, goal.q, goal_target=goal.target_m)
+        else:
+            Q0 = self.line(qs, goal.q)
+        init_seconds = time.perf_counter() - t0
+        result = self.optimize(Q0, config)
+        metrics = {
+            "initial": trajectory_metrics(self, Q0),
+            "optimized": trajectory_metrics(self, result.trajectory),
+        }
+        metrics["initial"].update(
+            status="INITIAL", plan_time_s=init_seconds, iterations=0, init=init
+        )
+        status = result.status
+        if status is not Status.START_IN_COSTMAP and goal.still_in_costmap:
+            status = Status.GOAL_IN_COSTMAP
+        metrics["optimized"].update(
+            status=status.name,
+            status_message=status.value,
+            plan_time_s=result.seconds,
+            iterations=result.iterations,
+            evaluations=result.evaluations,
+        )
+        return PlanOutcome(
+            times=self.times,
+            initial=Q0,
+            optimized=result.trajectory,
+            chomp=dataclasses.replace(result, status=status),
+            goal=goal,
+            init_method=init,
+            init_seconds=init_seconds,
+            metrics=metrics,
+        )
+
+
+def sphere_distance_only(
+    positions: np.ndarray, point_radii: np.ndarray, centers: np.ndarray, radius: float
+) -> FieldDistances:
+    """Signed distance (n, P) and unit normal (n, P, 3) of point spheres to a moving sphere.
+
+    Like :func:`mjcost.distance.sphere_distance` without the joint-space gradient (CHOMP
+    forms it from the normals). A point exactly at the centre gets the normal +z.
+    """
+    v = positions - centers[:, None, :]
+    dist = np.sqrt(np.sum(v * v, axis=-1))
+    safe = dist > 1e-12
+    normal = np.where(safe[..., None], v / np.where(safe, dist, 1.0)[..., None], (0.0, 0.0, 1.0))
+    return FieldDistances(distance=dist - radius - point_radii, normal=normal)
+
+
+def trajectory_metrics(problem: PlanningProblem, Q: npt.ArrayLike) -> dict[str, object]:
+    """Safety and quality numbers of a trajectory on the problem's time grid.
+
+    Returns:
+        ``min_clearance_m`` (smallest signed distance of any body point to the costmap over
+        time, negative inside), ``max_penetration_m``, ``static_collision_free`` and
+        ``min_static_clearance_m``, ``joint_limit_violation_rad``, ``mean_sq_jerk``
+        [rad²/s⁶, mean over joints and waypoints of the squared third derivative],
+        ``path_length_m`` (end-effector), ``duration_s``.
+    """
+    Q = np.asarray(Q, dtype=float)
+    ev = problem.evaluate(Q)
+    d = ev.fields["costmap"].distance
+    static = ev.fields.get("static")
+    min_static = float(static.distance.min()) if static is not None else float("inf")
+    viol = np.maximum(Q - problem.upper, 0) + np.maximum(problem.lower - Q, 0)
+    jerk = np.diff(Q, n=3, axis=0) / problem.dt**3
+    ee = problem.ee_positions(Q)
+    return {
+        "min_clearance_m": float(d.min()),
+        "max_penetration_m": float(max(0.0, -d.min())),
+        "static_collision_free": bool(min_static >= 0.0),
+        "min_static_clearance_m": min_static if np.isfinite(min_static) else None,
+        "joint_limit_violation_rad": float(viol.max()),
+        "mean_sq_jerk": float(np.mean(jerk**2)) if len(jerk) else 0.0,
+        "path_length_m": float(np.sum(np.linalg.norm(np.diff(ee, axis=0), axis=1))),
+        "duration_s": float(problem.times[-1] - problem.times[0]),
+    }
+
+
+def _smoothstep(x: np.ndarray) -> np.ndarray:
+    return x * x * (3 - 2 * x)
+
+
+def _check_q(q: npt.ArrayLike, problem: PlanningProblem, name: str) -> np.ndarray:
+    arr = np.asarray(q, dtype=float)
+    n = problem.scene.n_arm
+    if arr.shape != (n,) or not np.all(np.isfinite(arr)):
+        raise InvalidParameterError(f"{name} must be {n} finite joint values [rad], got {q}")
+    bad = (arr < problem.lower) | (arr > problem.upper)
+    if np.any(bad):
+        k = int(np.flatnonzero(bad)[0])
+        raise InvalidParameterError(
+            f"{name}[{k}] = {arr[k]:.4f} rad is outside the joint limits "
+            f"[{problem.lower[k]:.4f}, {problem.upper[k]:.4f}]"
+        )
+    return arr

@@ -1,0 +1,71 @@
+"""Static signed distance field: exact values from trimesh, interpolation, gradient, cache."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from mjcost.sdf import build_static_sdf, static_geom_ids
+
+_XML = """
+<mujoco>
+  <worldbody>
+    <geom name="floor" type="plane" size="0 0 1"/>
+    <body name="table" pos="0.5 0 0.4"><geom type="box" size="0.3 0.4 0.02"/></body>
+    <body name="link" pos="0 0 1"><joint type="hinge"/><geom type="capsule" size="0.05 0.2"/></body>
+    <body name="ghost" pos="0 0 1.5"><geom type="sphere" size="0.1" contype="0" conaffinity="0"/></body>
+  </worldbody>
+</mujoco>
+"""
+
+
+@pytest.fixture(scope="module")
+def sdf(tmp_path_factory):
+    m = mujoco.MjModel.from_xml_string(_XML)
+    geoms = static_geom_ids(m)
+    assert [m.geom(g).name or m.body(m.geom_bodyid[g]).name for g in geoms] == ["floor", "table"]
+    cache = tmp_path_factory.mktemp("sdf")
+    return (
+        build_static_sdf(
+            m, geoms, [-0.4, -0.6, 0.0], [1.2, 0.6, 1.0], spacing=0.04, cache_dir=cache
+        ),
+        m,
+        geoms,
+        cache,
+    )
+
+
+def test_values_match_the_exact_distance(sdf) -> None:
+    grid, *_ = sdf
+    pts = np.array(
+        [[0.5, 0.0, 0.50], [0.5, 0.0, 0.43], [0.0, 0.0, 0.30], [0.5, 0.1, 0.41], [1.0, 0.0, 0.7]]
+    )
+    d, _ = grid.query(pts)
+    # above the table top (z = 0.42), 0.3 m above the floor but 0.215 m from the table's edge,
+    # inside the top (negative), and beside the table.
+    expected = [0.08, 0.01, np.hypot(0.2, 0.08), -0.01, np.hypot(0.2, 0.28)]
+    assert np.allclose(d, expected, atol=2e-3)
+
+
+def test_gradient_matches_finite_differences(sdf, rng) -> None:
+    grid, *_ = sdf
+    p = rng.uniform([-0.3, -0.5, 0.05], [1.1, 0.5, 0.95], size=(300, 3))
+    _, g = grid.query(p)
+    eps = 1e-6
+    fd = np.stack(
+        [(grid.query(p + eps * e)[0] - grid.query(p - eps * e)[0]) / (2 * eps) for e in np.eye(3)],
+        axis=-1,
+    )
+    assert np.allclose(g, fd, atol=1e-6)
+
+
+def test_grid_is_cached_on_disk(sdf, monkeypatch) -> None:
+    grid, m, geoms, cache = sdf
+    import mjcost.sdf as mod
+
+    monkeypatch.setattr(mod, "_signed_distance", lambda *a, **k: pytest.fail("recomputed"))
+    again = build_static_sdf(
+        m, geoms, [-0.4, -0.6, 0.0], [1.2, 0.6, 1.0], spacing=0.04, cache_dir=cache
+    )
+    assert np.array_equal(again.values, grid.values)
