@@ -1,0 +1,196 @@
+"""A planning scenario: which recording, which costmap, which arm, where everything stands.
+
+A :class:`Scenario` is small, frozen and JSON-serialisable, so a plan directory can record
+exactly what was planned and ``mjcost render`` / ``mjcost run`` can rebuild the same world:
+the recording's roles (demonstrator r, partner h), the scene with the costmap sphere(s) on h's
+hand, the arm standing where r stood, and the planner's time grid over the clip.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from irl.recording import Recording
+from mjcost.errors import InvalidParameterError
+from mjcost.replay import HumanReplay, Placement
+from mjcost.scene import ArmConfig, Scene, build_scene
+
+__all__ = ["Scenario", "World", "load_recording", "DEFAULT_BASE_HEIGHT_OFFSET"]
+
+#: Lowers the arm base so its shoulder joint (joint2, 0.333 m above the Panda's base) sits at
+#: the demonstrator's shoulder height: r's hand path then lies inside the arm's reach.
+DEFAULT_BASE_HEIGHT_OFFSET = -0.333
+
+
+def load_recording(path: str | Path) -> Recording:
+    """Read a motion-capture recording by file type (NTU ``.skeleton`` files)."""
+    from irl.ntu import read_skeleton
+
+    p = Path(path)
+    if not p.exists():
+        raise InvalidParameterError(f"recording {p} does not exist")
+    return read_skeleton(p)
+
+
+@dataclasses.dataclass(frozen=True)
+class Scenario:
+    """What to plan around.
+
+    Attributes:
+        recording: Path of the recording file.
+        radii: Task name -> costmap sphere radius [m]; ``active`` selects the planned one.
+        active: The active task (default: the first of ``radii``).
+        robot_body: Body index of the demonstrator r (None: chosen by motion, see
+            :func:`irl.demos.two_person_demo`).
+        human_body: Body index of the partner h (None: the other actor).
+        ee_joint: r's end-effector joint name.
+        arm_path: MJCF of a user arm (None: the built-in 7-DOF arm).
+        ee_site: End-effector site of a user arm.
+        arm_joints: Joint names of a user arm.
+        n_waypoints: Waypoints of the time grid.
+        base_height_offset: [m] added to the pedestal height (see
+            :data:`DEFAULT_BASE_HEIGHT_OFFSET`).
+    """
+
+    recording: str
+    radii: tuple[tuple[str, float], ...] = (("default", 0.5),)
+    active: str | None = None
+    robot_body: int | None = None
+    human_body: int | None = None
+    ee_joint: str = "HandRight"
+    arm_path: str | None = None
+    ee_site: str | None = None
+    arm_joints: tuple[str, ...] | None = None
+    n_waypoints: int = 64
+    base_height_offset: float = DEFAULT_BASE_HEIGHT_OFFSET
+
+    def __post_init__(self) -> None:
+        radii = self.radii
+        if isinstance(radii, Mapping):
+            radii = tuple(radii.items())
+        radii = tuple((str(k), float(v)) for k, v in radii)
+        object.__setattr__(self, "radii", radii)
+        if not radii:
+            raise InvalidParameterError("a scenario needs at least one costmap radius")
+        for task, r in radii:
+            if not (np.isfinite(r) and r > 0):
+                raise InvalidParameterError(f"radius of task {task!r} must be > 0 [m], got {r}")
+        names = [k for k, _ in radii]
+        if self.active is not None and self.active not in names:
+            raise InvalidParameterError(
+                f"active task {self.active!r} is not among the radii; valid choices: "
+                + ", ".join(names)
+            )
+        if self.n_waypoints < 3:
+            raise InvalidParameterError(f"n_waypoints must be >= 3, got {self.n_waypoints}")
+        if self.arm_path is not None and (self.ee_site is None or not self.arm_joints):
+            raise InvalidParameterError(
+                "a user arm (arm_path) needs ee_site and arm_joints: the end-effector site and "
+                "the names of the joints to plan for"
+            )
+        if self.arm_joints is not None:
+            object.__setattr__(self, "arm_joints", tuple(self.arm_joints))
+
+    @property
+    def active_task(self) -> str:
+        """The planned task."""
+        return self.active if self.active is not None else self.radii[0][0]
+
+    @property
+    def radius(self) -> float:
+        """[m] the active task's radius."""
+        return dict(self.radii)[self.active_task]
+
+    def arm_config(self) -> ArmConfig | None:
+        """The user arm, or None for the built-in one."""
+        if self.arm_path is None:
+            return None
+        return ArmConfig(path=Path(self.arm_path), ee_site=self.ee_site, joints=self.arm_joints)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form (see :meth:`from_dict`)."""
+        d = dataclasses.asdict(self)
+        d["radii"] = dict(self.radii)
+        d["arm_joints"] = None if self.arm_joints is None else list(self.arm_joints)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> Scenario:
+        """Inverse of :meth:`to_dict`; unknown keys are an error that lists the valid ones."""
+        valid = {f.name for f in dataclasses.fields(cls)}
+        unknown = set(d) - valid
+        if unknown:
+            raise InvalidParameterError(
+                f"unknown scenario keys {sorted(unknown)}; valid keys: {', '.join(sorted(valid))}"
+            )
+        kw = dict(d)
+        if isinstance(kw.get("radii"), Mapping):
+            kw["radii"] = tuple(kw["radii"].items())
+        if kw.get("arm_joints") is not None:
+            kw["arm_joints"] = tuple(kw["arm_joints"])
+        return cls(**kw)
+
+    def save(self, path: str | Path) -> Path:
+        """Write ``scenario.json`` atomically."""
+        from irl.io import atomic_write_json
+
+        return atomic_write_json(path, self.to_dict())
+
+    @classmethod
+    def load(cls, path: str | Path) -> Scenario:
+        """Read a scenario file written by :meth:`save`."""
+        p = Path(path)
+        try:
+            data = json.loads(p.read_text())
+        except FileNotFoundError as exc:
+            raise InvalidParameterError(f"scenario file {p} does not exist") from exc
+        except json.JSONDecodeError as exc:
+            raise InvalidParameterError(f"{p}:{exc.lineno}: not valid JSON ({exc.msg})") from exc
+        return cls.from_dict(data)
+
+    def build(self, recording: Recording | None = None) -> World:
+        """Read the recording (unless given), assign roles, place it, build the scene."""
+        from irl.demos import two_person_demo
+
+        rec = load_recording(self.recording) if recording is None else recording
+        demo = two_person_demo(rec, ee_joint=self.ee_joint, robot=self.robot_body)
+        human = demo.human_body if self.human_body is None else int(self.human_body)
+        robot = demo.robot_body
+        placement = Placement.default(rec, human, robot, base_height_offset=self.base_height_offset)
+        replay = HumanReplay(rec, human, robot, placement, ee_joint=self.ee_joint)
+        scene = build_scene(
+            dict(self.radii), active=self.active_task, arm=self.arm_config(), placement=placement
+        )
+        times = replay.time_grid(self.n_waypoints)
+        return World(scenario=self, recording=rec, replay=replay, scene=scene, times=times)
+
+
+@dataclasses.dataclass(eq=False)
+class World:
+    """A built scenario: the recording, its replay, the compiled scene and the time grid.
+
+    Attributes:
+        scenario: What was built.
+        recording: The parsed recording.
+        replay: h (and r) placed in the world.
+        scene: The compiled scene (the active costmap sphere on h's hand).
+        times: (n,) [s] the planner's time grid.
+    """
+
+    scenario: Scenario
+    recording: Recording
+    replay: HumanReplay
+    scene: Scene
+    times: np.ndarray
+
+    def problem(self, **kwargs: Any):
+        """A :class:`mjcost.planner.PlanningProblem` on this world (keywords passed on)."""
+        from mjcost.planner import PlanningProblem
+
+        return PlanningProblem(self.scene, self.replay, self.times, **kwargs)
