@@ -77,7 +77,8 @@ class ChompConfig:
         v_ref: [m/s] speed floor of the arc-length weight.
         max_step: [rad] largest change of any joint in one iteration.
         max_iter: Iteration cap.
-        extra_iter_after_free: Iterations to continue once no point penetrates (MoveIt: 5).
+        extra_iter_after_free: Iterations to continue (smoothing) once no point penetrates; the
+            run also stops earlier when the cost has converged.
         rel_tol: Stop when an accepted step lowers the cost by less than this fraction.
         grow: Step-scale factor after an accepted step.
         shrink: Step-scale factor after a rejected step.
@@ -93,7 +94,7 @@ class ChompConfig:
     v_ref: float = 0.1
     max_step: float = 0.1
     max_iter: int = 200
-    extra_iter_after_free: int = 5
+    extra_iter_after_free: int = 10
     rel_tol: float = 1e-4
     grow: float = 1.5
     shrink: float = 0.4
@@ -365,6 +366,10 @@ def project_joint_limits(
 
 
 # --------------------------------------------------------------------------- optimizer
+# A covariant direction below this [rad per unit step] means the trajectory is stationary.
+_STATIONARY = 1e-9
+
+
 def _max_penetration(ev: Evaluation, rows: slice = slice(None)) -> float:
     worst = 0.0
     for f in ev.fields.values():
@@ -456,7 +461,9 @@ def optimize(
     small_steps = 0
     if not np.isfinite(cost):
         status = Status.FAILED
-    for it in range(1, config.max_iter + 1 if np.isfinite(cost) else 1):
+    elif float(np.max(np.abs(direction), initial=0.0)) < _STATIONARY:
+        status = Status.CONVERGED  # already optimal (e.g. a straight line with nothing near)
+    for it in range(1, config.max_iter + 1 if status is Status.MAX_ITER else 1):
         step = alpha * direction
         cap = np.max(np.abs(step), axis=0)  # per joint
         scale = np.where(cap > config.max_step, config.max_step / np.maximum(cap, 1e-300), 1.0)

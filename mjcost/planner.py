@@ -21,6 +21,7 @@ import time
 import mujoco
 import numpy as np
 import numpy.typing as npt
+import scipy.ndimage
 
 from mjcost.chomp import ChompConfig, ChompResult, Evaluation, FieldDistances, Status, optimize
 from mjcost.distance import ArmDistance
@@ -285,15 +286,20 @@ class PlanningProblem:
         *,
         goal_target: npt.ArrayLike | None = None,
         blend: float = 0.25,
+        smooth_s: float = 0.1,
     ) -> np.ndarray:
         """(n, d) IK of r's recorded hand path, blended from the start and into the goal.
 
         The path starts where the arm's end effector is at ``q_start`` (the demonstrator's hand
         hung somewhere else) and merges into r's path over the first ``blend`` fraction of the
         waypoints; over the last ``blend`` it merges into ``goal_target`` (the possibly
-        projected goal). The endpoints are exactly ``q_start`` and ``q_goal``.
+        projected goal). The endpoints are exactly ``q_start`` and ``q_goal``. The recorded
+        path is low-pass filtered first (Gaussian, ``smooth_s`` [s] standard deviation).
         """
         path = self.replay.robot_hand_path(self.times)  # (n, 3)
+        if smooth_s > 0:  # Kinect jitter would otherwise become joint jerk through the IK
+            sigma = smooth_s / self.dt
+            path = scipy.ndimage.gaussian_filter1d(path, sigma, axis=0, mode="nearest")
         ee0 = self.ee_positions(q_start)[0]
         s = np.linspace(0.0, 1.0, self.n)
         ramp = _smoothstep(np.clip(s / blend, 0, 1))[:, None]  # 0 -> 1 over the first part

@@ -115,7 +115,7 @@ def test_straight_line_is_kept_with_nothing_nearby() -> None:
         Q0, _evaluator(np.array([5.0, 5.0, 0.0]), 0.1), 0.1, -np.pi * np.ones(3), np.pi * np.ones(3)
     )
     assert np.abs(res.trajectory - Q0).max() < 1e-9
-    assert res.status is Status.COLLISION_FREE
+    assert res.status is Status.CONVERGED and res.collision_free and res.iterations == 0
 
 
 def test_obstacle_across_the_line_is_cleared_with_endpoints_fixed() -> None:
