@@ -312,6 +312,18 @@ class PlanningProblem:
         Q[-1] = np.asarray(q_goal, float)
         return np.clip(Q, self.lower, self.upper)
 
+    def _smooth_noise(self, rng: np.random.Generator, sigma: float) -> np.ndarray:
+        """(n, d) smooth random perturbation, zero at the endpoints: N(0, A⁻¹) scaled to sigma."""
+        from mjcost.chomp import smoothness_matrix
+
+        A, _ = smoothness_matrix(self.n, self.dt)
+        L = np.linalg.cholesky(np.linalg.inv(A))
+        z = L @ rng.standard_normal((self.n - 2, len(self.lower)))
+        z *= sigma / max(float(np.abs(z).max()), 1e-12)
+        out = np.zeros((self.n, len(self.lower)))
+        out[1:-1] = z
+        return out
+
     # ------------------------------------------------------------------ planning
     def optimize(self, Q0: npt.ArrayLike, config: ChompConfig | None = None) -> ChompResult:
         """Run CHOMP from ``Q0`` (its endpoints stay fixed)."""
@@ -327,6 +339,9 @@ class PlanningProblem:
         init: str = "retarget",
         goal_policy: str = "project",
         config: ChompConfig | None = None,
+        rng: np.random.Generator | None = None,
+        n_restarts: int = 3,
+        restart_sigma: float = 0.3,
     ) -> PlanOutcome:
         """The whole pipeline: start, goal, initial trajectory, CHOMP, metrics.
 
@@ -340,6 +355,10 @@ class PlanningProblem:
             init: ``"retarget"`` or ``"line"``.
             goal_policy: ``"project"`` or ``"keep"`` for a goal inside the costmap.
             config: CHOMP parameters.
+            rng: Enables up to ``n_restarts`` perturbed restarts when CHOMP ends inside the
+                costmap; the same generator state gives the same trajectory.
+            n_restarts: Restart budget.
+            restart_sigma: [rad] scale of the restart perturbation.
         """
         if init not in INITS:
             raise InvalidParameterError(f"unknown init {init!r}; valid choices: {', '.join(INITS)}")
@@ -363,7 +382,20 @@ class PlanningProblem:
         else:
             Q0 = self.line(qs, goal.q)
         init_seconds = time.perf_counter() - t0
+        config = ChompConfig() if config is None else config
         result = self.optimize(Q0, config)
+        restarts = 0
+        if rng is not None:
+            # CHOMP is a local method: from a trajectory stuck in the costmap, retry from smooth
+            # random perturbations of the start (noise ~ N(0, sigma^2 A^-1), as CHOMP's HMC).
+            stuck = result.status not in (Status.START_IN_COSTMAP, Status.GOAL_IN_COSTMAP)
+            while stuck and not result.collision_free and restarts < n_restarts:
+                restarts += 1
+                trial = self.optimize(Q0 + self._smooth_noise(rng, restart_sigma), config)
+                elapsed = result.seconds + trial.seconds
+                if trial.max_penetration < result.max_penetration:
+                    result = trial
+                result = dataclasses.replace(result, seconds=elapsed)
         metrics = {
             "initial": trajectory_metrics(self, Q0),
             "optimized": trajectory_metrics(self, result.trajectory),
@@ -380,6 +412,7 @@ class PlanningProblem:
             plan_time_s=result.seconds,
             iterations=result.iterations,
             evaluations=result.evaluations,
+            restarts=restarts,
         )
         return PlanOutcome(
             times=self.times,
