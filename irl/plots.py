@@ -19,7 +19,7 @@ from irl.grid import FeatureGrid  # noqa: E402
 from irl.io import atomic_path  # noqa: E402
 from irl.optimize import IterLog  # noqa: E402
 
-__all__ = ["plot_feature_map", "save_feature_map", "save_training_curves"]
+__all__ = ["plot_feature_map", "save_feature_map", "save_training_curves", "save_task_figures"]
 
 
 def plot_feature_map(
@@ -93,3 +93,66 @@ def save_training_curves(
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png")
     plt.close(fig)
+
+
+def save_task_figures(out_dir: str | os.PathLike[str], key: str, name: str, task) -> dict[str, str]:
+    """The paper's Fig. 4 panels for one learned task: density, reward, ∂R̂/∂φ1, training curve.
+
+    Args:
+        out_dir: Directory for the PNGs (``<key>_density.png`` ...).
+        key: Task key, e.g. ``"A107"``.
+        name: Task name for the titles.
+        task: An :class:`irl.learn.TaskRadius`.
+
+    Returns:
+        Figure kind -> file name.
+    """
+    from pathlib import Path
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    g = task.grid
+    emp = task.fit.problem.empirical
+    r = task.radius_m
+    lo, hi = task.ci_m
+    ci = "" if not np.isfinite(lo) else f", 95 % CI [{lo:.2f}, {hi:.2f}] m"
+    files = {
+        "density": f"{key}_density.png",
+        "reward": f"{key}_reward.png",
+        "gradient": f"{key}_gradient.png",
+        "training": f"{key}_training.png",
+    }
+    density = np.where(emp > 0, emp, np.nan)
+    save_feature_map(
+        out / files["density"],
+        np.log10(density),
+        g,
+        cmap="magma",
+        title=f"{key} {name}: trajectory density",
+        label="log10 visits per demo",
+    )
+    save_feature_map(
+        out / files["reward"],
+        task.fit.reward,
+        g,
+        radius=r,
+        title=f"{key}: learned reward (radius {r:.2f} m{ci})",
+        label="reward",
+    )
+    grad = np.where(task.estimate.rows[:, None], task.estimate.gradient, np.nan)
+    save_feature_map(
+        out / files["gradient"],
+        grad,
+        g,
+        cmap="coolwarm",
+        symmetric=True,
+        radius=r,
+        title=f"{key}: ∂R̂/∂φ1 (threshold {task.config.threshold:g}/m)",
+        label="reward per metre",
+    )
+    save_training_curves(
+        out / files["training"],
+        {key: task.fit.optimization.log},
+        title=f"{key} {name}: training curve",
+    )
+    return files
