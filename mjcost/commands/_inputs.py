@@ -1,0 +1,154 @@
+"""Inputs shared by ``mjcost render`` and ``mjcost validate``: a plan directory or a trajectory.
+
+``--plan-dir DIR`` (written by ``mjcost plan``) gives the scenario, the optimized and the initial
+trajectory and the planner's metrics. ``--trajectory FILE --recording FILE --radius R`` gives a
+bare trajectory: an ``.npz`` with ``q`` (n, d) [rad] and optionally ``t`` (n,) [s] (default: the
+recording's planning grid with n waypoints) and ``q_init`` (n, d) [rad].
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+from pathlib import Path
+from typing import Any
+
+__all__ = ["Inputs", "add_input_arguments", "load_inputs"]
+
+
+def add_input_arguments(p: argparse.ArgumentParser) -> None:
+    """Add the plan-directory / trajectory-file options."""
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("--plan-dir", type=Path, help="plan directory written by `mjcost plan`")
+    src.add_argument(
+        "--trajectory",
+        type=Path,
+        help="trajectory .npz: q (n, d) [rad], optional t (n,) [s] and q_init (n, d)",
+    )
+    p.add_argument("--recording", type=Path, help="recording (.skeleton) of --trajectory")
+    p.add_argument("--radius", type=float, help="costmap sphere radius [m] of --trajectory")
+    p.add_argument("--robot-body", type=int, help="body index of the demonstrator (default: auto)")
+    p.add_argument("--robot", type=Path, help="MJCF of your own arm (default: built-in 7-DOF)")
+    p.add_argument("--ee-site", help="end-effector site of --robot")
+    p.add_argument("--joints", nargs="+", help="arm joint names of --robot")
+
+
+@dataclasses.dataclass(eq=False)
+class Inputs:
+    """What the commands work on.
+
+    Attributes:
+        problem: The planning problem rebuilt from the scenario on the trajectory's grid.
+        trajectories: Label -> (n, d) [rad] waypoints: ``initial`` (when known) first, then
+            ``optimized`` (plan directory) or ``trajectory`` (file).
+        main: Label of the trajectory that was planned/given.
+        scenario: The scenario.
+        metrics: The plan directory's metrics.json (None for a file).
+        source: Where the trajectories came from.
+    """
+
+    problem: Any
+    trajectories: dict[str, Any]
+    main: str
+    scenario: Any
+    metrics: dict[str, Any] | None
+    source: Path
+
+
+def _recording_path(recorded: str, plan_dir: Path) -> str:
+    """The scenario's recording, also looked up relative to the plan directory."""
+    p = Path(recorded)
+    if p.exists() or p.is_absolute():
+        return str(p)
+    beside = plan_dir / p
+    return str(beside) if beside.exists() else str(p)
+
+
+def load_inputs(args: argparse.Namespace) -> Inputs:
+    """Build the problem and collect the trajectories (imports MuJoCo).
+
+    Raises:
+        InvalidParameterError: Missing or inconsistent options and files (named).
+    """
+    import numpy as np
+
+    from mjcost.errors import InvalidParameterError
+    from mjcost.plan_io import read_plan_dir
+    from mjcost.planner import PlanningProblem
+    from mjcost.scenario import Scenario
+
+    if args.plan_dir is not None:
+        extra = [
+            f"--{n.replace('_', '-')}"
+            for n in ("recording", "radius", "robot", "ee_site", "joints")
+            if getattr(args, n) is not None
+        ]
+        if extra:
+            raise InvalidParameterError(
+                f"{', '.join(extra)} belong to --trajectory; --plan-dir takes them from "
+                f"{args.plan_dir / 'scenario.json'}"
+            )
+        files = read_plan_dir(args.plan_dir)
+        scenario = dataclasses.replace(
+            files.scenario, recording=_recording_path(files.scenario.recording, args.plan_dir)
+        )
+        world = scenario.build()
+        problem = PlanningProblem(world.scene, world.replay, files.times)
+        return Inputs(
+            problem=problem,
+            trajectories={"initial": files.initial, "optimized": files.optimized},
+            main="optimized",
+            scenario=scenario,
+            metrics=files.metrics,
+            source=files.directory,
+        )
+
+    if args.recording is None or args.radius is None:
+        raise InvalidParameterError("--trajectory needs --recording FILE and --radius R [m]")
+    if args.robot is not None and (args.ee_site is None or not args.joints):
+        raise InvalidParameterError("--robot needs --ee-site NAME and --joints J1 J2 ...")
+    path = Path(args.trajectory)
+    try:
+        with np.load(path) as z:
+            data = {k: np.asarray(z[k], dtype=float) for k in z.files}
+    except FileNotFoundError as exc:
+        raise InvalidParameterError(f"trajectory file {path} does not exist") from exc
+    except (ValueError, OSError) as exc:
+        raise InvalidParameterError(f"{path} is not an .npz trajectory file: {exc}") from exc
+    if "q" not in data:
+        raise InvalidParameterError(
+            f"{path} has no array 'q' (n, d) [rad]; arrays found: {', '.join(data) or '(none)'}"
+        )
+    q = data["q"]
+    if q.ndim != 2 or q.shape[0] < 3:
+        raise InvalidParameterError(f"{path}: q must be (n, d) with n >= 3, got {q.shape}")
+    scenario = Scenario(
+        recording=str(args.recording),
+        radii=(("default", float(args.radius)),),
+        robot_body=args.robot_body,
+        arm_path=None if args.robot is None else str(args.robot),
+        ee_site=args.ee_site,
+        arm_joints=None if args.joints is None else tuple(args.joints),
+        n_waypoints=int(q.shape[0]),
+    )
+    world = scenario.build()
+    times = data.get("t", world.times)
+    if times.shape != (q.shape[0],):
+        raise InvalidParameterError(f"{path}: t {times.shape} and q {q.shape} disagree")
+    trajectories = {}
+    if "q_init" in data:
+        if data["q_init"].shape != q.shape:
+            raise InvalidParameterError(
+                f"{path}: q_init {data['q_init'].shape} and q {q.shape} disagree"
+            )
+        trajectories["initial"] = data["q_init"]
+    trajectories["trajectory"] = q
+    problem = PlanningProblem(world.scene, world.replay, times)
+    return Inputs(
+        problem=problem,
+        trajectories=trajectories,
+        main="trajectory",
+        scenario=scenario,
+        metrics=None,
+        source=path,
+    )

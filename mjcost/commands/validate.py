@@ -1,0 +1,81 @@
+"""``mjcost validate``: simulate planned trajectories and write validation.json and plots."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from mjcost.commands._inputs import add_input_arguments
+
+__all__ = ["register", "run"]
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``validate`` subcommand."""
+    p = sub.add_parser(
+        "validate",
+        help="simulate a planned trajectory and measure clearance, contact force, tracking",
+        description=(
+            "Play trajectories on the position-controlled arm with mj_step while the person is "
+            "replayed through mocap and the costmap sphere is a soft contact. Records clearance "
+            "(planned and simulated), penetration, contact force with the sphere, tracking "
+            "error, the clearance to the paper's cylinder baseline, and the per-frame cost of "
+            "the sphere vs the cylinder query. With --plan-dir both the initial and the "
+            "optimized trajectory are validated. Writes validation.json, clearance.png, "
+            "contact_force.png and query_cost.png to --out."
+        ),
+    )
+    add_input_arguments(p)
+    p.add_argument("--out", type=Path, default=Path("validation"), help="output directory")
+    p.add_argument(
+        "--tolerance", type=float, default=0.005, help="penetration tolerance [m] (default 0.005)"
+    )
+    p.add_argument("--interpolation", choices=("cubic", "linear"), default="cubic")
+    p.add_argument(
+        "--mode",
+        choices=("auto", "dynamic", "kinematic"),
+        default="auto",
+        help="dynamic: mj_step with the position servos; kinematic: qpos = plan",
+    )
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Validate and write the report."""
+    from mjcost.commands._inputs import load_inputs
+    from mjcost.validate import ValidationConfig, validate_trajectories, write_validation
+
+    config = ValidationConfig(
+        interpolation=args.interpolation, penetration_tolerance=args.tolerance, mode=args.mode
+    )
+    inputs = load_inputs(args)
+    results = validate_trajectories(inputs.problem, inputs.trajectories, config)
+    files = write_validation(args.out, inputs.problem, results)
+    print(
+        f"{'':10s} {'planner':>9s} {'planned':>9s} {'simulated':>10s} {'penetr.':>8s} "
+        f"{'force':>8s} {'tracking':>9s} {'cylinder':>9s}\n"
+        f"{'':10s} {'min clr':>9s} {'min clr':>9s} {'min clr':>10s} {'max':>8s} {'max':>8s} "
+        f"{'max err':>9s} {'min clr':>9s}"
+    )
+    for label, r in results.items():
+        s = r.summary
+        ok = "ok" if s["within_tolerance"] else "FAIL"
+        print(
+            f"{label:10s} {s['waypoint_min_clearance_m']:+8.3f}m {s['kinematic_min_clearance_m']:+8.3f}m "
+            f"{s['simulated_min_clearance_m']:+9.3f}m {s['simulated_max_penetration_m'] * 1000:6.1f}mm "
+            f"{s['max_contact_force_n']:7.1f}N {s['max_tracking_error_rad'] * 1000:6.1f}mrad "
+            f"{s['cylinder_min_clearance_m']:+8.3f}m  {ok}"
+        )
+        if r.note:
+            print(f"  note: {r.note}")
+    cost = {
+        k: v["median"]
+        for k, v in next(iter(results.values())).summary["query_us_per_frame"].items()
+    }
+    print(
+        f"costmap query per frame: sphere {cost['sphere_points']:.1f} us, cylinder "
+        f"{cost['cylinder_points']:.1f} us on body points; sphere {cost['sphere_geoms']:.1f} us, "
+        f"cylinder {cost['cylinder_geoms']:.1f} us with mj_geomDistance"
+    )
+    print("wrote " + ", ".join(str(p) for p in files.values()))
+    return 0
