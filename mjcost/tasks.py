@@ -1,0 +1,451 @@
+"""Task files: a new task (learn a radius, plan, validate, render) scripted in one small file.
+
+A task file is TOML. Every section and key is optional except ``[task] name`` and a data
+source (``actions`` with ``data_dir``, or ``recordings``), or a fixed ``[costmap] radius`` with
+``recordings``. Paths are relative to the task file. The defaults live in one place, the
+dataclasses below, and ``mjcost run --show-defaults`` prints them::
+
+    [task]
+    name = "wield knife"          # label of the task in reports
+    actions = [107]               # NTU action ids whose recordings demonstrate it
+    data_dir = "data"             # where the .skeleton files are (searched recursively)
+    recordings = []               # or: explicit recording files (used for learning and planning)
+
+    [features]
+    z = 0.05                      # discretization of phi0, phi1 [m]
+    ee_joint = "HandRight"        # end-effector joint of both people
+
+    [irl]
+    threshold = 20.0              # eq. 4 threshold on dR/dphi1 [reward/m]
+    max_iter = 300                # ME-IRL iterations
+    bootstrap = 30                # resamples for the 95 % interval (0: none)
+
+    [costmap]
+    radius = 0.5                  # optional: use this radius [m] instead of learning one
+
+    [robot]
+    model = "builtin"             # or the path of your arm's MJCF
+    ee_site = "ee"                # end-effector site (your arm: required)
+    joints = []                   # arm joint names (your arm: required)
+    start = "home"                # or a list of joint values [rad]
+    goal = "demonstrator"         # r's terminal hand; or {xyz = [x, y, z]} / {q = [...]}
+
+    [human]
+    placement = "demonstrator"    # the robot takes the demonstrator's place
+    base_height_offset = -0.333   # [m] added to the pedestal (shoulder joint at r's shoulder)
+
+    [planner]
+    waypoints = 64
+    init = "retarget"             # or "line"
+    goal_policy = "project"       # or "keep"
+    recordings = 2                # how many recordings to plan around (sorted by name)
+    smoothness_weight = 1.0
+    costmap_weight = 100.0
+    static_weight = 100.0
+    clearance = 0.03              # CHOMP epsilon [m]
+    max_iter = 200
+
+    [render]
+    enabled = true
+    camera = "front"              # front, side or top
+    size = [640, 480]
+    fps = 30
+    side_by_side = true           # initial and optimized in one frame
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+import types
+import typing
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from mjcost.errors import TaskFileError
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+__all__ = [
+    "TaskSection",
+    "FeaturesSection",
+    "IrlSection",
+    "CostmapSection",
+    "RobotSection",
+    "HumanSection",
+    "PlannerSection",
+    "RenderSection",
+    "Task",
+    "load_task",
+    "default_task_dict",
+]
+
+
+@dataclasses.dataclass(frozen=True)
+class TaskSection:
+    """``[task]``: what the task is and where its demonstrations are."""
+
+    name: str = ""
+    actions: tuple[int, ...] = ()
+    data_dir: str | None = None
+    recordings: tuple[str, ...] = ()
+
+
+@dataclasses.dataclass(frozen=True)
+class FeaturesSection:
+    """``[features]``: the feature space of the IRL problem."""
+
+    z: float = 0.05
+    ee_joint: str = "HandRight"
+
+
+@dataclasses.dataclass(frozen=True)
+class IrlSection:
+    """``[irl]``: learning and radius extraction."""
+
+    threshold: float = 20.0
+    max_iter: int = 300
+    bootstrap: int = 30
+    seed: int = 0
+
+
+@dataclasses.dataclass(frozen=True)
+class CostmapSection:
+    """``[costmap]``: a fixed radius instead of a learned one."""
+
+    radius: float | None = None
+
+
+@dataclasses.dataclass(frozen=True)
+class RobotSection:
+    """``[robot]``: the arm and its start and goal."""
+
+    model: str = "builtin"
+    ee_site: str = "ee"
+    joints: tuple[str, ...] = ()
+    start: str | tuple[float, ...] = "home"
+    goal: str | dict[str, tuple[float, ...]] = "demonstrator"
+
+
+@dataclasses.dataclass(frozen=True)
+class HumanSection:
+    """``[human]``: where the replayed person and the arm stand."""
+
+    placement: str = "demonstrator"
+    base_height_offset: float = -0.333
+
+
+@dataclasses.dataclass(frozen=True)
+class PlannerSection:
+    """``[planner]``: trajectory optimization."""
+
+    waypoints: int = 64
+    init: str = "retarget"
+    goal_policy: str = "project"
+    recordings: int = 2
+    smoothness_weight: float = 1.0
+    costmap_weight: float = 100.0
+    static_weight: float = 100.0
+    clearance: float = 0.03
+    max_iter: int = 200
+    seed: int = 0
+
+
+@dataclasses.dataclass(frozen=True)
+class RenderSection:
+    """``[render]``: validation videos."""
+
+    enabled: bool = True
+    camera: str = "front"
+    size: tuple[int, int] = (640, 480)
+    fps: int = 30
+    side_by_side: bool = True
+
+
+_SECTIONS: dict[str, type] = {
+    "task": TaskSection,
+    "features": FeaturesSection,
+    "irl": IrlSection,
+    "costmap": CostmapSection,
+    "robot": RobotSection,
+    "human": HumanSection,
+    "planner": PlannerSection,
+    "render": RenderSection,
+}
+
+_CHOICES: dict[tuple[str, str], tuple[str, ...]] = {
+    ("planner", "init"): ("retarget", "line"),
+    ("planner", "goal_policy"): ("project", "keep"),
+    ("render", "camera"): ("front", "side", "top"),
+    ("human", "placement"): ("demonstrator",),
+}
+
+
+@dataclasses.dataclass(frozen=True)
+class Task:
+    """A whole task: every section, plus where it was read from.
+
+    Build one from a file with :func:`load_task` or in Python with keyword sections, e.g.
+    ``Task(task=TaskSection(name="handover", actions=(56,), data_dir="data"))``.
+
+    Attributes:
+        task, features, irl, costmap, robot, human, planner, render: The sections.
+        source: The task file (relative paths resolve against its folder), if any.
+    """
+
+    task: TaskSection = TaskSection()
+    features: FeaturesSection = FeaturesSection()
+    irl: IrlSection = IrlSection()
+    costmap: CostmapSection = CostmapSection()
+    robot: RobotSection = RobotSection()
+    human: HumanSection = HumanSection()
+    planner: PlannerSection = PlannerSection()
+    render: RenderSection = RenderSection()
+    source: Path | None = None
+
+    def __post_init__(self) -> None:
+        where = str(self.source) if self.source else "<task>"
+        _validate(self, where)
+
+    @property
+    def base_dir(self) -> Path:
+        """Folder that relative paths in the task refer to."""
+        return self.source.parent if self.source is not None else Path.cwd()
+
+    def path(self, value: str) -> Path:
+        """Resolve a path written in the task."""
+        p = Path(value).expanduser()
+        return p if p.is_absolute() else (self.base_dir / p)
+
+    @property
+    def slug(self) -> str:
+        """File-system friendly task name."""
+        keep = "".join(c if c.isalnum() else "_" for c in self.task.name.lower())
+        return "_".join(filter(None, keep.split("_"))) or "task"
+
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        """The task as nested plain values (what a TOML file holds)."""
+        out: dict[str, dict[str, Any]] = {}
+        for name in _SECTIONS:
+            sec = dataclasses.asdict(getattr(self, name))
+            out[name] = {k: (list(v) if isinstance(v, tuple) else v) for k, v in sec.items()}
+        return out
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], *, source: Path | None = None) -> Task:
+        """Build from nested plain values, checking every section, key and type.
+
+        Raises:
+            TaskFileError: Unknown section or key (the message lists the valid ones), a wrong
+                type or value, or a missing file; it names the file and the key.
+        """
+        where = str(source) if source else "<task>"
+        if not isinstance(data, Mapping):
+            raise TaskFileError(f"{where}: a task must be a table of sections")
+        unknown = set(data) - set(_SECTIONS)
+        if unknown:
+            raise TaskFileError(
+                f"{where}: unknown section [{sorted(unknown)[0]}]; valid sections: "
+                + ", ".join(f"[{s}]" for s in _SECTIONS)
+            )
+        sections: dict[str, Any] = {}
+        for name, klass in _SECTIONS.items():
+            raw = data.get(name, {})
+            if not isinstance(raw, Mapping):
+                raise TaskFileError(f"{where}: [{name}] must be a table of keys, got {raw!r}")
+            sections[name] = _build_section(klass, name, raw, where)
+        return cls(**sections, source=source)
+
+
+def load_task(path: str | Path) -> Task:
+    """Read and validate a task file.
+
+    Raises:
+        TaskFileError: The file is missing, not valid TOML, or fails validation; the message
+            names the file (and line for TOML syntax errors) and the key.
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError as exc:
+        raise TaskFileError(f"task file {p} does not exist") from exc
+    except (OSError, UnicodeDecodeError) as exc:
+        raise TaskFileError(f"task file {p} cannot be read: {exc}") from exc
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise TaskFileError(f"{p}: not valid TOML: {exc}") from exc
+    return Task.from_dict(data, source=p.resolve())
+
+
+def default_task_dict() -> dict[str, dict[str, Any]]:
+    """Every key with its default value (the single place defaults are defined)."""
+    out: dict[str, dict[str, Any]] = {}
+    for name, klass in _SECTIONS.items():
+        sec = dataclasses.asdict(klass())
+        out[name] = {k: (list(v) if isinstance(v, tuple) else v) for k, v in sec.items()}
+    return out
+
+
+# --------------------------------------------------------------------------- validation
+def _type_name(tp: Any) -> str:
+    origin = typing.get_origin(tp)
+    if origin in (typing.Union, types.UnionType):
+        return " or ".join(_type_name(a) for a in typing.get_args(tp))
+    if origin is tuple:
+        args = typing.get_args(tp)
+        inner = _type_name(args[0])
+        return f"a list of {inner}s"
+    if origin is dict:
+        return "a table"
+    return {str: "a string", int: "an integer", float: "a number", bool: "true or false"}.get(
+        tp, "None" if tp is type(None) else str(tp)
+    )
+
+
+def _coerce(value: Any, tp: Any) -> Any:
+    """Convert a TOML value to the field type, or raise TypeError."""
+    origin = typing.get_origin(tp)
+    if origin in (typing.Union, types.UnionType):
+        for arg in typing.get_args(tp):
+            if arg is type(None):
+                if value is None:
+                    return None
+                continue
+            try:
+                return _coerce(value, arg)
+            except TypeError:
+                continue
+        raise TypeError
+    if origin is tuple:
+        if not isinstance(value, (list, tuple)):
+            raise TypeError
+        args = typing.get_args(tp)
+        elem = args[0]
+        if len(args) == 2 and args[1] is not Ellipsis and len(value) != 2:
+            raise TypeError
+        return tuple(_coerce(v, elem) for v in value)
+    if origin is dict:
+        if not isinstance(value, Mapping):
+            raise TypeError
+        _, vt = typing.get_args(tp)
+        return {str(k): _coerce(v, vt) for k, v in value.items()}
+    if tp is bool:
+        if not isinstance(value, bool):
+            raise TypeError
+        return value
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise TypeError
+        return value
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise TypeError
+        return float(value)
+    if tp is str:
+        if not isinstance(value, str):
+            raise TypeError
+        return value
+    raise TypeError
+
+
+def _build_section(klass: type, name: str, raw: Mapping[str, Any], where: str) -> Any:
+    fields = {f.name: f for f in dataclasses.fields(klass)}
+    hints = typing.get_type_hints(klass)
+    unknown = set(raw) - set(fields)
+    if unknown:
+        key = sorted(unknown)[0]
+        raise TaskFileError(
+            f"{where}: unknown key {name}.{key}; valid keys of [{name}]: {', '.join(fields)}"
+        )
+    kw = {}
+    for key, value in raw.items():
+        try:
+            kw[key] = _coerce(value, hints[key])
+        except TypeError:
+            raise TaskFileError(
+                f"{where}: {name}.{key} must be {_type_name(hints[key])}, got {value!r}"
+            ) from None
+    return klass(**kw)
+
+
+def _validate(task: Task, where: str) -> None:
+    t = task.task
+    if not t.name:
+        raise TaskFileError(f"{where}: task.name is required (a label for the task)")
+    for (sec, key), choices in _CHOICES.items():
+        value = getattr(getattr(task, sec), key)
+        if value not in choices:
+            raise TaskFileError(
+                f"{where}: {sec}.{key} = {value!r} is not allowed; valid choices: "
+                + ", ".join(choices)
+            )
+    for a in t.actions:
+        if not 1 <= a <= 120:
+            raise TaskFileError(f"{where}: task.actions has {a}; NTU action ids are 1..120")
+    if not t.recordings and not t.actions:
+        raise TaskFileError(
+            f"{where}: the task needs demonstrations: task.actions with task.data_dir, or "
+            "task.recordings"
+        )
+    if t.actions and not t.recordings and t.data_dir is None:
+        raise TaskFileError(f"{where}: task.actions needs task.data_dir (where the files are)")
+    if t.data_dir is not None and not task.path(t.data_dir).is_dir():
+        raise TaskFileError(f"{where}: task.data_dir {task.path(t.data_dir)} is not a directory")
+    for r in t.recordings:
+        if not task.path(r).is_file():
+            raise TaskFileError(
+                f"{where}: task.recordings lists {task.path(r)}, which does not exist"
+            )
+    positive = [
+        ("features", "z"),
+        ("irl", "threshold"),
+        ("planner", "clearance"),
+    ]
+    for sec, key in positive:
+        v = getattr(getattr(task, sec), key)
+        if not v > 0:
+            raise TaskFileError(f"{where}: {sec}.{key} must be > 0, got {v}")
+    if task.costmap.radius is not None and not task.costmap.radius > 0:
+        raise TaskFileError(f"{where}: costmap.radius must be > 0 [m], got {task.costmap.radius}")
+    for sec, key, low in (
+        ("irl", "max_iter", 1),
+        ("irl", "bootstrap", 0),
+        ("planner", "waypoints", 3),
+        ("planner", "recordings", 0),
+        ("planner", "max_iter", 1),
+        ("render", "fps", 1),
+    ):
+        v = getattr(getattr(task, sec), key)
+        if v < low:
+            raise TaskFileError(f"{where}: {sec}.{key} must be >= {low}, got {v}")
+    for key in ("smoothness_weight", "costmap_weight", "static_weight"):
+        if getattr(task.planner, key) < 0:
+            raise TaskFileError(f"{where}: planner.{key} must be >= 0")
+    if min(task.render.size) < 16:
+        raise TaskFileError(f"{where}: render.size must be [width, height] >= 16 pixels")
+    r = task.robot
+    if r.model != "builtin":
+        if not task.path(r.model).is_file():
+            raise TaskFileError(f"{where}: robot.model {task.path(r.model)} does not exist")
+        if not r.joints:
+            raise TaskFileError(f"{where}: robot.joints must name the arm joints of {r.model}")
+    if isinstance(r.start, str) and r.start != "home":
+        raise TaskFileError(f'{where}: robot.start must be "home" or a list of joint values [rad]')
+    if isinstance(r.goal, str):
+        if r.goal != "demonstrator":
+            raise TaskFileError(
+                f'{where}: robot.goal must be "demonstrator", {{xyz = [x, y, z]}} or {{q = [...]}}'
+            )
+    else:
+        if set(r.goal) not in ({"xyz"}, {"q"}):
+            raise TaskFileError(
+                f"{where}: robot.goal must be a table with exactly one of xyz, q; got "
+                f"{sorted(r.goal)}"
+            )
+        if "xyz" in r.goal and len(r.goal["xyz"]) != 3:
+            raise TaskFileError(f"{where}: robot.goal.xyz must have 3 numbers [m]")
