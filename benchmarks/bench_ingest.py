@@ -1,0 +1,132 @@
+"""Benchmark: NTU .skeleton parse throughput of irl.ntu against a line-by-line reader.
+
+The baseline is a straightforward reader in the style of st-gcn's
+``tools/utils/ntu_read_skeleton.py`` (Python loops, ``float()`` per value, a dict per body and
+per joint), timed in the same run on the same synthetic corpus. Also times
+:func:`irl.ntu.load_corpus` with two worker processes (cold cache) and from a warm cache.
+
+Run: ``.venv/bin/python benchmarks/bench_ingest.py [--files 40] [--repeat 3]``. Target: the
+vectorised parser is at least 5x faster than the baseline.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from irl.ntu import load_corpus, read_skeleton
+from irl.synth import write_synthetic_corpus
+
+
+def baseline_read_skeleton(file: str | Path) -> dict:
+    """st-gcn-style reader: one dict per frame, body and joint, float() per value."""
+    with open(file) as f:
+        skeleton_sequence: dict = {"numFrame": int(f.readline()), "frameInfo": []}
+        for _t in range(skeleton_sequence["numFrame"]):
+            frame_info: dict = {"numBody": int(f.readline()), "bodyInfo": []}
+            for _m in range(frame_info["numBody"]):
+                body_info_key = [
+                    "bodyID", "clipedEdges", "handLeftConfidence", "handLeftState",
+                    "handRightConfidence", "handRightState", "isResticted", "leanX", "leanY",
+                    "trackingState",
+                ]  # fmt: skip
+                body_info = {
+                    k: float(v) for k, v in zip(body_info_key, f.readline().split(), strict=False)
+                }
+                body_info["numJoint"] = int(f.readline())
+                body_info["jointInfo"] = []
+                for _v in range(body_info["numJoint"]):
+                    joint_info_key = [
+                        "x", "y", "z", "depthX", "depthY", "colorX", "colorY", "orientationW",
+                        "orientationX", "orientationY", "orientationZ", "trackingState",
+                    ]  # fmt: skip
+                    joint_info = {
+                        k: float(v)
+                        for k, v in zip(joint_info_key, f.readline().split(), strict=False)
+                    }
+                    body_info["jointInfo"].append(joint_info)
+                frame_info["bodyInfo"].append(body_info)
+            skeleton_sequence["frameInfo"].append(frame_info)
+    return skeleton_sequence
+
+
+def baseline_read_xyz(file: str | Path, max_body: int = 2, num_joint: int = 25) -> np.ndarray:
+    """st-gcn's read_xyz on top of the baseline reader: (3, T, 25, M) array, first M bodies."""
+    seq_info = baseline_read_skeleton(file)
+    data = np.zeros((3, seq_info["numFrame"], num_joint, max_body))
+    for n, f in enumerate(seq_info["frameInfo"]):
+        for m, b in enumerate(f["bodyInfo"]):
+            for j, v in enumerate(b["jointInfo"]):
+                if m < max_body and j < num_joint:
+                    data[:, n, j, m] = [v["x"], v["y"], v["z"]]
+    return data
+
+
+def _best_interleaved(fns: list, files: list[Path], repeat: int) -> list[float]:
+    """Best-of-``repeat`` wall time of each reader over all files, alternating the readers
+    within each round so that load from other processes affects them alike."""
+    best = [float("inf")] * len(fns)
+    for _ in range(repeat):
+        for i, fn in enumerate(fns):
+            t0 = time.perf_counter()
+            for f in files:
+                fn(f)
+            best[i] = min(best[i], time.perf_counter() - t0)
+    return best
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--files", type=int, default=40)
+    ap.add_argument("--repeat", type=int, default=5)
+    args = ap.parse_args()
+
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp_path = Path(tmp)
+        files = write_synthetic_corpus(
+            tmp_path / "corpus", {107: 0.5, 113: 0.2}, n_demos=max(1, args.files // 2),
+            rng=np.random.default_rng(0),
+        )  # fmt: skip
+        mb = sum(f.stat().st_size for f in files) / 1e6
+        for f in files:  # warm the OS page cache so both readers see the same I/O
+            f.read_bytes()
+        # Sanity: both readers agree on the coordinates of the first-listed body per frame.
+        rec, ref = read_skeleton(files[0]), baseline_read_xyz(files[0])
+        for n in range(rec.n_frames):
+            (b,) = (
+                np.flatnonzero(rec.extra["body_slot"][n] == 0) if rec.present[n].any() else (None,)
+            )
+            if b is not None:
+                assert np.allclose(rec.xyz[n, b], ref[:, n, :, 0].T), "readers disagree"
+
+        t_fast, t_base, t_base_xyz = _best_interleaved(
+            [read_skeleton, baseline_read_skeleton, baseline_read_xyz], files, args.repeat
+        )
+        print(f"corpus: {len(files)} files, {mb:.1f} MB (synthetic, 2-3 bodies, CRLF)")
+        print(f"irl.ntu.read_skeleton          {mb / t_fast:7.1f} MB/s  ({t_fast * 1e3 / len(files):6.2f} ms/file)")  # fmt: skip
+        print(f"baseline read_skeleton (dicts) {mb / t_base:7.1f} MB/s  ({t_base * 1e3 / len(files):6.2f} ms/file)")  # fmt: skip
+        print(f"baseline read_xyz (+ array)    {mb / t_base_xyz:7.1f} MB/s")
+        print(f"speed-up vs read_skeleton: {t_base / t_fast:.1f}x   vs read_xyz: {t_base_xyz / t_fast:.1f}x   (target >= 5x)")  # fmt: skip
+
+        cache = tmp_path / "cache"
+        t0 = time.perf_counter()
+        res = load_corpus(tmp_path / "corpus", jobs=2, cache_dir=cache, progress=False)
+        t_cold = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        res2 = load_corpus(tmp_path / "corpus", jobs=1, cache_dir=cache, progress=False)
+        t_warm1 = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        load_corpus(tmp_path / "corpus", jobs=2, cache_dir=cache, progress=False)
+        t_warm2 = time.perf_counter() - t0
+        assert len(res.recordings) == len(res2.recordings) == len(files) and not res.skipped
+        print(f"load_corpus jobs=2, cold cache {mb / t_cold:7.1f} MB/s  ({t_cold:.2f} s)")
+        print(f"load_corpus jobs=1, warm cache {mb / t_warm1:7.1f} MB/s  ({t_warm1:.2f} s)")
+        print(f"load_corpus jobs=2, warm cache {mb / t_warm2:7.1f} MB/s  ({t_warm2:.2f} s)")
+
+
+if __name__ == "__main__":
+    main()
