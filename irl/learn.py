@@ -43,7 +43,9 @@ class LearnConfig:
         optimizer: ``"lbfgs"``, ``"adam"`` or ``"eg"``.
         max_iter: Iteration cap of the full fit.
         n_boot: Bootstrap resamples for the interval (0 to skip it).
-        boot_max_iter: Iteration cap of each warm-started bootstrap fit.
+        boot_max_iter: Iteration cap of each bootstrap fit; they start from the full fit's
+            reward, so a few L-BFGS iterations move it to the resample's optimum closely
+            enough for the boundary (the radius only moves in whole cells).
         level: Coverage of the interval.
         margin_cells: Empty cells added beyond the largest feature value.
         phi_max: [m] optional fixed upper bounds (phi0, phi1) instead of covering the data.
@@ -51,11 +53,11 @@ class LearnConfig:
 
     z: float = 0.05
     threshold: float = 20.0
-    l2: float = 1e-3
+    l2: float = 1e-2
     optimizer: str = "lbfgs"
     max_iter: int = 300
-    n_boot: int = 30
-    boot_max_iter: int = 60
+    n_boot: int = 20
+    boot_max_iter: int = 15
     level: float = 0.95
     margin_cells: int = 2
     phi_max: tuple[float, float] | None = None
@@ -118,9 +120,15 @@ class TaskRadius:
 
     def summary(self) -> dict[str, object]:
         """JSON-ready summary of the result (no arrays)."""
+
+        def r(
+            x: float,
+        ) -> float | None:  # whole cells: drop float noise such as 0.35000000000000003
+            return round(float(x), 9) if np.isfinite(x) else None
+
         return {
-            "radius_m": self.radius_m,
-            "ci95_m": list(self.ci_m),
+            "radius_m": r(self.radius_m),
+            "ci95_m": [r(self.ci_m[0]), r(self.ci_m[1])],
             "n_demos": self.n_demos,
             "z_m": self.config.z,
             "threshold": self.config.threshold,

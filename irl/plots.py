@@ -57,7 +57,7 @@ def plot_feature_map(
         ax.legend(loc="upper left", fontsize=7)
     ax.set_xlabel("φ1: distance to the human's hand [m]")
     ax.set_ylabel("φ0: distance to the goal [m]")
-    ax.set_title(title)
+    ax.set_title(title, fontsize=10)
 
 
 def save_feature_map(
@@ -85,7 +85,7 @@ def save_training_curves(
             ax.plot([e.iteration for e in log], [e.nll for e in log], label=name)
     ax.set_xlabel("iteration")
     ax.set_ylabel("negative log-likelihood per demonstration")
-    ax.set_title(title)
+    ax.set_title(title, fontsize=10)
     if logs:
         ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
@@ -115,7 +115,7 @@ def save_task_figures(out_dir: str | os.PathLike[str], key: str, name: str, task
     emp = task.fit.problem.empirical
     r = task.radius_m
     lo, hi = task.ci_m
-    ci = "" if not np.isfinite(lo) else f", 95 % CI [{lo:.2f}, {hi:.2f}] m"
+    ci = "" if not np.isfinite(lo) else f" [{lo:.2f}, {hi:.2f}]"
     files = {
         "density": f"{key}_density.png",
         "reward": f"{key}_reward.png",

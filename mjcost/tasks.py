@@ -18,7 +18,7 @@ dataclasses below, and ``mjcost run --show-defaults`` prints them::
     [irl]
     threshold = 20.0              # eq. 4 threshold on dR/dphi1 [reward/m]
     max_iter = 300                # ME-IRL iterations
-    bootstrap = 30                # resamples for the 95 % interval (0: none)
+    bootstrap = 20                # resamples for the 95 % interval (0: none)
 
     [costmap]
     radius = 0.5                  # optional: use this radius [m] instead of learning one
@@ -109,7 +109,7 @@ class IrlSection:
 
     threshold: float = 20.0
     max_iter: int = 300
-    bootstrap: int = 30
+    bootstrap: int = 20
     seed: int = 0
 
 

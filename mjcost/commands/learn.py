@@ -1,0 +1,106 @@
+"""``mjcost learn DATA_DIR``: learn one costmap radius per task from NTU recordings."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+__all__ = ["register", "run"]
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``learn`` subcommand."""
+    from irl.learn import LearnConfig
+
+    d = LearnConfig()
+    p = sub.add_parser(
+        "learn",
+        help="learn per-task costmap radii from two-person NTU RGB+D recordings",
+        description=(
+            "Parse the .skeleton files under DATA_DIR (in parallel, cached), turn each "
+            "recording into a demonstration (demonstrator r, partner h, right hands), learn a "
+            "reward per task with maximum-entropy IRL and extract its costmap radius with a "
+            "bootstrap interval. Writes radii.json (atomically) and, with --plots, the "
+            "paper's figures per task."
+        ),
+    )
+    p.add_argument("data_dir", type=Path, metavar="DATA_DIR", help="directory of .skeleton files")
+    p.add_argument(
+        "--action",
+        type=str,
+        action="append",
+        metavar="ID",
+        help="NTU action id to learn, e.g. 107 or A107 (repeatable; default: every "
+        "two-person action found)",
+    )
+    p.add_argument("--z", type=float, default=d.z, help=f"discretization [m] (default {d.z})")
+    p.add_argument(
+        "--threshold",
+        type=float,
+        default=d.threshold,
+        help=f"radius threshold on dR/dphi1 [reward/m] (default {d.threshold:g})",
+    )
+    p.add_argument(
+        "--bootstrap",
+        type=int,
+        default=d.n_boot,
+        help=f"bootstrap resamples for the 95%% interval (default {d.n_boot}; 0: none)",
+    )
+    p.add_argument("--out", type=Path, default=Path("radii.json"), help="output radii.json")
+    p.add_argument("--plots", type=Path, help="directory for per-task figures")
+    p.add_argument("--jobs", type=int, default=1, help="parser processes")
+    p.add_argument("--strict", action="store_true", help="fail on the first bad file")
+    p.add_argument("--no-cache", action="store_true", help="do not read or write the parse cache")
+    p.add_argument("--seed", type=int, default=0, help="bootstrap seed")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Learn and write radii.json."""
+    import time
+
+    import numpy as np
+
+    from irl.actions import parse_action_id
+    from irl.corpus import learn_corpus, write_radii
+    from irl.errors import InvalidParameterError
+    from irl.learn import LearnConfig
+    from irl.plots import save_task_figures
+
+    if not args.data_dir.is_dir():
+        raise InvalidParameterError(f"DATA_DIR {args.data_dir} is not a directory")
+    actions = None if not args.action else [parse_action_id(a) for a in args.action]
+    config = LearnConfig(z=args.z, threshold=args.threshold, n_boot=args.bootstrap)
+    t0 = time.perf_counter()
+    result = learn_corpus(
+        args.data_dir,
+        actions=actions,
+        config=config,
+        rng=np.random.default_rng(args.seed),
+        jobs=args.jobs,
+        strict=args.strict,
+        cache_dir=False if args.no_cache else None,
+        progress=not args.quiet,
+    )
+    write_radii(args.out, result)
+    from irl.actions import action_name
+
+    print(f"{'task':6s} {'name':40s} {'radius':>8s} {'95% CI':>15s} {'demos':>6s} {'time':>7s}")
+    for key, t in result.tasks.items():
+        lo, hi = t.ci_m
+        ci = f"[{lo:.2f}, {hi:.2f}]" if np.isfinite(lo) else "-"
+        print(
+            f"{key:6s} {action_name(int(key[1:]))[:40]:40s} {t.radius_m:6.2f} m {ci:>15s} "
+            f"{t.n_demos:6d} {t.seconds:6.2f}s"
+        )
+        if args.plots is not None:
+            save_task_figures(args.plots, key, action_name(int(key[1:])), t)
+    if result.skipped:
+        print(f"skipped {len(result.skipped)} file(s) (listed in {args.out}):")
+        for s in result.skipped[:10]:
+            print(f"  {s.file}: {s.reason}")
+        if len(result.skipped) > 10:
+            print(f"  ... and {len(result.skipped) - 10} more")
+    print(f"wrote {args.out} in {time.perf_counter() - t0:.1f} s")
+    return 0
