@@ -69,28 +69,45 @@ def mujoco_floor_per_waypoint(problem: PlanningProblem, repeat: int = 400) -> fl
     return (time.perf_counter() - t0) / repeat
 
 
+def scenarios(n: int, seed: int, waypoints: int = 64):
+    """Yield ``(index, kind, radius, problem, plan_kwargs)`` for a fixed, seeded scenario set.
+
+    A scenario whose start cannot be made clear of the costmap at t = 0 (the fixed start would
+    make any plan fail) is replaced by another recording.
+    """
+    rng = np.random.default_rng(seed)
+    i = 0
+    while i < n:
+        rec, h, r = _recording(i, rng)
+        placement = Placement.default(rec, h, r, base_height_offset=DEFAULT_BASE_HEIGHT_OFFSET)
+        replay = HumanReplay(rec, h, r, placement)
+        radius = (0.2, 0.35, 0.5)[i % 3]
+        scene = build_scene(radius, placement=placement)
+        problem = PlanningProblem(scene, replay, replay.time_grid(waypoints))
+        kind = ("retarget", "line", "random-start")[i % 3]
+        kw: dict = {"init": "line" if kind == "line" else "retarget"}
+        start = scene.home_q
+        if kind == "random-start" or problem.costmap_clearance(start, 0) < 0.02:
+            lo, hi = problem.lower, problem.upper
+            for _ in range(100):
+                start = np.clip(scene.home_q + rng.uniform(-0.6, 0.6, scene.n_arm), lo, hi)
+                if problem.costmap_clearance(start, 0) > 0.02:
+                    break
+            else:
+                continue  # no clear start for this recording: draw another
+            kw["q_start"] = start
+        yield i, kind, radius, problem, kw
+        i += 1
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenarios", type=int, default=24)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--waypoints", type=int, default=64)
     args = ap.parse_args()
-    rng = np.random.default_rng(args.seed)
     rows = []
-    for i in range(args.scenarios):
-        rec, h, r = _recording(i, rng)
-        placement = Placement.default(rec, h, r, base_height_offset=DEFAULT_BASE_HEIGHT_OFFSET)
-        replay = HumanReplay(rec, h, r, placement)
-        radius = (0.2, 0.35, 0.5)[i % 3]
-        scene = build_scene(radius, placement=placement)
-        problem = PlanningProblem(scene, replay, replay.time_grid(args.waypoints))
-        kind = ("retarget", "line", "random-start")[i % 3 if i % 4 else 0]
-        kw: dict = {"init": "retarget" if kind == "retarget" else "line"}
-        if kind == "random-start":
-            lo, hi = problem.lower, problem.upper
-            start = np.clip(scene.home_q + rng.uniform(-0.4, 0.4, scene.n_arm), lo, hi)
-            if problem.costmap_clearance(start, 0) > 0:
-                kw["q_start"] = start
+    for i, kind, radius, problem, kw in scenarios(args.scenarios, args.seed, args.waypoints):
         out = problem.plan(rng=np.random.default_rng(i), **kw)
         m0, m1 = out.metrics["initial"], out.metrics["optimized"]
         ok = (

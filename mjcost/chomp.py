@@ -82,6 +82,10 @@ class ChompConfig:
         rel_tol: Stop when an accepted step lowers the cost by less than this fraction.
         grow: Step-scale factor after an accepted step.
         shrink: Step-scale factor after a rejected step.
+        penalty_growth: When the descent converges with a point still inside a field, every
+            obstacle weight is multiplied by this and the descent continues (the penalty
+            method of TrajOpt); at most ``max_penalty_increases`` times.
+        max_penalty_increases: See ``penalty_growth``.
         limit_margin: [rad] keep joints this far inside their limits.
     """
 
@@ -98,6 +102,8 @@ class ChompConfig:
     rel_tol: float = 1e-4
     grow: float = 1.5
     shrink: float = 0.4
+    penalty_growth: float = 10.0
+    max_penalty_increases: int = 3
     limit_margin: float = 1e-3
 
     def __post_init__(self) -> None:
@@ -185,6 +191,7 @@ class IterLog:
         max_penetration: [m] deepest penetration of any field (0 when none).
         step_scale: Step scale α used for the proposal.
         accepted: Whether the proposal lowered the cost.
+        penalty: Multiplier of the obstacle weights in force (see ``penalty_growth``).
         seconds: Time since the start [s].
     """
 
@@ -196,6 +203,7 @@ class IterLog:
     step_scale: float
     accepted: bool
     seconds: float
+    penalty: float = 1.0
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -432,7 +440,7 @@ def optimize(
         cost = smooth
         gx_total = None
         for name, field in ev.fields.items():
-            w = config.weight(name)
+            w = config.weight(name) * penalty
             if w == 0:
                 continue
             c, gx = obstacle_workspace_gradient(
@@ -445,6 +453,8 @@ def optimize(
             grad = grad + ev.jacobian_transpose(gx_total)[1:-1]
         return cost, grad, smooth, parts, ev
 
+    penalty = 1.0
+    increases = 0
     cost, grad, smooth, parts, ev = total(Q)
     evaluations = 1
     start_bad = _max_penetration(ev, slice(0, 1)) > 0
@@ -496,6 +506,7 @@ def optimize(
             step_scale=alpha,
             accepted=accepted,
             seconds=time.perf_counter() - t0,
+            penalty=penalty,
         )
         log.append(entry)
         if iter_callback is not None:
@@ -511,6 +522,17 @@ def optimize(
         else:
             free_since = None
         if small_steps >= 3:
+            if pen > 0 and increases < config.max_penalty_increases:
+                # converged inside an obstacle: raise the penalty and keep descending
+                increases += 1
+                penalty *= config.penalty_growth
+                cost, grad, smooth, parts, ev = total(Q)
+                evaluations += 1
+                direction = A_inv @ grad
+                alpha = config.max_step / max(float(np.max(np.abs(direction))), 1e-12)
+                best = (cost, Q.copy(), pen)
+                small_steps = 0
+                continue
             status = Status.CONVERGED
             break
     if best_free is not None:

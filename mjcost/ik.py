@@ -47,6 +47,10 @@ class PositionIK:
         posture_cost: Weight of the posture task relative to the position task.
         solver: QP solver name for qpsolvers (daqp is installed with mjcost).
         damping: Levenberg-Marquardt damping of the QP.
+        avoid: Geom-id groups ``(arm geoms, obstacle geoms)`` to keep apart with mink's
+            collision-avoidance limit when ``solve(..., avoid=True)`` (works for non-colliding
+            costmap geoms too: it uses MuJoCo's signed geom distance).
+        avoid_margin: [m] default minimum distance those pairs keep.
     """
 
     def __init__(
@@ -57,6 +61,8 @@ class PositionIK:
         posture_cost: float = 1e-2,
         solver: str = "daqp",
         damping: float = 1e-3,
+        avoid: tuple[list[int], list[int]] | None = None,
+        avoid_margin: float = 0.01,
     ) -> None:
         self.scene = scene
         model = scene.model
@@ -75,6 +81,27 @@ class PositionIK:
         self._constraints = [mink.DofFreezingTask(model, dof_indices=frozen)] if frozen else []
         self._solver = solver
         self._damping = float(damping)
+        self._avoid_pairs = None if avoid is None else [(list(avoid[0]), list(avoid[1]))]
+        self._avoid_margin = float(avoid_margin)
+        self._avoid_limits: dict[float, mink.CollisionAvoidanceLimit] = {}
+
+    def _avoid_limit(self, margin: float | None) -> mink.CollisionAvoidanceLimit:
+        if self._avoid_pairs is None:
+            raise InvalidParameterError("solve(avoid=True) needs PositionIK(avoid=...)")
+        margin = self._avoid_margin if margin is None else float(margin)
+        if margin not in self._avoid_limits:
+            self._avoid_limits[margin] = mink.CollisionAvoidanceLimit(
+                self.model,
+                self._avoid_pairs,
+                minimum_distance_from_collisions=margin,
+                collision_detection_distance=margin + 0.25,
+            )
+        return self._avoid_limits[margin]
+
+    @property
+    def data(self) -> mujoco.MjData:
+        """The IK's own MjData (set mocap poses here before an avoiding solve)."""
+        return self._conf.data
 
     def solve(
         self,
@@ -83,6 +110,8 @@ class PositionIK:
         *,
         tol: float = 1e-3,
         max_iter: int = 100,
+        avoid: bool = False,
+        avoid_margin: float | None = None,
     ) -> IkResult:
         """Move the end-effector site to ``target`` starting from ``q0``.
 
@@ -91,6 +120,9 @@ class PositionIK:
             q0: (n,) [rad] initial arm configuration (warm start).
             tol: [m] position tolerance.
             max_iter: Iteration cap.
+            avoid: Apply the collision-avoidance limit given at construction: the site then
+                stops as close to the target as it can while the pairs keep their margin.
+            avoid_margin: [m] that margin (default: the constructor's).
 
         Returns:
             The configuration reached; ``converged`` is False when the target is out of reach
@@ -103,39 +135,30 @@ class PositionIK:
         q[self._qadr] = np.asarray(q0, dtype=np.float64)
         self._conf.update(q)
         self._ee.set_target(mink.SE3.from_translation(p))
-        err = np.inf
+        limits = self._limits + [self._avoid_limit(avoid_margin)] if avoid else self._limits
+        site = self._ee.frame_name
+
+        def error() -> float:
+            pos = self._conf.get_transform_frame_to_world(site, "site").translation()
+            return float(np.linalg.norm(pos - p))
+
+        err = error()
         it = 0
-        for it in range(1, max_iter + 1):
-            err = float(
-                np.linalg.norm(
-                    self._conf.get_transform_frame_to_world(
-                        self._ee.frame_name, "site"
-                    ).translation()
-                    - p
-                )
-            )
-            if err <= tol:
-                it -= 1
-                break
+        while err > tol and it < max_iter:
+            it += 1
             vel = mink.solve_ik(
                 self._conf,
                 [self._ee, self._posture],
                 1.0,
                 self._solver,
                 damping=self._damping,
-                limits=self._limits,
+                limits=limits,
                 constraints=self._constraints or None,
             )
             self._conf.integrate_inplace(vel, 1.0)
-        else:
-            err = float(
-                np.linalg.norm(
-                    self._conf.get_transform_frame_to_world(
-                        self._ee.frame_name, "site"
-                    ).translation()
-                    - p
-                )
-            )
+            err = error()
+            if avoid and float(np.max(np.abs(vel))) < 1e-6:
+                break  # stopped against the obstacle: as close as it gets
         return IkResult(
             q=self._conf.q[self._qadr].copy(), error_m=err, iterations=it, converged=err <= tol
         )

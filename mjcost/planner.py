@@ -150,7 +150,17 @@ class PlanningProblem:
         self.hand = self.human.hand  # (n, 3) [m] costmap centre over time
         self.distance = ArmDistance(scene, spacing=point_spacing)
         self.point_radii = self.distance.points.radii
-        self.ik = PositionIK(scene)
+        m = scene.model
+        arm_geoms = [
+            g
+            for b in scene.arm_body_ids
+            for g in range(m.body_geomadr[b], m.body_geomadr[b] + m.body_geomnum[b])
+            if m.geom_contype[g] or m.geom_conaffinity[g]
+        ]
+        active = scene.costmap_geom_ids[scene.active] if scene.active is not None else None
+        self.ik = PositionIK(
+            scene, avoid=None if active is None else (arm_geoms, [active]), avoid_margin=0.01
+        )
         self.lower = scene.joint_limits[:, 0]
         self.upper = scene.joint_limits[:, 1]
         self.sdf = self._static_sdf(sdf_spacing, sdf_cache_dir)
@@ -229,8 +239,9 @@ class PlanningProblem:
         Args:
             target: (3,) [m] requested end-effector position at the final time.
             q_seed: (n,) [rad] IK warm start.
-            policy: ``"project"`` (move the target radially out of the sphere until no arm
-                point penetrates) or ``"keep"``.
+            policy: ``"project"`` (find the clear configuration whose end effector is closest
+                to the target: a radially projected IK solution as a clear seed, then IK towards
+                the target under mink's collision-avoidance limit) or ``"keep"``.
             margin: [m] extra clearance added per projection attempt.
             max_tries: Projection attempts.
         """
@@ -245,25 +256,45 @@ class PlanningProblem:
         if not inside or policy == "keep":
             return GoalInfo(res.q, req, req, inside, False, 0.0, res.error_m, inside)
         centre = self.hand[k]
+        self.ik.data.mocap_pos[self.scene.hand_mocap_id] = centre  # the sphere at the final time
         u = req - centre
         dist = float(np.linalg.norm(u))
         u = u / dist if dist > 1e-9 else np.array([0.0, 0.0, 1.0])
-        q = res.q
-        tgt = req
-        err = res.error_m
-        clear = False
-        ee_extent = 0.0
+        # A clear seed: the target moved radially out of the sphere, by more each attempt.
+        q, seed_clear = res.q, False
+        ee_extent = self._ee_extent(q)
         for attempt in range(max_tries):
-            # Start at the boundary plus the gripper's extent beyond the site, then widen.
-            if attempt == 0:
-                ee_extent = self._ee_extent(q)
             tgt = centre + u * (self.radius + ee_extent + margin * (attempt + 1))
-            sol = self.ik.solve(tgt, q, tol=1e-3, max_iter=200)
-            q, err = sol.q, sol.error_m
+            q = self.ik.solve(tgt, q, tol=1e-3, max_iter=200).q
             if self.costmap_clearance(q, k) >= 0:
-                clear = True
+                seed_clear = True
                 break
-        return GoalInfo(q, tgt, req, True, True, float(np.linalg.norm(tgt - req)), err, not clear)
+        if not seed_clear and self.costmap_clearance(self.scene.home_q, k) >= 0:
+            q, seed_clear = self.scene.home_q.copy(), True
+        if not seed_clear:
+            return GoalInfo(q, tgt, req, True, True, float(np.linalg.norm(tgt - req)), np.inf, True)
+        # From there, slide towards the requested target while every arm geom keeps a margin
+        # from the sphere (mink's collision-avoidance limit): the closest clear goal.
+        # The body points cover the geoms conservatively, so widen the margin until they agree.
+        q_goal = q
+        for avoid_margin in (0.01, 0.025, 0.045, 0.07):
+            sol = self.ik.solve(
+                req, q, tol=1e-3, max_iter=300, avoid=True, avoid_margin=avoid_margin
+            )
+            if self.costmap_clearance(sol.q, k) >= 0:
+                q_goal = sol.q
+                break
+        ee = self.ee_positions(q_goal)[0]
+        return GoalInfo(
+            q_goal,
+            ee,
+            req,
+            True,
+            True,
+            float(np.linalg.norm(ee - req)),
+            float(np.linalg.norm(ee - req)),
+            False,
+        )
 
     def _ee_extent(self, q: np.ndarray) -> float:
         """[m] how far the arm's body-point spheres reach beyond the end-effector site."""
@@ -273,6 +304,18 @@ class PlanningProblem:
         if not near.any():
             return 0.05
         return float(np.max(self.point_radii[near]))
+
+    def demonstrator_hand_path(self) -> np.ndarray:
+        """(n, 3) [m] r's hand path relative to r's right shoulder, anchored where the shoulder
+        is at the end of the clip (where the arm base stands).
+
+        A demonstrator who steps towards h moves its hand by walking as well as by its arm; the
+        arm cannot walk, so the path keeps the arm's part of the motion and ends at r's
+        terminal hand position (the goal) exactly.
+        """
+        hand = self.replay.robot_hand_path(self.times)
+        shoulder = self.replay.track(self.replay.robot_body, "ShoulderRight", self.times).pos
+        return hand - shoulder + shoulder[-1]
 
     def line(self, q_start: npt.ArrayLike, q_goal: npt.ArrayLike) -> np.ndarray:
         """(n, d) straight line in joint space."""
@@ -296,7 +339,7 @@ class PlanningProblem:
         projected goal). The endpoints are exactly ``q_start`` and ``q_goal``. The recorded
         path is low-pass filtered first (Gaussian, ``smooth_s`` [s] standard deviation).
         """
-        path = self.replay.robot_hand_path(self.times)  # (n, 3)
+        path = self.demonstrator_hand_path()  # (n, 3)
         if smooth_s > 0:  # Kinect jitter would otherwise become joint jerk through the IK
             sigma = smooth_s / self.dt
             path = scipy.ndimage.gaussian_filter1d(path, sigma, axis=0, mode="nearest")
@@ -310,7 +353,7 @@ class PlanningProblem:
         Q, _ = self.ik.track(targets, q_start)
         Q[0] = np.asarray(q_start, float)
         Q[-1] = np.asarray(q_goal, float)
-        return np.clip(Q, self.lower, self.upper)
+        return np.clip(_low_pass(Q, self.dt), self.lower, self.upper)
 
     def _smooth_noise(self, rng: np.random.Generator, sigma: float) -> np.ndarray:
         """(n, d) smooth random perturbation, zero at the endpoints: N(0, A⁻¹) scaled to sigma."""
@@ -375,7 +418,7 @@ class PlanningProblem:
                 goal_xyz = self.replay.robot_hand_path(self.times[-1:])[0]
             seed = qs
             if init == "retarget":  # seed the goal IK near the end of r's path
-                seed = self.ik.track(self.replay.robot_hand_path(self.times[-8:]), qs)[0][-1]
+                seed = self.ik.track(self.demonstrator_hand_path()[-8:], qs)[0][-1]
             goal = self.goal_from_target(goal_xyz, seed, policy=goal_policy)
         if init == "retarget":
             Q0 = self.retarget(qs, goal.q, goal_target=goal.target_m)
@@ -469,6 +512,24 @@ def trajectory_metrics(problem: PlanningProblem, Q: npt.ArrayLike) -> dict[str, 
         "path_length_m": float(np.sum(np.linalg.norm(np.diff(ee, axis=0), axis=1))),
         "duration_s": float(problem.times[-1] - problem.times[0]),
     }
+
+
+def _low_pass(Q: np.ndarray, dt: float, strength: float = 5.0) -> np.ndarray:
+    """Smooth a joint trajectory with fixed endpoints: ``argmin |X - X0|^2 + λ X^T A X``.
+
+    IK of a moving target can switch between nearby solutions from one waypoint to the next;
+    this removes such waypoint-scale wiggles (λ = strength · dt³ damps them ~100×) and keeps
+    the slower motion. ``A`` is CHOMP's acceleration smoothness matrix.
+    """
+    from mjcost.chomp import smoothness_matrix
+
+    n = len(Q)
+    A, C = smoothness_matrix(n, dt)
+    lam = strength * dt**3
+    X = np.linalg.solve(np.eye(n - 2) + lam * A, Q[1:-1] - lam * (C @ Q[[0, -1]]))
+    out = Q.copy()
+    out[1:-1] = X
+    return out
 
 
 def _smoothstep(x: np.ndarray) -> np.ndarray:

@@ -86,11 +86,14 @@ def _mean_valid(
     return xyz[valid].mean(axis=0)
 
 
-def _first_valid(recording: Recording, body: int, joint: int) -> tuple[int, np.ndarray]:
+def _first_valid(
+    recording: Recording, body: int, joint: int, *, last: bool = False
+) -> tuple[int, np.ndarray]:
     valid = np.flatnonzero(recording.valid_joint(joint)[:, body])
     if valid.size == 0:
         raise InvalidParameterError(f"body {body} has no valid samples of joint {joint}")
-    return int(valid[0]), recording.xyz[valid[0], body, joint]
+    k = int(valid[-1] if last else valid[0])
+    return k, recording.xyz[k, body, joint]
 
 
 def floor_height(recording: Recording, bodies: Sequence[int] | None = None) -> float:
@@ -177,10 +180,12 @@ class Placement:
         base_yaw: float = 0.0,
         base_height_offset: float = 0.0,
         shoulder_joint: int | str = _SHOULDER_RIGHT,
+        at: str = "last",
     ) -> Placement:
         """The robot takes the demonstrator's place.
 
-        The arm base goes where r's right shoulder is at r's first valid shoulder sample, on a
+        The arm base goes where r's right shoulder is at r's last (``at="last"``, default) or
+        first valid shoulder sample, on a
         pedestal as high as that shoulder is above the floor (lowest foot over the clip), and
         faces h: the horizontal direction from r's SpineBase to h's SpineBase (clip means) maps to
         the base heading. One rigid transform moves both people, so r's hand keeps its recorded
@@ -195,6 +200,9 @@ class Placement:
             base_height_offset: Added to the pedestal height [m]; e.g. -0.333 puts the arm's
                 shoulder joint (joint2 of the Panda) rather than its base at r's shoulder.
             shoulder_joint: Joint of r the base replaces (default ShoulderRight).
+            at: ``"last"``: where r stands at the end, when its hand reaches the goal (a
+                demonstrator who steps towards h keeps the goal within the arm's reach);
+                ``"first"``: where r starts.
 
         Raises:
             InvalidParameterError: Bad body indices, or missing shoulder/spine/foot samples.
@@ -204,7 +212,9 @@ class Placement:
         if h == r:
             raise InvalidParameterError(f"human_body and robot_body must differ, both are {h}")
         floor = floor_height(recording)
-        _, shoulder = _first_valid(recording, r, joint_index(shoulder_joint))
+        if at not in ("first", "last"):
+            raise InvalidParameterError(f"at must be 'first' or 'last', got {at!r}")
+        _, shoulder = _first_valid(recording, r, joint_index(shoulder_joint), last=at == "last")
         direction = camera_to_zup(
             _mean_valid(recording, h, _SPINE_BASE) - _mean_valid(recording, r, _SPINE_BASE)
         )
