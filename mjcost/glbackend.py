@@ -18,6 +18,7 @@ that renders.
 from __future__ import annotations
 
 import ctypes
+import logging
 import os
 import subprocess
 import sys
@@ -183,3 +184,8 @@ def ensure_render_backend(probe: Callable[[str], tuple[bool, str]] = probe_gl_ba
     backend = choose_render_backend(probe)
     os.environ["MUJOCO_GL"] = backend
     return backend
+
+
+# PyOpenGL (imported by MuJoCo's EGL/OSMesa backends) announces at INFO level that its optional
+# C accelerator is missing; that is harmless and would clutter every command's output.
+logging.getLogger("OpenGL.acceleratesupport").setLevel(logging.WARNING)

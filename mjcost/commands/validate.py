@@ -52,19 +52,23 @@ def run(args: argparse.Namespace) -> int:
     results = validate_trajectories(inputs.problem, inputs.trajectories, config)
     files = write_validation(args.out, inputs.problem, results)
     print(
-        f"{'':10s} {'planner':>9s} {'planned':>9s} {'simulated':>10s} {'penetr.':>8s} "
-        f"{'force':>8s} {'tracking':>9s} {'cylinder':>9s}\n"
-        f"{'':10s} {'min clr':>9s} {'min clr':>9s} {'min clr':>10s} {'max':>8s} {'max':>8s} "
-        f"{'max err':>9s} {'min clr':>9s}"
+        "min clearance to the costmap sphere at the planner's waypoints (= `mjcost plan`), on "
+        "the dense planned path and simulated; max simulated penetration, contact force and "
+        "tracking error; min clearance to the cylinder baseline"
+    )
+    print(
+        f"{'':10s} {'waypoints':>9s} {'planned':>9s} {'simulated':>10s} {'penetr.':>8s} "
+        f"{'force':>8s} {'tracking':>11s} {'cylinder':>9s}"
     )
     for label, r in results.items():
         s = r.summary
-        ok = "ok" if s["within_tolerance"] else "FAIL"
+        ok = "ok" if s["within_tolerance"] else f"FAIL (> {args.tolerance * 1000:g} mm)"
         print(
-            f"{label:10s} {s['waypoint_min_clearance_m']:+8.3f}m {s['kinematic_min_clearance_m']:+8.3f}m "
-            f"{s['simulated_min_clearance_m']:+9.3f}m {s['simulated_max_penetration_m'] * 1000:6.1f}mm "
-            f"{s['max_contact_force_n']:7.1f}N {s['max_tracking_error_rad'] * 1000:6.1f}mrad "
-            f"{s['cylinder_min_clearance_m']:+8.3f}m  {ok}"
+            f"{label:10s} {s['waypoint_min_clearance_m']:+8.3f}m "
+            f"{s['kinematic_min_clearance_m']:+8.3f}m {s['simulated_min_clearance_m']:+9.3f}m "
+            f"{s['simulated_max_penetration_m'] * 1000:6.1f}mm {s['max_contact_force_n']:7.1f}N "
+            f"{s['max_tracking_error_rad'] * 1000:7.1f}mrad {s['cylinder_min_clearance_m']:+8.3f}m"
+            f"  {ok}"
         )
         if r.note:
             print(f"  note: {r.note}")
