@@ -14,7 +14,7 @@ Prints frames per second of each and the ratio mjcost / bare (target >= 0.8), fo
 and for the side-by-side comparison (two renders per frame). Runs alternate between the two and
 the best of ``--repeats`` is kept (the machine is shared: timings are noisy).
 
-    python benchmarks/bench_render.py [--size 640x480] [--repeats 3]
+    python benchmarks/bench_render.py [--size 640x480] [--repeats 5]
 """
 
 from __future__ import annotations
@@ -88,7 +88,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--size", default="640x480")
     parser.add_argument("--fps", type=float, default=30.0)
     parser.add_argument("--camera", default="front")
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args(argv)
     width, height = (int(v) for v in args.size.split("x"))
 
@@ -108,18 +108,19 @@ def main(argv: list[str] | None = None) -> int:
             config = RenderConfig(
                 camera=args.camera, width=width, height=height, fps=args.fps, shadows=False
             )
-            ours, bare = np.inf, np.inf
+            ours, bare = [], []
             for _ in range(args.repeats):  # alternate, so both see the same machine load
                 res = render_video(
                     problem, case, Path(tmp) / "v.mp4", config=config, progress=False
                 )
-                ours = min(ours, res.seconds)
-                bare = min(bare, _bare(problem, states, width, height, args.camera))
-            fps_ours, fps_bare = n_frames / ours, n_frames / bare
+                ours.append(n_frames / res.seconds)
+                bare.append(n_frames / _bare(problem, states, width, height, args.camera))
+            fps_ours, fps_bare = max(ours), max(bare)
+            paired = np.median(np.array(ours) / np.array(bare))
             print(
                 f"  {name:13s} {n_frames} frames: mjcost render {fps_ours:6.2f} fps, bare "
                 f"mujoco.Renderer loop {fps_bare:6.2f} fps, ratio {fps_ours / fps_bare:.2f} "
-                "(target >= 0.8)"
+                f"(median of paired runs {paired:.2f}; target >= 0.8)"
             )
     return 0
 

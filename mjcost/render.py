@@ -386,12 +386,12 @@ def contact_sheet(
 
 
 def write_png(path: str | Path, image: np.ndarray) -> Path:
-    """Write an RGB image as PNG, atomically."""
+    """Write an RGB image as PNG, atomically (zlib level 3: 2-3x faster than 9, ~10% larger)."""
     import imageio.v3 as iio
 
     path = Path(path)
     with atomic_path(path, suffix=".png") as tmp:
-        iio.imwrite(tmp, image, extension=".png")
+        iio.imwrite(tmp, image, extension=".png", compress_level=3)
     return path
 
 

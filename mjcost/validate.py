@@ -618,6 +618,7 @@ def plot_contact_force(results: Mapping[str, ValidationResult], path: str | Path
 def plot_query_cost(results: Mapping[str, ValidationResult], path: str | Path) -> Path:
     """Per-frame cost of the sphere and the cylinder queries (box plot, log scale)."""
     from matplotlib.figure import Figure
+    from matplotlib.ticker import NullFormatter, ScalarFormatter
 
     keys = QUERY_NAMES
     pooled = [np.concatenate([r.query_us[k] for r in results.values()]) for k in keys]
@@ -643,6 +644,8 @@ def plot_query_cost(results: Mapping[str, ValidationResult], path: str | Path) -
             va="center",
         )
     ax.set_yscale("log")
+    ax.yaxis.set_major_formatter(ScalarFormatter())
+    ax.yaxis.set_minor_formatter(NullFormatter())
     ax.set_ylabel("µs per frame")
     ax.set_title("Costmap query cost per frame: learned sphere vs cylinder baseline")
     ax.grid(alpha=0.3, axis="y")
