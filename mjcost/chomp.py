@@ -441,7 +441,8 @@ def optimize(
         gx_total = None
         for name, field in ev.fields.items():
             w = config.weight(name) * penalty
-            if w == 0:
+            if w == 0 or float(field.distance[1:-1].min()) > config.epsilon:
+                parts[name] = 0.0  # nothing within the band: zero cost and gradient
                 continue
             c, gx = obstacle_workspace_gradient(
                 ev.positions, field, dt, epsilon=config.epsilon, v_ref=config.v_ref

@@ -16,6 +16,7 @@ the static obstacles as a precomputed signed distance field. It provides
 from __future__ import annotations
 
 import dataclasses
+import functools
 import time
 
 import mujoco
@@ -49,6 +50,8 @@ INITS = ("retarget", "line")
 _SDF_MARGIN = 0.15
 # The Panda's reach from its base [m], used to bound the SDF grid for unknown arms too.
 _DEFAULT_REACH = 1.2
+# [m] beyond this distance from every static obstacle's box the optimizer skips SDF lookups.
+_FAR_STATIC = 0.1
 
 
 @dataclasses.dataclass(frozen=True)
@@ -189,21 +192,26 @@ class PlanningProblem:
         upper = np.array([base[0] + reach, base[1] + reach, base[2] + reach])
         return build_static_sdf(m, geoms, lower, upper, spacing=spacing, cache_dir=cache_dir)
 
-    def fields(self, positions: np.ndarray) -> dict[str, FieldDistances]:
-        """Signed distances of body points (n, P, 3) to the costmap and the static obstacles."""
+    def fields(self, positions: np.ndarray, *, exact: bool = True) -> dict[str, FieldDistances]:
+        """Signed distances of body points (n, P, 3) to the costmap and the static obstacles.
+
+        With ``exact=False`` static distances beyond the optimizer's reach (points far from
+        every obstacle box) are reported as a constant instead of interpolated.
+        """
         sph = sphere_distance_only(positions, self.point_radii, self.hand, self.radius)
         out = {"costmap": sph}
         if self.sdf is not None:
-            d, g = self.sdf.query(positions)
+            far = None if exact else _FAR_STATIC + float(self.point_radii.max())
+            d, g = self.sdf.query(positions, max_distance=far)
             out["static"] = FieldDistances(distance=d - self.point_radii, normal=g)
         return out
 
-    def evaluate(self, Q: np.ndarray) -> Evaluation:
+    def evaluate(self, Q: np.ndarray, *, exact: bool = True) -> Evaluation:
         """Body-point kinematics and field distances of a full (n, d) trajectory."""
         frames = self.distance.frames(Q)
         return Evaluation(
             positions=frames.positions,
-            fields=self.fields(frames.positions),
+            fields=self.fields(frames.positions, exact=exact),
             jacobian_transpose=lambda v: self.distance.apply_jacobian_transpose(frames, v),
         )
 
@@ -371,7 +379,11 @@ class PlanningProblem:
     def optimize(self, Q0: npt.ArrayLike, config: ChompConfig | None = None) -> ChompResult:
         """Run CHOMP from ``Q0`` (its endpoints stay fixed)."""
         config = ChompConfig() if config is None else config
-        return optimize(Q0, self.evaluate, self.dt, self.lower, self.upper, config)
+        if config.epsilon >= _FAR_STATIC:
+            evaluate = self.evaluate
+        else:
+            evaluate = functools.partial(self.evaluate, exact=False)
+        return optimize(Q0, evaluate, self.dt, self.lower, self.upper, config)
 
     def plan(
         self,

@@ -45,11 +45,14 @@ class GridSDF:
         origin: (3,) [m] world position of grid sample (0, 0, 0).
         spacing: [m] distance between samples.
         values: (nx, ny, nz) [m] signed distance at the samples.
+        boxes: (k, 2, 3) [m] lower/upper corners of each obstacle's bounding box, used by
+            ``query(..., max_distance=...)`` to skip points far from every obstacle.
     """
 
     origin: np.ndarray
     spacing: float
     values: np.ndarray
+    boxes: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if self.values.ndim != 3 or min(self.values.shape) < 2:
@@ -62,7 +65,9 @@ class GridSDF:
         """(3,) [m] world position of the last sample."""
         return self.origin + self.spacing * (np.asarray(self.values.shape) - 1)
 
-    def query(self, points: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    def query(
+        self, points: npt.ArrayLike, *, max_distance: float | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Signed distance and its gradient at world points.
 
         Points outside the grid are clamped onto its boundary for the value and get the
@@ -70,6 +75,10 @@ class GridSDF:
 
         Args:
             points: (..., 3) [m] world points.
+            max_distance: [m] when given (and the obstacle boxes are known), points farther
+                than this from every obstacle's bounding box are not interpolated: they get
+                ``max_distance`` and a zero gradient (a cost with a smaller support ignores
+                them anyway).
 
         Returns:
             ``(d, grad)``: (...,) [m] distances and (..., 3) their gradient.
@@ -77,6 +86,21 @@ class GridSDF:
         p = np.asarray(points, dtype=np.float64)
         shape = p.shape[:-1]
         p = p.reshape(-1, 3)
+        if max_distance is not None and self.boxes is not None:
+            lo = self.boxes[:, 0] - max_distance  # (k, 3)
+            hi = self.boxes[:, 1] + max_distance
+            inside = (p[:, None, :] >= lo) & (p[:, None, :] <= hi)  # (N, k, 3)
+            near = inside.all(axis=2).any(axis=1)
+            d = np.full(len(p), float(max_distance))
+            g = np.zeros((len(p), 3))
+            if near.any():
+                d[near], g[near] = self._interpolate(p[near])
+            return d.reshape(shape), g.reshape(*shape, 3)
+        d, g = self._interpolate(p)
+        return d.reshape(shape), g.reshape(*shape, 3)
+
+    def _interpolate(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Trilinear value and gradient at (N, 3) points."""
         n = self._shape
         u = (p - self.origin) * (1.0 / self.spacing)  # (N, 3) grid coordinates
         np.clip(u, 0.0, n - 1 - 1e-9, out=u)
@@ -99,7 +123,7 @@ class GridSDF:
         grad[:, 1] = dy[:, 0] + (dy[:, 1] - dy[:, 0]) * fx1
         grad[:, 2] = dzy[:, 0] + (dzy[:, 1] - dzy[:, 0]) * fx1
         grad *= 1.0 / self.spacing
-        return d.reshape(shape), grad.reshape(*shape, 3)
+        return d, grad
 
     @functools.cached_property
     def _shape(self) -> np.ndarray:
@@ -212,7 +236,7 @@ def build_static_sdf(
     key = hashlib.sha256()
     key.update(np.ascontiguousarray(mesh.vertices, dtype=np.float64).tobytes())
     key.update(np.ascontiguousarray(mesh.faces, dtype=np.int64).tobytes())
-    key.update(np.array([*lo, spacing, *n], dtype=np.float64).tobytes())
+    key.update(np.array([*lo, spacing, *n, 2], dtype=np.float64).tobytes())  # 2: layout
     cache = None
     if cache_dir is None or cache_dir:
         cache = Path(cache_dir) if cache_dir else default_cache_dir()
@@ -221,18 +245,22 @@ def build_static_sdf(
             try:
                 with np.load(path) as z:
                     return GridSDF(
-                        origin=z["origin"], spacing=float(z["spacing"]), values=z["values"]
+                        origin=z["origin"],
+                        spacing=float(z["spacing"]),
+                        values=z["values"],
+                        boxes=z["boxes"],
                     )
             except (OSError, ValueError, KeyError):
                 pass  # a corrupt cache entry is recomputed and overwritten
     axes = [lo[i] + spacing * np.arange(n[i]) for i in range(3)]
     pts = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
     values = _signed_distance(meshes, pts).reshape(tuple(n))
-    sdf = GridSDF(origin=lo, spacing=float(spacing), values=values)
+    boxes = np.array([m.bounds for m in meshes])  # (k, 2, 3)
+    sdf = GridSDF(origin=lo, spacing=float(spacing), values=values, boxes=boxes)
     if cache is not None:
         cache.mkdir(parents=True, exist_ok=True)
         with atomic_path(path) as tmp:
-            np.savez(tmp, origin=lo, spacing=spacing, values=values)
+            np.savez(tmp, origin=lo, spacing=spacing, values=values, boxes=boxes)
     return sdf
 
 
