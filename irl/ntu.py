@@ -304,9 +304,11 @@ def _convert(
 def _scan(data: bytes) -> _Tokens:
     """Split ``data`` into whitespace-separated tokens and convert all of them to numbers."""
     raw = np.frombuffer(data, dtype=np.uint8)
-    if np.count_nonzero(raw < 32) != np.count_nonzero(raw - 9 < 5):  # 9..13 wrap-free
-        raise _Reject  # control characters the reference would not treat as spaces
-    nonspace = np.frombuffer(b" " + data + b" ", dtype=np.uint8) > 32
+    # Separators are the 6 ASCII spaces; any other control byte stays inside a token and
+    # fails the digit test.
+    framed = np.frombuffer(b" " + data + b" ", dtype=np.uint8)
+    nonspace = framed != 32
+    nonspace &= (framed - 9) > 4  # not 9..13 (uint8 arithmetic wraps below 9)
     edges = np.flatnonzero(nonspace[1:] != nonspace[:-1])
     starts, ends = edges[0::2], edges[1::2]
     padded = b"0" * 16 + data
@@ -384,32 +386,36 @@ def _parse_fast(data: bytes) -> _Parsed:
         raise _Reject
 
     # Walk the frames: the only sequential part (one step per frame, <= 300 in NTU).
-    n_frames = vals[0]
+    item = vals.item
+    n_frames = item(0)
     if not 0 <= n_frames <= n_tok:
         raise _Reject
     pos = 1
     count_pos: list[int] = []
-    body_start: list[int] = []
-    frame_of: list[int] = []
-    slot_of: list[int] = []
-    for fi in range(int(n_frames)):
+    n_bodies: list[int] = []
+    for _ in range(int(n_frames)):
         if pos >= n_tok:
             raise _Reject
-        nb = vals[pos]
+        nb = item(pos)
         if not 0 <= nb <= n_tok:
             raise _Reject
-        nb = int(nb)
         count_pos.append(pos)
-        body_start.extend(range(pos + 1, pos + 1 + _BODY_TOKENS * nb, _BODY_TOKENS))
-        frame_of.extend([fi] * nb)
-        slot_of.extend(range(nb))
-        pos += 1 + _BODY_TOKENS * nb
+        n_bodies.append(int(nb))
+        pos += 1 + _BODY_TOKENS * int(nb)
         if pos > n_tok:
             raise _Reject
     if pos != n_tok:  # trailing tokens after the last frame
         raise _Reject
-    b0 = np.asarray(body_start, dtype=np.int64)  # (E,) token index of each body line
-    cpos = np.asarray(count_pos, dtype=np.int64)
+    cpos = np.asarray(count_pos, dtype=np.int64)  # (F,) token index of each body count
+    nbs = np.asarray(n_bodies, dtype=np.int64)
+    frame = np.repeat(np.arange(nbs.size), nbs)  # (E,) frame of each body entry
+    slot = np.arange(frame.size) - np.repeat(np.cumsum(nbs) - nbs, nbs)  # (E,) position in frame
+    b0 = np.repeat(cpos + 1, nbs) + _BODY_TOKENS * slot  # (E,) token index of each body line
+    # All tokens but the counts are body blocks of 311: one compress, then views.
+    in_body = np.ones(n_tok, dtype=bool)
+    in_body[0] = False
+    in_body[cpos] = False
+    block = vals[in_body].reshape(-1, _BODY_TOKENS)  # (E, 311)
 
     # Layout (values per line, no blank lines): the first token of every line follows a
     # newline directly (leading blanks on a line are left to the reference parser), and there
@@ -423,13 +429,16 @@ def _parse_fast(data: bytes) -> _Parsed:
         raise _Reject
 
     # Integer fields must be integer literals.
-    int_tok = np.concatenate([[0], cpos, (b0[:, None] + _BODY_INT_OFFSETS).ravel()])
-    if not tok.is_int[int_tok].all():
-        raise _Reject
-    body = vals[b0[:, None] + np.arange(_N_BODY)]  # (E, 10)
-    joints = vals[b0[:, None] + _JOINT_VALUE_OFFSETS].reshape(-1, N_JOINTS, _N_JOINT)
     if not (
-        np.all(vals[b0 + 10] == N_JOINTS)
+        tok.is_int[0]
+        and tok.is_int[cpos].all()
+        and tok.is_int[in_body].reshape(-1, _BODY_TOKENS)[:, _BODY_INT_OFFSETS].all()
+    ):
+        raise _Reject
+    body = block[:, :_N_BODY]  # (E, 10)
+    joints = block[:, _N_BODY + 1 :].reshape(-1, N_JOINTS, _N_JOINT)  # (E, 25, 12)
+    if not (
+        np.all(block[:, _N_BODY] == N_JOINTS)
         and np.all(np.abs(body[:, list(_BODY_INT_COLS)]) <= _INT32_MAX)
         and np.all((joints[:, :, 11] >= 0) & (joints[:, :, 11] <= 2))
     ):
@@ -438,7 +447,6 @@ def _parse_fast(data: bytes) -> _Parsed:
     if not tok.exact_ok[b0].all():
         raise _Reject
     ids = tok.exact[b0]
-    frame = np.asarray(frame_of, dtype=np.int64)
     if ids.size > 1:  # a bodyID may appear only once per frame
         key = np.lexsort((ids, frame))
         if np.any((np.diff(frame[key]) == 0) & (np.diff(ids[key]) == 0)):
@@ -446,7 +454,7 @@ def _parse_fast(data: bytes) -> _Parsed:
     return _Parsed(
         n_frames=int(n_frames),
         frame=frame,
-        slot=np.asarray(slot_of, dtype=np.int64),
+        slot=slot,
         ids=ids,
         body=body,
         joints=joints,

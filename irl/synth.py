@@ -58,7 +58,7 @@ _TEMPLATE = {
 }
 _PELVIS_H = 0.530
 _L_UPPER, _L_FORE, _L_HAND = 0.170, 0.155, 0.045  # shoulder-elbow, elbow-wrist, wrist-hand [H]
-_REST_HAND = np.array([0.035, -0.360, 0.030])  # hanging hand relative to the shoulder [H]
+_REST_HAND = np.array([0.030, -0.345, 0.050])  # hanging hand relative to the shoulder [H]
 
 
 def _minjerk(x: np.ndarray) -> np.ndarray:
@@ -329,8 +329,8 @@ def _draw_layout(radius: float, n: int, t: np.ndarray, rng: np.random.Generator)
     """Draw one scene; None when the random choices give an unreachable configuration."""
     h_r, h_h = rng.uniform(1.55, 1.90, size=2)  # body heights [m]
     floor = rng.uniform(-1.0, -0.65)
-    mid = np.array([rng.uniform(-0.4, 0.4), floor, rng.uniform(2.7, 3.6)])
-    alpha = rng.uniform(-np.deg2rad(50), np.deg2rad(50)) + (np.pi if rng.random() < 0.5 else 0.0)
+    mid = np.array([rng.uniform(-0.4, 0.4), floor, rng.uniform(2.9, 3.4)])
+    alpha = rng.uniform(-np.deg2rad(35), np.deg2rad(35)) + (np.pi if rng.random() < 0.5 else 0.0)
     a = np.array([np.cos(alpha), 0.0, np.sin(alpha)])  # horizontal direction from h to r
     h_axes = _axes(_rot_y(a, rng.normal(0.0, np.deg2rad(5))))
     r_axes = _axes(_rot_y(-a, rng.normal(0.0, np.deg2rad(5))))
@@ -340,8 +340,8 @@ def _draw_layout(radius: float, n: int, t: np.ndarray, rng: np.random.Generator)
     t_arr = int(round(rng.uniform(0.55, 0.85) * n))
     if t_arr - t_start < 15:
         return None
-    t_arm = t_start + rng.uniform(0.0, 0.35) * (t_arr - t_start)
-    t_body = t_start + rng.uniform(0.6, 0.95) * (t_arr - t_start)
+    t_body = t_start + rng.uniform(0.45, 0.85) * (t_arr - t_start)
+    t_arm = t_start + rng.uniform(0.3, 0.8) * (t_body - t_start)  # reach while walking in
 
     # Partner: stands, right hand held somewhere in front, moving a little.
     d_pair0 = rng.uniform(1.0, 2.0)
@@ -417,6 +417,16 @@ def _draw_layout(radius: float, n: int, t: np.ndarray, rng: np.random.Generator)
     r_hand = np.where(dist < radius, h_hand + radius * d_vec / np.maximum(dist, 1e-12), r_hand)
     r_hand[t_arr] = h_hand[t_arr] + radius * u
 
+    # Both hands must stay within arm's reach of their shoulders (the body leads the hand).
+    r_shoulder = r_root + np.stack([_shoulder_offset(r_axes, h_r, a_) for a_ in lean])
+    reach_max = 0.97 * (_L_UPPER + _L_FORE + _L_HAND)
+    if np.linalg.norm(r_hand - r_shoulder, axis=-1).max() > reach_max * h_r:
+        return None
+    if (
+        np.linalg.norm(h_hand - (h_root + _shoulder_offset(h_axes, h_h, 0.0)), axis=-1).max()
+        > reach_max * h_h
+    ):
+        return None
     # The demonstrator's hand must travel clearly more than the partner's (roles by motion).
     var_r = np.trace(np.cov(r_hand.T))
     var_h = np.trace(np.cov(h_hand.T))

@@ -1,0 +1,101 @@
+"""``mjcost synth``: write synthetic two-person NTU ``.skeleton`` files with a known radius.
+
+Example::
+
+    mjcost synth data/synth --action 107=0.5 --action 113=0.2 --demos 50 --seed 0
+"""
+
+from __future__ import annotations
+
+import argparse
+
+__all__ = ["register", "run", "parse_action_radius"]
+
+
+def parse_action_radius(text: str) -> tuple[int, float]:
+    """Parse ``ACTION=RADIUS`` (e.g. ``107=0.5`` or ``A107=0.5``) for ``--action``.
+
+    Raises:
+        argparse.ArgumentTypeError: Malformed text, unknown two-person action or bad radius;
+            the message lists the valid action ids.
+    """
+    from irl.actions import TWO_PERSON_ACTIONS, parse_action_id
+    from irl.errors import InvalidParameterError
+
+    action, sep, radius = text.partition("=")
+    if not sep:
+        raise argparse.ArgumentTypeError(
+            f"expected ACTION=RADIUS such as 107=0.5 (radius in metres), got {text!r}"
+        )
+    try:
+        aid = parse_action_id(action)
+    except InvalidParameterError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    if aid not in TWO_PERSON_ACTIONS:
+        valid = ", ".join(str(a) for a in TWO_PERSON_ACTIONS)
+        raise argparse.ArgumentTypeError(
+            f"action {aid} is not a two-person NTU class; valid ids: {valid}"
+        )
+    try:
+        r = float(radius)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected a radius in metres after '=', got {radius!r}"
+        ) from None
+    if not 0.0 < r <= 1.0:
+        raise argparse.ArgumentTypeError(f"radius must be in (0, 1] m, got {r}")
+    return aid, r
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``synth`` subcommand."""
+    parser = subparsers.add_parser(
+        "synth",
+        help="write synthetic two-person NTU skeleton files with a known kept distance",
+        description=(
+            "Write NTU RGB+D .skeleton files of two people in which the demonstrator's right "
+            "hand approaches the partner's and keeps a known distance (the ground-truth "
+            "radius) from it. Files are named SsssCcccPpppRrrrAaaa.skeleton."
+        ),
+    )
+    parser.add_argument("out_dir", metavar="OUT_DIR", help="output directory (created)")
+    parser.add_argument(
+        "--action",
+        dest="actions",
+        metavar="ACTION=RADIUS",
+        action="append",
+        type=parse_action_radius,
+        required=True,
+        help="two-person action id and its kept distance in metres, e.g. 107=0.5; repeatable",
+    )
+    parser.add_argument("--demos", type=int, default=50, help="files per action (default: 50)")
+    parser.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Write the files and print what was written."""
+    import numpy as np
+
+    from irl.actions import action_name
+    from irl.errors import InvalidParameterError
+    from irl.synth import write_synthetic_corpus
+
+    if args.demos < 1:
+        raise InvalidParameterError(f"--demos must be >= 1, got {args.demos}")
+    radii: dict[int, float] = {}
+    for aid, radius in args.actions:
+        if aid in radii and radii[aid] != radius:
+            raise InvalidParameterError(
+                f"--action {aid} given twice with different radii ({radii[aid]} and {radius})"
+            )
+        radii[aid] = radius
+    paths = write_synthetic_corpus(
+        args.out_dir, radii, n_demos=args.demos, rng=np.random.default_rng(args.seed)
+    )
+    for aid, radius in radii.items():
+        n = sum(1 for p in paths if p.stem.endswith(f"A{aid:03d}"))
+        print(f"A{aid:03d} ({action_name(aid)}): {n} files, kept distance {radius:.3f} m")
+    size = sum(p.stat().st_size for p in paths) / 1e6
+    print(f"wrote {len(paths)} files ({size:.1f} MB) to {args.out_dir}")
+    return 0
