@@ -224,17 +224,14 @@ class _Tokens:
     starts: np.ndarray  # (N,) byte offset of each token
     values: np.ndarray  # (N,) float64 value of each token
     is_int: np.ndarray  # (N,) bool, the token is an integer literal
-    exact: np.ndarray  # (N,) int64 exact value of integer literals (where exact_ok)
-    exact_ok: np.ndarray  # (N,) bool, ``exact`` holds the value (an int64 integer literal)
-
-
-_CHUNK = 1 << 20  # tokens per conversion step (bounds temporary memory on huge inputs)
+    exact: np.ndarray  # (N,) int64 exact value of long integer literals (where exact_ok)
+    exact_ok: np.ndarray  # (N,) bool, ``exact`` holds the value (integers that floats round)
 
 
 def _convert(
-    raw: np.ndarray, win: np.ndarray, starts: np.ndarray, ends: np.ndarray
+    win: np.ndarray, starts: np.ndarray, ends: np.ndarray, first: np.ndarray
 ) -> tuple[np.ndarray, ...]:
-    """Convert tokens [starts, ends) with the SWAR method (see above).
+    """Convert tokens [starts, ends) (first byte ``first``) with the SWAR method (see above).
 
     Returns:
         values (N,) float64, valid where ``ok``; ok (N,) bool: a decimal of at most 16
@@ -244,7 +241,6 @@ def _convert(
     """
     length = ends - starts
     x = win.take(ends).view("<u8").reshape(-1, 2)  # (N, 2): chars e-16..e-9, e-8..e-1
-    first = raw.take(starts)
     neg = first == 45  # '-'
     n_chars = length - (neg | (first == 43))  # without the sign
     in_window = np.minimum(n_chars, 16)
@@ -265,6 +261,7 @@ def _convert(
     has_dot = dot_bit != 0
     # Table key of r, the number of digits after the dot (key 0: no dot).
     key = ((dot_bit * _U(_DEBRUIJN)) >> _U(58)) + (in_lo.astype(np.uint64) << _U(6))
+    key = key.view(np.int64)  # < 128: same bits, and take() needs no index conversion
     v = x ^ _B30
     t = v + _B76
     v |= t
@@ -306,52 +303,40 @@ def _scan(data: bytes) -> _Tokens:
     raw = np.frombuffer(data, dtype=np.uint8)
     # Separators are the 6 ASCII spaces; any other control byte stays inside a token and
     # fails the digit test.
-    framed = np.frombuffer(b" " + data + b" ", dtype=np.uint8)
+    # One copy of the file serves both views: ``framed`` (a space on either side) for the
+    # token edges, and ``win``, where win[e] holds the 16 bytes before char e (16-byte
+    # records at every byte offset; bytes before the file are masked below).
+    buf = b"0" * 15 + b" " + data + b" "
+    framed = np.frombuffer(buf, dtype=np.uint8)[15:]
     nonspace = framed != 32
     nonspace &= (framed - 9) > 4  # not 9..13 (uint8 arithmetic wraps below 9)
     edges = np.flatnonzero(nonspace[1:] != nonspace[:-1])
     starts, ends = edges[0::2], edges[1::2]
-    padded = b"0" * 16 + data
-    # win[e]: the 16 bytes before char e (16-byte records at every byte offset).
-    win = np.ndarray(shape=(len(padded) - 15,), dtype="V16", buffer=padded, strides=(1,))
-    n = starts.size
-    values = np.empty(n)
-    is_int = np.empty(n, dtype=bool)
-    ok = np.empty(n, dtype=bool)
-    exact = np.zeros(n, dtype=np.int64)
-    exact_ok = np.empty(n, dtype=bool)
-    for c in range(0, n, _CHUNK):
-        sl = slice(c, c + _CHUNK)
-        m, ok[sl], int_lit, mant, neg, n_chars, long_int = _convert(raw, win, starts[sl], ends[sl])
-        values[sl] = m
-        is_int[sl] = int_lit
-        exact_ok[sl] = int_lit
-        ex = exact[sl]
-        sgn = neg.astype(np.int64)
-        np.bitwise_xor(mant.view(np.int64), -sgn, out=ex)  # two's complement negation where -
-        ex += sgn  # (only meaningful where int_lit: < 10**16, exact)
-        # 17-19 digit integers (bodyIDs ~ 7.2e16): leading digits + the window's 16 digits.
-        li = np.flatnonzero(long_int & (n_chars <= 19))
-        if li.size:
-            head_len = n_chars[li] - 16
-            first_digit = starts[sl][li] + (ends[sl][li] - starts[sl][li] - n_chars[li])
-            head = np.zeros(li.size, dtype=np.uint64)
-            good = np.ones(li.size, dtype=bool)
-            for i in range(3):
-                use = head_len > i
-                d = raw.take(np.where(use, first_digit + i, 0)).astype(np.uint64) - _U(48)
-                good &= ~use | (d < _U(10))
-                head = np.where(use, head * _U(10) + d, head)
-            total = head * _U(10**16) + mant[li]  # < 10**19 < 2**64
-            good &= total <= _U(_INT64_MAX)
-            li, total = li[good], total[good]
-            value = total.astype(np.int64)
-            value[neg[li]] *= -1  # a few tokens (bodyIDs)
-            ex[li] = value
-            exact_ok[sl][li] = True
-            is_int[sl][li] = True
-            ok[sl][li] = True
-            values[sl][li] = value.astype(np.float64)
+    win = np.ndarray(shape=(len(buf) - 15,), dtype="V16", buffer=buf, strides=(1,))
+    first = raw.take(starts)
+    values, ok, is_int, mant, neg, n_chars, long_int = _convert(win, starts, ends, first)
+    exact = np.zeros(starts.size, dtype=np.int64)
+    exact_ok = np.zeros(starts.size, dtype=bool)
+    # 17-19 digit integers (bodyIDs ~ 7.2e16): leading digits + the window's 16 digits.
+    li = np.flatnonzero(long_int & (n_chars <= 19))
+    if li.size:
+        head_len = n_chars[li] - 16
+        first_digit = ends[li] - n_chars[li]
+        head = np.zeros(li.size, dtype=np.uint64)
+        good = np.ones(li.size, dtype=bool)
+        for i in range(3):
+            use = head_len > i
+            d = raw.take(np.where(use, first_digit + i, 0)).astype(np.uint64) - _U(48)
+            good &= ~use | (d < _U(10))
+            head = np.where(use, head * _U(10) + d, head)
+        total = head * _U(10**16) + mant[li]  # < 10**19 < 2**64
+        good &= total <= _U(_INT64_MAX)
+        li, total = li[good], total[good]
+        value = total.astype(np.int64)
+        value[neg[li]] *= -1  # a few tokens (bodyIDs)
+        values[li] = value.astype(np.float64)
+        is_int[li] = ok[li] = exact_ok[li] = True
+        exact[li] = value
     # The rest (exponents, huge integers, garbage): the reference's rules, token by token.
     slow = np.flatnonzero(~ok)
     slow_values: list[float] = []
@@ -443,10 +428,12 @@ def _parse_fast(data: bytes) -> _Parsed:
         and np.all((joints[:, :, 11] >= 0) & (joints[:, :, 11] <= 2))
     ):
         raise _Reject
-    # bodyIDs exactly (float64 merges IDs above 2**53).
-    if not tok.exact_ok[b0].all():
-        raise _Reject
-    ids = tok.exact[b0]
+    # bodyIDs exactly (float64 merges IDs above 2**53): long ones from their digits.
+    id_vals = block[:, 0]
+    from_digits = tok.exact_ok[b0]
+    if not np.all(from_digits | (np.abs(id_vals) <= 2.0**53)):
+        raise _Reject  # e.g. beyond int64: the reference parser reports it
+    ids = np.where(from_digits, tok.exact[b0], id_vals.astype(np.int64))
     if ids.size > 1:  # a bodyID may appear only once per frame
         key = np.lexsort((ids, frame))
         if np.any((np.diff(frame[key]) == 0) & (np.diff(ids[key]) == 0)):

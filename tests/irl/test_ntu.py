@@ -209,7 +209,7 @@ def test_numbers_convert_exactly_like_float():
         assert scanned.values[k] == value and np.signbit(scanned.values[k]) == np.signbit(value)
         is_int = tok.lstrip("+-").isdigit()
         assert scanned.is_int[k] == is_int, tok
-        if is_int and -(2**63) <= int(tok) < 2**63:
+        if is_int and 2**53 < abs(int(tok)) < 2**63:
             assert scanned.exact_ok[k] and scanned.exact[k] == int(tok), tok
 
 
