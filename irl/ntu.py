@@ -224,17 +224,14 @@ class _Tokens:
     starts: np.ndarray  # (N,) byte offset of each token
     values: np.ndarray  # (N,) float64 value of each token
     is_int: np.ndarray  # (N,) bool, the token is an integer literal
-    exact: np.ndarray  # (N,) int64 exact value of integer literals (where exact_ok)
-    exact_ok: np.ndarray  # (N,) bool, ``exact`` holds the value (an int64 integer literal)
-
-
-_CHUNK = 1 << 20  # tokens per conversion step (bounds temporary memory on huge inputs)
+    exact: np.ndarray  # (N,) int64 exact value of long integer literals (where exact_ok)
+    exact_ok: np.ndarray  # (N,) bool, ``exact`` holds the value (integers that floats round)
 
 
 def _convert(
-    raw: np.ndarray, win: np.ndarray, starts: np.ndarray, ends: np.ndarray
+    win: np.ndarray, starts: np.ndarray, ends: np.ndarray, first: np.ndarray
 ) -> tuple[np.ndarray, ...]:
-    """Convert tokens [starts, ends) with the SWAR method (see above).
+    """Convert tokens [starts, ends) (first byte ``first``) with the SWAR method (see above).
 
     Returns:
         values (N,) float64, valid where ``ok``; ok (N,) bool: a decimal of at most 16
@@ -244,7 +241,6 @@ def _convert(
     """
     length = ends - starts
     x = win.take(ends).view("<u8").reshape(-1, 2)  # (N, 2): chars e-16..e-9, e-8..e-1
-    first = raw.take(starts)
     neg = first == 45  # '-'
     n_chars = length - (neg | (first == 43))  # without the sign
     in_window = np.minimum(n_chars, 16)
@@ -265,6 +261,7 @@ def _convert(
     has_dot = dot_bit != 0
     # Table key of r, the number of digits after the dot (key 0: no dot).
     key = ((dot_bit * _U(_DEBRUIJN)) >> _U(58)) + (in_lo.astype(np.uint64) << _U(6))
+    key = key.view(np.int64)  # < 128: same bits, and take() needs no index conversion
     v = x ^ _B30
     t = v + _B76
     v |= t
@@ -304,52 +301,42 @@ def _convert(
 def _scan(data: bytes) -> _Tokens:
     """Split ``data`` into whitespace-separated tokens and convert all of them to numbers."""
     raw = np.frombuffer(data, dtype=np.uint8)
-    if np.count_nonzero(raw < 32) != np.count_nonzero(raw - 9 < 5):  # 9..13 wrap-free
-        raise _Reject  # control characters the reference would not treat as spaces
-    nonspace = np.frombuffer(b" " + data + b" ", dtype=np.uint8) > 32
+    # Separators are the 6 ASCII spaces; any other control byte stays inside a token and
+    # fails the digit test.
+    # One copy of the file serves both views: ``framed`` (a space on either side) for the
+    # token edges, and ``win``, where win[e] holds the 16 bytes before char e (16-byte
+    # records at every byte offset; bytes before the file are masked below).
+    buf = b"0" * 15 + b" " + data + b" "
+    framed = np.frombuffer(buf, dtype=np.uint8)[15:]
+    nonspace = framed != 32
+    nonspace &= (framed - 9) > 4  # not 9..13 (uint8 arithmetic wraps below 9)
     edges = np.flatnonzero(nonspace[1:] != nonspace[:-1])
     starts, ends = edges[0::2], edges[1::2]
-    padded = b"0" * 16 + data
-    # win[e]: the 16 bytes before char e (16-byte records at every byte offset).
-    win = np.ndarray(shape=(len(padded) - 15,), dtype="V16", buffer=padded, strides=(1,))
-    n = starts.size
-    values = np.empty(n)
-    is_int = np.empty(n, dtype=bool)
-    ok = np.empty(n, dtype=bool)
-    exact = np.zeros(n, dtype=np.int64)
-    exact_ok = np.empty(n, dtype=bool)
-    for c in range(0, n, _CHUNK):
-        sl = slice(c, c + _CHUNK)
-        m, ok[sl], int_lit, mant, neg, n_chars, long_int = _convert(raw, win, starts[sl], ends[sl])
-        values[sl] = m
-        is_int[sl] = int_lit
-        exact_ok[sl] = int_lit
-        ex = exact[sl]
-        sgn = neg.astype(np.int64)
-        np.bitwise_xor(mant.view(np.int64), -sgn, out=ex)  # two's complement negation where -
-        ex += sgn  # (only meaningful where int_lit: < 10**16, exact)
-        # 17-19 digit integers (bodyIDs ~ 7.2e16): leading digits + the window's 16 digits.
-        li = np.flatnonzero(long_int & (n_chars <= 19))
-        if li.size:
-            head_len = n_chars[li] - 16
-            first_digit = starts[sl][li] + (ends[sl][li] - starts[sl][li] - n_chars[li])
-            head = np.zeros(li.size, dtype=np.uint64)
-            good = np.ones(li.size, dtype=bool)
-            for i in range(3):
-                use = head_len > i
-                d = raw.take(np.where(use, first_digit + i, 0)).astype(np.uint64) - _U(48)
-                good &= ~use | (d < _U(10))
-                head = np.where(use, head * _U(10) + d, head)
-            total = head * _U(10**16) + mant[li]  # < 10**19 < 2**64
-            good &= total <= _U(_INT64_MAX)
-            li, total = li[good], total[good]
-            value = total.astype(np.int64)
-            value[neg[li]] *= -1  # a few tokens (bodyIDs)
-            ex[li] = value
-            exact_ok[sl][li] = True
-            is_int[sl][li] = True
-            ok[sl][li] = True
-            values[sl][li] = value.astype(np.float64)
+    win = np.ndarray(shape=(len(buf) - 15,), dtype="V16", buffer=buf, strides=(1,))
+    first = raw.take(starts)
+    values, ok, is_int, mant, neg, n_chars, long_int = _convert(win, starts, ends, first)
+    exact = np.zeros(starts.size, dtype=np.int64)
+    exact_ok = np.zeros(starts.size, dtype=bool)
+    # 17-19 digit integers (bodyIDs ~ 7.2e16): leading digits + the window's 16 digits.
+    li = np.flatnonzero(long_int & (n_chars <= 19))
+    if li.size:
+        head_len = n_chars[li] - 16
+        first_digit = ends[li] - n_chars[li]
+        head = np.zeros(li.size, dtype=np.uint64)
+        good = np.ones(li.size, dtype=bool)
+        for i in range(3):
+            use = head_len > i
+            d = raw.take(np.where(use, first_digit + i, 0)).astype(np.uint64) - _U(48)
+            good &= ~use | (d < _U(10))
+            head = np.where(use, head * _U(10) + d, head)
+        total = head * _U(10**16) + mant[li]  # < 10**19 < 2**64
+        good &= total <= _U(_INT64_MAX)
+        li, total = li[good], total[good]
+        value = total.astype(np.int64)
+        value[neg[li]] *= -1  # a few tokens (bodyIDs)
+        values[li] = value.astype(np.float64)
+        is_int[li] = ok[li] = exact_ok[li] = True
+        exact[li] = value
     # The rest (exponents, huge integers, garbage): the reference's rules, token by token.
     slow = np.flatnonzero(~ok)
     slow_values: list[float] = []
@@ -384,32 +371,36 @@ def _parse_fast(data: bytes) -> _Parsed:
         raise _Reject
 
     # Walk the frames: the only sequential part (one step per frame, <= 300 in NTU).
-    n_frames = vals[0]
+    item = vals.item
+    n_frames = item(0)
     if not 0 <= n_frames <= n_tok:
         raise _Reject
     pos = 1
     count_pos: list[int] = []
-    body_start: list[int] = []
-    frame_of: list[int] = []
-    slot_of: list[int] = []
-    for fi in range(int(n_frames)):
+    n_bodies: list[int] = []
+    for _ in range(int(n_frames)):
         if pos >= n_tok:
             raise _Reject
-        nb = vals[pos]
+        nb = item(pos)
         if not 0 <= nb <= n_tok:
             raise _Reject
-        nb = int(nb)
         count_pos.append(pos)
-        body_start.extend(range(pos + 1, pos + 1 + _BODY_TOKENS * nb, _BODY_TOKENS))
-        frame_of.extend([fi] * nb)
-        slot_of.extend(range(nb))
-        pos += 1 + _BODY_TOKENS * nb
+        n_bodies.append(int(nb))
+        pos += 1 + _BODY_TOKENS * int(nb)
         if pos > n_tok:
             raise _Reject
     if pos != n_tok:  # trailing tokens after the last frame
         raise _Reject
-    b0 = np.asarray(body_start, dtype=np.int64)  # (E,) token index of each body line
-    cpos = np.asarray(count_pos, dtype=np.int64)
+    cpos = np.asarray(count_pos, dtype=np.int64)  # (F,) token index of each body count
+    nbs = np.asarray(n_bodies, dtype=np.int64)
+    frame = np.repeat(np.arange(nbs.size), nbs)  # (E,) frame of each body entry
+    slot = np.arange(frame.size) - np.repeat(np.cumsum(nbs) - nbs, nbs)  # (E,) position in frame
+    b0 = np.repeat(cpos + 1, nbs) + _BODY_TOKENS * slot  # (E,) token index of each body line
+    # All tokens but the counts are body blocks of 311: one compress, then views.
+    in_body = np.ones(n_tok, dtype=bool)
+    in_body[0] = False
+    in_body[cpos] = False
+    block = vals[in_body].reshape(-1, _BODY_TOKENS)  # (E, 311)
 
     # Layout (values per line, no blank lines): the first token of every line follows a
     # newline directly (leading blanks on a line are left to the reference parser), and there
@@ -423,22 +414,26 @@ def _parse_fast(data: bytes) -> _Parsed:
         raise _Reject
 
     # Integer fields must be integer literals.
-    int_tok = np.concatenate([[0], cpos, (b0[:, None] + _BODY_INT_OFFSETS).ravel()])
-    if not tok.is_int[int_tok].all():
-        raise _Reject
-    body = vals[b0[:, None] + np.arange(_N_BODY)]  # (E, 10)
-    joints = vals[b0[:, None] + _JOINT_VALUE_OFFSETS].reshape(-1, N_JOINTS, _N_JOINT)
     if not (
-        np.all(vals[b0 + 10] == N_JOINTS)
+        tok.is_int[0]
+        and tok.is_int[cpos].all()
+        and tok.is_int[in_body].reshape(-1, _BODY_TOKENS)[:, _BODY_INT_OFFSETS].all()
+    ):
+        raise _Reject
+    body = block[:, :_N_BODY]  # (E, 10)
+    joints = block[:, _N_BODY + 1 :].reshape(-1, N_JOINTS, _N_JOINT)  # (E, 25, 12)
+    if not (
+        np.all(block[:, _N_BODY] == N_JOINTS)
         and np.all(np.abs(body[:, list(_BODY_INT_COLS)]) <= _INT32_MAX)
         and np.all((joints[:, :, 11] >= 0) & (joints[:, :, 11] <= 2))
     ):
         raise _Reject
-    # bodyIDs exactly (float64 merges IDs above 2**53).
-    if not tok.exact_ok[b0].all():
-        raise _Reject
-    ids = tok.exact[b0]
-    frame = np.asarray(frame_of, dtype=np.int64)
+    # bodyIDs exactly (float64 merges IDs above 2**53): long ones from their digits.
+    id_vals = block[:, 0]
+    from_digits = tok.exact_ok[b0]
+    if not np.all(from_digits | (np.abs(id_vals) <= 2.0**53)):
+        raise _Reject  # e.g. beyond int64: the reference parser reports it
+    ids = np.where(from_digits, tok.exact[b0], id_vals.astype(np.int64))
     if ids.size > 1:  # a bodyID may appear only once per frame
         key = np.lexsort((ids, frame))
         if np.any((np.diff(frame[key]) == 0) & (np.diff(ids[key]) == 0)):
@@ -446,7 +441,7 @@ def _parse_fast(data: bytes) -> _Parsed:
     return _Parsed(
         n_frames=int(n_frames),
         frame=frame,
-        slot=np.asarray(slot_of, dtype=np.int64),
+        slot=slot,
         ids=ids,
         body=body,
         joints=joints,
