@@ -19,7 +19,7 @@ from mjcost.errors import MjcostError
 __all__ = ["main", "build_parser"]
 
 # Subcommand modules in the order ``mjcost --help`` lists them.
-_COMMANDS: tuple[str, ...] = ("gridworld", "synth", "learn", "plan")
+_COMMANDS: tuple[str, ...] = ("demo", "run", "gridworld", "synth", "learn", "plan")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -82,6 +82,7 @@ __all__ = [
     "Task",
     "load_task",
     "default_task_dict",
+    "toml_value",
 ]
 
 
@@ -235,6 +236,15 @@ class Task:
             out[name] = {k: (list(v) if isinstance(v, tuple) else v) for k, v in sec.items()}
         return out
 
+    def to_toml(self) -> str:
+        """The task as a TOML file (unset keys are left out; load_task reads it back)."""
+        lines = []
+        for name, keys in self.to_dict().items():
+            body = [f"{k} = {toml_value(v)}" for k, v in keys.items() if v is not None]
+            if body:
+                lines += [f"[{name}]", *body, ""]
+        return "\n".join(lines)
+
     @classmethod
     def from_dict(cls, data: Mapping[str, Any], *, source: Path | None = None) -> Task:
         """Build from nested plain values, checking every section, key and type.
@@ -289,6 +299,23 @@ def default_task_dict() -> dict[str, dict[str, Any]]:
         sec = dataclasses.asdict(klass())
         out[name] = {k: (list(v) if isinstance(v, tuple) else v) for k, v in sec.items()}
     return out
+
+
+def toml_value(value: Any) -> str:
+    """A TOML literal for the plain values task files hold."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, Mapping):
+        return "{" + ", ".join(f"{k} = {toml_value(v)}" for k, v in value.items()) + "}"
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(toml_value(v) for v in value) + "]"
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, int):
+        return str(value)
+    raise TypeError(f"cannot write {value!r} to TOML")
 
 
 # --------------------------------------------------------------------------- validation

@@ -1,0 +1,57 @@
+"""``mjcost run TASK.toml``: a task end to end (learn, plan, validate, render, report)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+__all__ = ["register", "run"]
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``run`` subcommand."""
+    p = sub.add_parser(
+        "run",
+        help="run a task file: learn its radius, plan around its recordings, validate, render",
+        description=(
+            "Read a TOML task file (see `mjcost run --show-defaults` for every key and its "
+            "default), learn the task's costmap radius from its recordings (or reuse a cached "
+            "result, or use a fixed radius), plan around the first recordings, validate the "
+            "plans in simulation, render videos, and write report.md and report.json."
+        ),
+    )
+    p.add_argument("task", type=Path, nargs="?", metavar="TASK.toml", help="the task file")
+    p.add_argument("--out", type=Path, help="output directory (default: runs/<task name>)")
+    p.add_argument("--recordings", type=int, help="how many recordings to plan around")
+    p.add_argument("--no-render", action="store_true", help="skip the videos")
+    p.add_argument("--check", action="store_true", help="only validate the task file")
+    p.add_argument("--show-defaults", action="store_true", help="print every key's default")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Validate and run the task."""
+    from mjcost.errors import TaskFileError
+    from mjcost.tasks import default_task_dict, load_task, toml_value
+
+    if args.show_defaults:
+        for section, keys in default_task_dict().items():
+            print(f"[{section}]")
+            for key, value in keys.items():
+                print(f"# {key} = (not set)" if value is None else f"{key} = {toml_value(value)}")
+            print()
+        return 0
+    if args.task is None:
+        raise TaskFileError("give a task file: mjcost run TASK.toml (see examples/tasks/)")
+    task = load_task(args.task)
+    if args.check:
+        print(f"{args.task}: valid task {task.task.name!r}")
+        return 0
+    from mjcost.runner import run_task
+
+    out = args.out if args.out is not None else Path("runs") / task.slug
+    report = run_task(
+        task, out, recordings=args.recordings, render=False if args.no_render else None
+    )
+    print(f"wrote {report.report_md} and {report.report_json} in {report.seconds:.1f} s")
+    return 0

@@ -1,0 +1,466 @@
+"""Run a task end to end: learn (or reuse) its radius, plan around recordings, validate, render.
+
+:func:`run_task` is what ``mjcost run TASK.toml`` and ``mjcost demo`` call. It writes::
+
+    OUT/report.md, OUT/report.json     the summary a person reads, and the same as data
+    OUT/learn/                         the learned reward figures (paper Figs. 3-4)
+    OUT/plans/<recording>/             scenario.json, trajectory.npz, metrics.json,
+                                       validation.json and plots, video.mp4, contact sheet
+
+A learned radius is cached by the content of the recordings and the learning parameters, so
+running a task again with the same inputs skips learning.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import os
+import shutil
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from irl.io import atomic_write_json, atomic_write_text
+from irl.learn import LearnConfig
+from irl.recording import NtuName, Recording
+from mjcost.chomp import ChompConfig
+from mjcost.errors import InvalidParameterError
+from mjcost.tasks import Task
+
+__all__ = ["RecordingReport", "TaskReport", "task_recordings", "run_task", "learn_cache_dir"]
+
+_CACHE_VERSION = 1
+
+
+def learn_cache_dir() -> Path:
+    """``$MJCOST_CACHE_DIR/learn`` or ``~/.cache/mjcost/learn``."""
+    base = os.environ.get("MJCOST_CACHE_DIR")
+    return (Path(base) if base else Path.home() / ".cache" / "mjcost") / "learn"
+
+
+@dataclasses.dataclass(frozen=True)
+class RecordingReport:
+    """What happened with one recording.
+
+    Attributes:
+        recording: The recording file.
+        plan_dir: Its plan directory.
+        initial: Planner metrics of the initial trajectory.
+        optimized: Planner metrics of the optimized trajectory.
+        goal: Goal handling (projected or not, shift).
+        validation: Simulated validation summaries by trajectory label (empty if skipped).
+        video: The rendered video, if any.
+        contact_sheet: Its contact sheet, if any.
+        plots: Validation plots by kind.
+    """
+
+    recording: Path
+    plan_dir: Path
+    initial: dict[str, Any]
+    optimized: dict[str, Any]
+    goal: dict[str, Any]
+    validation: dict[str, dict[str, Any]]
+    video: Path | None
+    contact_sheet: Path | None
+    plots: dict[str, Path]
+
+
+@dataclasses.dataclass(frozen=True)
+class TaskReport:
+    """The outcome of :func:`run_task`.
+
+    Attributes:
+        name: Task name.
+        key: Task key used for the costmap (e.g. ``"A107"``).
+        radius_m: The costmap radius used [m].
+        ci95_m: Its bootstrap interval (None for a fixed radius).
+        learned: Whether the radius was learned (False: fixed in the task file).
+        cached: Whether a cached learning result was reused.
+        n_demos: Demonstrations used for learning.
+        learn_seconds: Learning time [s] (0 when cached or fixed).
+        recordings: One report per planned recording.
+        skipped: Files that could not be used, with the reason.
+        report_md: The Markdown report.
+        report_json: The JSON report.
+        seconds: Total time [s].
+    """
+
+    name: str
+    key: str
+    radius_m: float
+    ci95_m: tuple[float, float] | None
+    learned: bool
+    cached: bool
+    n_demos: int
+    learn_seconds: float
+    recordings: tuple[RecordingReport, ...]
+    skipped: tuple[dict[str, str], ...]
+    report_md: Path
+    report_json: Path
+    seconds: float
+
+
+def task_recordings(task: Task) -> list[Path]:
+    """The recording files of a task, sorted: ``task.recordings`` or ``data_dir`` by action."""
+    t = task.task
+    if t.recordings:
+        return sorted(task.path(r) for r in t.recordings)
+    root = task.path(t.data_dir) if t.data_dir is not None else None
+    if root is None:
+        raise InvalidParameterError(f"{task.source or 'task'}: no recordings and no data_dir")
+    files = []
+    for f in sorted(root.rglob("*.skeleton")):
+        name = NtuName.parse(f.name)
+        if name is not None and name.action in t.actions:
+            files.append(f)
+    if not files:
+        raise InvalidParameterError(
+            f"{task.source or 'task'}: no recording of action(s) "
+            f"{', '.join(f'A{a:03d}' for a in t.actions)} under {root} (task.data_dir)"
+        )
+    return files
+
+
+def _task_key(task: Task) -> str:
+    acts = task.task.actions
+    return f"A{acts[0]:03d}" if len(acts) == 1 else task.slug
+
+
+def _learn_config(task: Task) -> LearnConfig:
+    return LearnConfig(
+        z=task.features.z,
+        threshold=task.irl.threshold,
+        max_iter=task.irl.max_iter,
+        n_boot=task.irl.bootstrap,
+    )
+
+
+def _cache_key(files: list[Path], task: Task, config: LearnConfig) -> str:
+    h = hashlib.sha256()
+    h.update(f"v{_CACHE_VERSION}|{config!r}|{task.features.ee_joint}|{task.irl.seed}".encode())
+    for f in files:
+        h.update(hashlib.sha256(f.read_bytes()).digest())
+    return h.hexdigest()[:32]
+
+
+def _learn(
+    task: Task,
+    files: list[Path],
+    out: Path,
+    log: Callable[[str], None],
+) -> tuple[dict[str, Any], list[Recording], list[dict[str, str]], bool]:
+    """Learn (or load from the cache) the task's radius; returns its summary, the parsed
+    recordings, skipped files and whether the cache was used."""
+    from irl.corpus import demonstrations
+    from irl.demos import feature_trajectory
+    from irl.learn import learn_radius
+    from irl.ntu import load_corpus
+    from irl.plots import save_task_figures
+
+    loaded = load_corpus(files, progress=False)
+    recordings = loaded.recordings
+    skipped = [{"file": str(s.file), "reason": s.reason} for s in loaded.skipped]
+    config = _learn_config(task)
+    learn_dir = out / "learn"
+    if task.costmap.radius is not None:
+        return (
+            {"radius_m": task.costmap.radius, "ci95_m": None, "n_demos": 0},
+            recordings,
+            skipped,
+            False,
+        )
+    cache = learn_cache_dir() / _cache_key(files, task, config)
+    summary_file = cache / "summary.json"
+    if summary_file.exists():
+        try:
+            summary = json.loads(summary_file.read_text())
+            learn_dir.mkdir(parents=True, exist_ok=True)
+            for png in cache.glob("*.png"):
+                shutil.copy2(png, learn_dir / png.name)
+            log(f"radius: reusing the cached result ({summary_file})")
+            return summary, recordings, skipped, True
+        except (OSError, json.JSONDecodeError):
+            pass  # a broken cache entry is recomputed
+    demos, bad = demonstrations(recordings, ee_joint=task.features.ee_joint)
+    skipped += [{"file": str(s.file), "reason": s.reason} for s in bad]
+    if not demos:
+        raise InvalidParameterError(
+            f"{task.source or 'task'}: none of the {len(files)} recordings gave a demonstration"
+        )
+    feats = [feature_trajectory(d.r_hand, d.h_hand, d.goal) for d in demos]
+    result = learn_radius(feats, config, np.random.default_rng(task.irl.seed))
+    summary = result.summary()
+    save_task_figures(learn_dir, _task_key(task), task.task.name, result)
+    cache.mkdir(parents=True, exist_ok=True)
+    for png in learn_dir.glob(f"{_task_key(task)}_*.png"):
+        shutil.copy2(png, cache / png.name)
+    atomic_write_json(summary_file, summary)
+    return summary, recordings, skipped, False
+
+
+def _plan_kwargs(task: Task) -> dict[str, Any]:
+    r = task.robot
+    kw: dict[str, Any] = {"init": task.planner.init, "goal_policy": task.planner.goal_policy}
+    if not isinstance(r.start, str):
+        kw["q_start"] = np.asarray(r.start, dtype=float)
+    if isinstance(r.goal, dict):
+        if "xyz" in r.goal:
+            kw["goal_xyz"] = np.asarray(r.goal["xyz"], dtype=float)
+        else:
+            kw["goal_q"] = np.asarray(r.goal["q"], dtype=float)
+    return kw
+
+
+def _chomp_config(task: Task) -> ChompConfig:
+    p = task.planner
+    return ChompConfig(
+        w_smooth=p.smoothness_weight,
+        obstacle_weights=(("costmap", p.costmap_weight), ("static", p.static_weight)),
+        epsilon=p.clearance,
+        max_iter=p.max_iter,
+    )
+
+
+def run_task(
+    task: Task,
+    out: str | os.PathLike[str],
+    *,
+    recordings: int | None = None,
+    render: bool | None = None,
+    log: Callable[[str], None] | None = None,
+) -> TaskReport:
+    """Learn the task's radius, then plan, validate and render around its recordings.
+
+    Args:
+        task: The task (see :mod:`mjcost.tasks`).
+        out: Output directory.
+        recordings: How many recordings to plan around (default ``task.planner.recordings``).
+        render: Override ``task.render.enabled``.
+        log: Progress messages (default: print).
+
+    Returns:
+        The :class:`TaskReport`; ``report.md`` and ``report.json`` are in ``out``.
+    """
+    from mjcost.plan_io import write_plan_dir
+    from mjcost.scenario import Scenario
+
+    say = print if log is None else log
+    t0 = time.perf_counter()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    files = task_recordings(task)
+    key = _task_key(task)
+    t_learn = time.perf_counter()
+    summary, parsed, skipped, cached = _learn(task, files, out, say)
+    learn_seconds = (
+        0.0 if cached or task.costmap.radius is not None else time.perf_counter() - t_learn
+    )
+    radius = float(summary["radius_m"])
+    ci = summary.get("ci95_m")
+    ci95 = None if not ci or ci[0] is None else (float(ci[0]), float(ci[1]))
+    if task.costmap.radius is None:
+        shown = f" [{ci95[0]:.2f}, {ci95[1]:.2f}]" if ci95 else ""
+        say(
+            f"{task.task.name}: radius {radius:.2f} m{shown} from {summary.get('n_demos', 0)} demonstrations"
+        )
+    n_rec = task.planner.recordings if recordings is None else int(recordings)
+    if n_rec < 0:
+        raise InvalidParameterError(f"recordings must be >= 0, got {n_rec}")
+    by_path = {Path(r.path).resolve(): r for r in parsed if r.path is not None}
+    do_render = task.render.enabled if render is None else bool(render)
+    reports = []
+    chomp = _chomp_config(task)
+    arm = task.robot
+    for path in files[:n_rec]:
+        rec = by_path.get(path.resolve())
+        if rec is None:
+            continue  # it was skipped while parsing (listed in the report)
+        scenario = Scenario(
+            recording=str(path),
+            radii=((key, radius),),
+            ee_joint=task.features.ee_joint,
+            arm_path=None if arm.model == "builtin" else str(task.path(arm.model)),
+            ee_site=None if arm.model == "builtin" else arm.ee_site,
+            arm_joints=None if arm.model == "builtin" else arm.joints,
+            n_waypoints=task.planner.waypoints,
+            base_height_offset=task.human.base_height_offset,
+        )
+        world = scenario.build(recording=rec)
+        problem = world.problem()
+        outcome = problem.plan(
+            config=chomp, rng=np.random.default_rng(task.planner.seed), **_plan_kwargs(task)
+        )
+        plan_dir = out / "plans" / path.stem
+        write_plan_dir(plan_dir, scenario, outcome)
+        trajs = {"initial": outcome.initial, "optimized": outcome.optimized}
+        validation, plots, video, sheet = _validate_and_render(
+            task, problem, trajs, plan_dir, do_render
+        )
+        m0, m1 = outcome.metrics["initial"], outcome.metrics["optimized"]
+        say(
+            f"  {path.name}: penetration {m0['max_penetration_m'] * 1000:.0f} -> "
+            f"{m1['max_penetration_m'] * 1000:.1f} mm, {m1['status']} in "
+            f"{m1['plan_time_s'] * 1000:.0f} ms" + (f", video {video}" if video else "")
+        )
+        reports.append(
+            RecordingReport(
+                recording=path,
+                plan_dir=plan_dir,
+                initial=m0,
+                optimized=m1,
+                goal=outcome.goal.summary(),
+                validation=validation,
+                video=video,
+                contact_sheet=sheet,
+                plots=plots,
+            )
+        )
+    report = TaskReport(
+        name=task.task.name,
+        key=key,
+        radius_m=radius,
+        ci95_m=ci95,
+        learned=task.costmap.radius is None,
+        cached=cached,
+        n_demos=int(summary.get("n_demos", 0)),
+        learn_seconds=learn_seconds,
+        recordings=tuple(reports),
+        skipped=tuple(skipped),
+        report_md=out / "report.md",
+        report_json=out / "report.json",
+        seconds=time.perf_counter() - t0,
+    )
+    atomic_write_json(report.report_json, report_json(report, task, summary))
+    atomic_write_text(report.report_md, report_markdown(report, out))
+    return report
+
+
+def _validate_and_render(
+    task: Task, problem: Any, trajs: dict[str, np.ndarray], plan_dir: Path, do_render: bool
+) -> tuple[dict[str, dict[str, Any]], dict[str, Path], Path | None, Path | None]:
+    from mjcost.render import RenderConfig, render_video
+    from mjcost.validate import validate_trajectories, write_validation
+
+    results = validate_trajectories(problem, trajs)
+    files = write_validation(plan_dir, problem, results)
+    validation = {k: dict(v.summary) for k, v in results.items()}
+    plots = {k: v for k, v in files.items() if k != "validation"}
+    video = sheet = None
+    if do_render:
+        r = task.render
+        cfg = RenderConfig(camera=r.camera, width=r.size[0], height=r.size[1], fps=float(r.fps))
+        shown = trajs if r.side_by_side else {"optimized": trajs["optimized"]}
+        res = render_video(problem, shown, plan_dir / "video.mp4", config=cfg, progress=False)
+        video, sheet = res.video, res.contact_sheet
+    return validation, plots, video, sheet
+
+
+def _rel(path: Path | None, base: Path) -> str | None:
+    if path is None:
+        return None
+    try:
+        return str(Path(path).resolve().relative_to(base.resolve()))
+    except ValueError:
+        return str(path)
+
+
+def report_json(report: TaskReport, task: Task, summary: dict[str, Any]) -> dict[str, Any]:
+    """The JSON report: radius, per-recording metrics and file links (relative to OUT)."""
+    base = report.report_json.parent
+    return {
+        "task": report.name,
+        "key": report.key,
+        "task_file": None if task.source is None else str(task.source),
+        "radius_m": report.radius_m,
+        "ci95_m": None if report.ci95_m is None else list(report.ci95_m),
+        "learned": report.learned,
+        "cached": report.cached,
+        "n_demos": report.n_demos,
+        "learning": summary,
+        "learn_seconds": report.learn_seconds,
+        "recordings": [
+            {
+                "recording": str(r.recording),
+                "plan_dir": _rel(r.plan_dir, base),
+                "initial": r.initial,
+                "optimized": r.optimized,
+                "goal": r.goal,
+                "validation": r.validation,
+                "video": _rel(r.video, base),
+                "contact_sheet": _rel(r.contact_sheet, base),
+                "plots": {k: _rel(v, base) for k, v in r.plots.items()},
+            }
+            for r in report.recordings
+        ],
+        "skipped": list(report.skipped),
+        "seconds": report.seconds,
+        "task_settings": task.to_dict(),
+    }
+
+
+def report_markdown(report: TaskReport, out: Path) -> str:
+    """The human-readable report."""
+    lines = [f"# Task: {report.name}", ""]
+    if report.learned:
+        ci = (
+            f" (95 % bootstrap interval {report.ci95_m[0]:.2f}–{report.ci95_m[1]:.2f} m)"
+            if report.ci95_m
+            else ""
+        )
+        how = (
+            "reused from the cache" if report.cached else f"learned in {report.learn_seconds:.1f} s"
+        )
+        lines += [
+            f"Costmap radius **{report.radius_m:.2f} m**{ci}, {how} from {report.n_demos} "
+            "demonstrations by maximum-entropy IRL.",
+            "",
+        ]
+        figs = sorted((out / "learn").glob(f"{report.key}_*.png"))
+        if figs:
+            lines += [
+                "Learned reward: " + ", ".join(f"[{f.stem}](learn/{f.name})" for f in figs),
+                "",
+            ]
+    else:
+        lines += [f"Costmap radius **{report.radius_m:.2f} m** (fixed in the task file).", ""]
+    if report.recordings:
+        lines += [
+            "| recording | penetration initial → optimized [mm] | min clearance [m] | mean sq. jerk | plan time [ms] | status | video |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for r in report.recordings:
+            i, o = r.initial, r.optimized
+            video = f"[video]({_rel(r.video, out)})" if r.video else "–"
+            lines.append(
+                f"| {r.recording.name} | {i['max_penetration_m'] * 1000:.1f} → "
+                f"{o['max_penetration_m'] * 1000:.1f} | {i['min_clearance_m']:.3f} → "
+                f"{o['min_clearance_m']:.3f} | {i['mean_sq_jerk']:.3g} → {o['mean_sq_jerk']:.3g} | "
+                f"{o['plan_time_s'] * 1000:.0f} | {o['status']} | {video} |"
+            )
+        lines.append("")
+        for r in report.recordings:
+            links = [f"[{k}]({_rel(v, out)})" for k, v in r.plots.items()]
+            if r.contact_sheet:
+                links.append(f"[contact sheet]({_rel(r.contact_sheet, out)})")
+            sim = r.validation.get("optimized", {})
+            extra = ""
+            if sim:
+                extra = (
+                    f" Simulated: min clearance {sim.get('simulated_min_clearance_m', float('nan')):.3f} m, "
+                    f"max contact force {sim.get('max_contact_force_n', float('nan')):.2f} N."
+                )
+            lines.append(f"- {r.recording.name}: " + ", ".join(links) + "." + extra)
+        lines.append("")
+    if report.skipped:
+        lines += (
+            ["Skipped files:", ""]
+            + [f"- {s['file']}: {s['reason']}" for s in report.skipped]
+            + [""]
+        )
+    lines.append(f"Total time {report.seconds:.1f} s.")
+    return "\n".join(lines) + "\n"
