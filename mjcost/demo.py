@@ -119,6 +119,7 @@ def run_demo(
     say("3/3 tasks end to end (learn, plan, validate, render)")
     reports: dict[str, TaskReport] = {}
     truth: dict[str, float] = {}
+    (out / "tasks").mkdir(exist_ok=True)
     for name, action, radius in DEMO_TASKS:
         task = Task(
             task=TaskSection(name=name, actions=(action,), data_dir="../data"),
