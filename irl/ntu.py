@@ -12,14 +12,18 @@ Layout (whitespace separated, LF or CRLF line endings)::
 
 Two parsers implement the same grammar:
 
-* a vectorised fast path: the whole file is converted to floats in one C call
-  (:func:`numpy.fromstring`), token boundaries and line breaks are found with array operations,
-  and the known structure (``1 + 311 * bodycount`` tokens per frame) turns into index arrays
-  that gather every field at once; the layout (values per line, no blank lines, integer
-  fields) is verified against the token/line map rather than assumed;
-* a line-by-line reference parser that is only run when the fast path finds anything wrong.
-  It is the single source of error messages, so a malformed file always gets the exact
-  1-based line and what was expected there.
+* a vectorised fast path. Token boundaries come from one pass over the bytes; every token is
+  then converted at once with SWAR bit tricks on the 16 bytes that end it (sign, dot and
+  digit checks, Lemire's 8-digit multiplication), which gives exactly the double float()
+  gives; the known structure (``1 + 311 * bodycount`` tokens per frame) turns into index
+  arrays that gather every field; the layout (values per line, no blank lines, integer
+  fields, ranges) is verified, not assumed. 17-19 digit integers (bodyIDs) get their leading
+  digits added in bulk; the rare rest (exponents, garbage) is converted one token at a time
+  with the reference rules. About 5x the speed of a line-by-line Python reader (benchmarks/bench_ingest.py);
+* a line-by-line reference parser, run only when the fast path finds anything it does not
+  accept. It is the single source of error messages, so a malformed file always gets the
+  exact 1-based line and what was expected there (and a valid file the fast path declines,
+  e.g. with blanks at line starts, is still read correctly).
 
 bodyID is parsed as a 64-bit integer (float64 merges IDs above 2**53; the Kinect IDs are
 around 2**56). Bodies are indexed by bodyID in order of first appearance.
@@ -107,13 +111,9 @@ _HUGE = 2**1000  # larger integers do not convert to float
 _JOINT_LINE_STARTS = 11 + _N_JOINT * np.arange(N_JOINTS)  # first token of each joint line
 _BODY_LINE_STARTS = np.concatenate([[0, 10], _JOINT_LINE_STARTS])  # first token of each line
 _BODY_INT_OFFSETS = np.concatenate([[0, 1, 2, 3, 4, 5, 6, 9, 10], _JOINT_LINE_STARTS + 11])
-_JOINT_VALUE_OFFSETS = 11 + np.arange(N_JOINTS * _N_JOINT)
 
-# bytes.split() whitespace: the grammar's token separators.
-_WS = b" \t\n\r\x0b\x0c"
 _INT_RE = re.compile(rb"[+-]?[0-9]+")
 _FLOAT_RE = re.compile(rb"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
-_INT_AT_RE = re.compile(rb"[+-]?[0-9]+(?=[ \t\n\r\x0b\x0c]|\Z)")
 
 
 # --------------------------------------------------------------------------------------------
@@ -189,8 +189,8 @@ class _Reject(Exception):
 # little-endian uint64 words, with SWAR ("SIMD within a register") bit tricks: every step is
 # one numpy operation over all tokens at once. A decimal token of at most 16 characters is
 # exact: its digits form an integer M < 2**53 and the value is M / 10**r (one correctly
-# rounded division), the same double as float(). Anything else (exponents, longer tokens,
-# bodyIDs, garbage) is converted one by one with the reference rules.
+# rounded division), the same double as float(). Long integers (bodyIDs) are completed in
+# bulk; anything else (exponents, garbage) is converted one by one with the reference rules.
 _U = np.uint64
 _ALL = (1 << 64) - 1
 
@@ -199,7 +199,7 @@ def _top_bytes(k: int) -> int:
     return 0 if k == 0 else _ALL ^ ((1 << (8 * (8 - k))) - 1)
 
 
-# Per token length l (without sign): masks that keep the token's bytes in the two words.
+# Per token length n (without sign): masks that keep the token's bytes in the two words.
 _KEEP = np.array(
     [[_top_bytes(max(0, min(n - 8, 8))), _top_bytes(min(n, 8))] for n in range(17)],
     dtype=np.uint64,
@@ -433,7 +433,8 @@ def _parse_fast(data: bytes) -> _Parsed:
     from_digits = tok.exact_ok[b0]
     if not np.all(from_digits | (np.abs(id_vals) <= 2.0**53)):
         raise _Reject  # e.g. beyond int64: the reference parser reports it
-    ids = np.where(from_digits, tok.exact[b0], id_vals.astype(np.int64))
+    ids = tok.exact[b0]
+    ids[~from_digits] = id_vals[~from_digits].astype(np.int64)  # exact below 2**53
     if ids.size > 1:  # a bodyID may appear only once per frame
         key = np.lexsort((ids, frame))
         if np.any((np.diff(frame[key]) == 0) & (np.diff(ids[key]) == 0)):
@@ -797,7 +798,8 @@ def _load_cached(file: Path, path: Path) -> Recording | None:
     if not file.is_file():
         return None
     try:
-        with np.load(file, allow_pickle=False) as z:
+        # Our own handle: np.load leaks its file when the zip is damaged.
+        with open(file, "rb") as fh, np.load(fh, allow_pickle=False) as z:
             extra = {k[len("extra__") :]: z[k] for k in z.files if k.startswith("extra__")}
             return Recording(
                 xyz=z["xyz"],

@@ -291,7 +291,9 @@ _TOKEN_SPANS = [(m.start(), m.end()) for m in re.finditer(rb"\S+", FIXTURE)]
 
 @st.composite
 def _mutated(draw) -> bytes:
-    kind = draw(st.sampled_from(["truncate", "token", "count", "insert", "line", "random"]))
+    kind = draw(
+        st.sampled_from(["truncate", "token", "count", "insert", "line", "layout", "random"])
+    )
     data = FIXTURE
     if kind == "truncate":
         return data[: draw(st.integers(0, len(data)))]
@@ -315,6 +317,19 @@ def _mutated(draw) -> bytes:
         else:
             lines.insert(i, lines[i])
         return b"\r\n".join(lines)
+    if kind == "layout":  # blank lines, split lines, joined lines, stray spaces
+        at = draw(st.integers(0, len(data)))
+        new = draw(st.sampled_from([b"\r\n", b"\n", b" ", b"\t", b"\r\n\r\n", b"\r"]))
+        how = draw(st.sampled_from(["insert", "replace", "move"]))
+        if how == "insert":
+            return data[:at] + new + data[at:]
+        nl = draw(st.sampled_from([m.start() for m in re.finditer(rb"\r\n", data)]))
+        data = data[:nl] + (new if how == "replace" else b" ") + data[nl + 2 :]
+        if how == "move":  # the same number of lines, one break elsewhere
+            spaces = [m.start() for m in re.finditer(rb" ", data)]
+            at = draw(st.sampled_from(spaces))
+            data = data[:at] + b"\r\n" + data[at + 1 :]
+        return data
     return draw(st.binary(max_size=300))
 
 
