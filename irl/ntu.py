@@ -408,7 +408,7 @@ def _parse_fast(data: bytes) -> _Parsed:
     line_first = np.concatenate([cpos, (b0[:, None] + _BODY_LINE_STARTS).ravel()])
     raw = np.frombuffer(data, dtype=np.uint8)
     if (
-        raw.take(tok.starts.take(line_first) - 1).min(initial=10) != 10
+        np.any(raw.take(tok.starts.take(line_first) - 1) != 10)
         or np.count_nonzero(raw[: tok.starts[-1]] == 10) != line_first.size
     ):
         raise _Reject

@@ -336,8 +336,8 @@ def _mutated(draw) -> bytes:
 @settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(_mutated())
 def test_fuzz_reader_raises_only_its_own_error(data):
-    """Arbitrary damage gives a recording or a SkeletonFormatError with a sane line number,
-    and the fast path accepts exactly what the reference parser accepts."""
+    """Arbitrary damage gives a recording or a SkeletonFormatError with a sane line number;
+    the fast path never accepts what the reference parser rejects, and agrees with it."""
     n_lines = data.count(b"\n") + 1
     try:
         ref = ntu._parse_reference(data, "fuzz.skeleton")
@@ -352,8 +352,11 @@ def test_fuzz_reader_raises_only_its_own_error(data):
         return
     assert ref is not None, "the fast path accepted what the reference rejects"
     assert isinstance(rec, Recording) and rec.n_frames == ref.n_frames
-    fast = ntu._parse_fast(data)
-    for field in ("frame", "ids", "joints"):
+    try:
+        fast = ntu._parse_fast(data)
+    except ntu._Reject:  # allowed: the fast path may leave unusual layouts to the reference
+        return
+    for field in ("frame", "slot", "ids", "body", "joints"):
         np.testing.assert_array_equal(getattr(fast, field), getattr(ref, field))
 
 
