@@ -291,7 +291,9 @@ _TOKEN_SPANS = [(m.start(), m.end()) for m in re.finditer(rb"\S+", FIXTURE)]
 
 @st.composite
 def _mutated(draw) -> bytes:
-    kind = draw(st.sampled_from(["truncate", "token", "count", "insert", "line", "random"]))
+    kind = draw(
+        st.sampled_from(["truncate", "token", "count", "insert", "line", "layout", "random"])
+    )
     data = FIXTURE
     if kind == "truncate":
         return data[: draw(st.integers(0, len(data)))]
@@ -315,14 +317,27 @@ def _mutated(draw) -> bytes:
         else:
             lines.insert(i, lines[i])
         return b"\r\n".join(lines)
+    if kind == "layout":  # blank lines, split lines, joined lines, stray spaces
+        at = draw(st.integers(0, len(data)))
+        new = draw(st.sampled_from([b"\r\n", b"\n", b" ", b"\t", b"\r\n\r\n", b"\r"]))
+        how = draw(st.sampled_from(["insert", "replace", "move"]))
+        if how == "insert":
+            return data[:at] + new + data[at:]
+        nl = draw(st.sampled_from([m.start() for m in re.finditer(rb"\r\n", data)]))
+        data = data[:nl] + (new if how == "replace" else b" ") + data[nl + 2 :]
+        if how == "move":  # the same number of lines, one break elsewhere
+            spaces = [m.start() for m in re.finditer(rb" ", data)]
+            at = draw(st.sampled_from(spaces))
+            data = data[:at] + b"\r\n" + data[at + 1 :]
+        return data
     return draw(st.binary(max_size=300))
 
 
 @settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(_mutated())
 def test_fuzz_reader_raises_only_its_own_error(data):
-    """Arbitrary damage gives a recording or a SkeletonFormatError with a sane line number,
-    and the fast path accepts exactly what the reference parser accepts."""
+    """Arbitrary damage gives a recording or a SkeletonFormatError with a sane line number;
+    the fast path never accepts what the reference parser rejects, and agrees with it."""
     n_lines = data.count(b"\n") + 1
     try:
         ref = ntu._parse_reference(data, "fuzz.skeleton")
@@ -337,8 +352,11 @@ def test_fuzz_reader_raises_only_its_own_error(data):
         return
     assert ref is not None, "the fast path accepted what the reference rejects"
     assert isinstance(rec, Recording) and rec.n_frames == ref.n_frames
-    fast = ntu._parse_fast(data)
-    for field in ("frame", "ids", "joints"):
+    try:
+        fast = ntu._parse_fast(data)
+    except ntu._Reject:  # allowed: the fast path may leave unusual layouts to the reference
+        return
+    for field in ("frame", "slot", "ids", "body", "joints"):
         np.testing.assert_array_equal(getattr(fast, field), getattr(ref, field))
 
 
