@@ -13,7 +13,7 @@ export MUJOCO_GL ?= egl
 .PHONY: demo test lint format bench sysdeps clean
 
 demo: $(STAMP)
-	$(BIN)/mjcost gridworld --out $(OUT)/gridworld
+	$(BIN)/mjcost demo --out $(OUT)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q

@@ -1,0 +1,120 @@
+"""Task files: every example validates, malformed files give named errors, TOML round trip."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from mjcost.errors import TaskFileError
+from mjcost.tasks import Task, default_task_dict, load_task
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "tasks"
+
+
+@pytest.fixture
+def task_dir(tmp_path) -> Path:
+    (tmp_path / "data").mkdir()
+    return tmp_path
+
+
+def _write(d: Path, text: str) -> Path:
+    p = d / "t.toml"
+    p.write_text(text)
+    return p
+
+
+@pytest.mark.parametrize("name", ["wield_knife.toml", "cheers_and_drink.toml", "handshake.toml"])
+def test_every_example_task_file_validates(task_dir, name) -> None:
+    shutil.copy(EXAMPLES / name, task_dir / name)
+    task = load_task(task_dir / name)
+    assert task.task.name and task.task.actions
+    assert task.path(task.task.data_dir) == task_dir / "data"
+
+
+def test_examples_are_all_tested() -> None:
+    assert {p.name for p in EXAMPLES.glob("*.toml")} == {
+        "wield_knife.toml",
+        "cheers_and_drink.toml",
+        "handshake.toml",
+    }
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        (
+            '[task]\nname = "x"\nactions = [107]\ndata_dir = "data"\n[planner]\nwaypoint = 3\n',
+            r"unknown key planner\.waypoint; valid keys of \[planner\]: waypoints",
+        ),
+        (
+            '[task]\nname = "x"\nactions = [107]\ndata_dir = "data"\n[plan]\n',
+            r"unknown section \[plan\]",
+        ),
+        (
+            '[task]\nname = "x"\nactions = [107]\ndata_dir = "data"\n[planner]\nwaypoints = "64"\n',
+            r"planner\.waypoints must be an integer, got '64'",
+        ),
+        (
+            '[task]\nname = "x"\nactions = [107]\ndata_dir = "nowhere"\n',
+            r"task\.data_dir .*nowhere is not a directory",
+        ),
+        (
+            '[task]\nname = "x"\nrecordings = ["missing.skeleton"]\n',
+            r"task\.recordings lists .*missing\.skeleton",
+        ),
+        ('[task]\nactions = [107]\ndata_dir = "data"\n', r"task\.name is required"),
+        (
+            '[task]\nname = "x"\nactions = [107]\ndata_dir = "data"\n[render]\ncamera = "back"\n',
+            r"render\.camera = 'back' is not allowed; valid choices: front, side, top",
+        ),
+        (
+            '[task]\nname = "x"\nactions = [107]\ndata_dir = "data"\n[robot]\nmodel = "arm.xml"\n',
+            r"robot\.model .*arm\.xml does not exist",
+        ),
+        (
+            '[task]\nname = "x"\nactions = [107]\ndata_dir = "data"\n[robot]\ngoal = {xy = [1, 2]}\n',
+            r"robot\.goal must be a table with exactly one of xyz, q",
+        ),
+        (
+            '[task]\nname = "x"\nactions = [107]\ndata_dir = "data"\n[features]\nz = -1\n',
+            r"features\.z must be > 0",
+        ),
+        ('[task\nname = "x"\n', r"not valid TOML"),
+    ],
+)
+def test_malformed_task_files_name_the_file_and_key(task_dir, text, match) -> None:
+    path = _write(task_dir, text)
+    with pytest.raises(TaskFileError, match=match) as err:
+        load_task(path)
+    assert str(path) in str(err.value)
+
+
+def test_missing_task_file(tmp_path) -> None:
+    with pytest.raises(TaskFileError, match="does not exist"):
+        load_task(tmp_path / "none.toml")
+
+
+def test_toml_round_trip_and_defaults(task_dir) -> None:
+    task = load_task(
+        _write(
+            task_dir,
+            '[task]\nname = "x"\nactions = [107]\ndata_dir = "data"\n'
+            "[robot]\ngoal = {xyz = [0.5, 0.1, 1.2]}\n",
+        )
+    )
+    again = Task.from_dict(__import__("tomllib").loads(task.to_toml()), source=task.source)
+    assert again == task
+    defaults = default_task_dict()
+    assert defaults["planner"]["waypoints"] == 64 and defaults["features"]["z"] == 0.05
+    assert set(defaults) == {
+        "task",
+        "features",
+        "irl",
+        "costmap",
+        "robot",
+        "human",
+        "planner",
+        "render",
+    }
