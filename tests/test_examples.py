@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -14,9 +15,10 @@ def test_new_task_script_learns_and_plans(tmp_path) -> None:
     proc = subprocess.run(
         [sys.executable, str(EXAMPLES / "new_task.py"), "--out", str(out), "--quick"],
         capture_output=True,
+        check=False,
         text=True,
         timeout=300,
-        env={**__import__("os").environ, "MJCOST_CACHE_DIR": str(tmp_path / "cache")},
+        env={**os.environ, "MJCOST_CACHE_DIR": str(tmp_path / "cache")},
     )
     assert proc.returncode == 0, proc.stderr
     assert "learned radius 0.30 m" in proc.stdout
