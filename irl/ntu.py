@@ -12,14 +12,18 @@ Layout (whitespace separated, LF or CRLF line endings)::
 
 Two parsers implement the same grammar:
 
-* a vectorised fast path: the whole file is converted to floats in one C call
-  (:func:`numpy.fromstring`), token boundaries and line breaks are found with array operations,
-  and the known structure (``1 + 311 * bodycount`` tokens per frame) turns into index arrays
-  that gather every field at once; the layout (values per line, no blank lines, integer
-  fields) is verified against the token/line map rather than assumed;
-* a line-by-line reference parser that is only run when the fast path finds anything wrong.
-  It is the single source of error messages, so a malformed file always gets the exact
-  1-based line and what was expected there.
+* a vectorised fast path. Token boundaries come from one pass over the bytes; every token is
+  then converted at once with SWAR bit tricks on the 16 bytes that end it (sign, dot and
+  digit checks, Lemire's 8-digit multiplication), which gives exactly the double float()
+  gives; the known structure (``1 + 311 * bodycount`` tokens per frame) turns into index
+  arrays that gather every field; the layout (values per line, no blank lines, integer
+  fields, ranges) is verified, not assumed. 17-19 digit integers (bodyIDs) get their leading
+  digits added in bulk; the rare rest (exponents, garbage) is converted one token at a time
+  with the reference rules. About 5x the speed of a line-by-line Python reader (benchmarks/bench_ingest.py);
+* a line-by-line reference parser, run only when the fast path finds anything it does not
+  accept. It is the single source of error messages, so a malformed file always gets the
+  exact 1-based line and what was expected there (and a valid file the fast path declines,
+  e.g. with blanks at line starts, is still read correctly).
 
 bodyID is parsed as a 64-bit integer (float64 merges IDs above 2**53; the Kinect IDs are
 around 2**56). Bodies are indexed by bodyID in order of first appearance.
@@ -107,13 +111,9 @@ _HUGE = 2**1000  # larger integers do not convert to float
 _JOINT_LINE_STARTS = 11 + _N_JOINT * np.arange(N_JOINTS)  # first token of each joint line
 _BODY_LINE_STARTS = np.concatenate([[0, 10], _JOINT_LINE_STARTS])  # first token of each line
 _BODY_INT_OFFSETS = np.concatenate([[0, 1, 2, 3, 4, 5, 6, 9, 10], _JOINT_LINE_STARTS + 11])
-_JOINT_VALUE_OFFSETS = 11 + np.arange(N_JOINTS * _N_JOINT)
 
-# bytes.split() whitespace: the grammar's token separators.
-_WS = b" \t\n\r\x0b\x0c"
 _INT_RE = re.compile(rb"[+-]?[0-9]+")
 _FLOAT_RE = re.compile(rb"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
-_INT_AT_RE = re.compile(rb"[+-]?[0-9]+(?=[ \t\n\r\x0b\x0c]|\Z)")
 
 
 # --------------------------------------------------------------------------------------------
@@ -189,8 +189,8 @@ class _Reject(Exception):
 # little-endian uint64 words, with SWAR ("SIMD within a register") bit tricks: every step is
 # one numpy operation over all tokens at once. A decimal token of at most 16 characters is
 # exact: its digits form an integer M < 2**53 and the value is M / 10**r (one correctly
-# rounded division), the same double as float(). Anything else (exponents, longer tokens,
-# bodyIDs, garbage) is converted one by one with the reference rules.
+# rounded division), the same double as float(). Long integers (bodyIDs) are completed in
+# bulk; anything else (exponents, garbage) is converted one by one with the reference rules.
 _U = np.uint64
 _ALL = (1 << 64) - 1
 
@@ -199,7 +199,7 @@ def _top_bytes(k: int) -> int:
     return 0 if k == 0 else _ALL ^ ((1 << (8 * (8 - k))) - 1)
 
 
-# Per token length l (without sign): masks that keep the token's bytes in the two words.
+# Per token length n (without sign): masks that keep the token's bytes in the two words.
 _KEEP = np.array(
     [[_top_bytes(max(0, min(n - 8, 8))), _top_bytes(min(n, 8))] for n in range(17)],
     dtype=np.uint64,
@@ -224,17 +224,14 @@ class _Tokens:
     starts: np.ndarray  # (N,) byte offset of each token
     values: np.ndarray  # (N,) float64 value of each token
     is_int: np.ndarray  # (N,) bool, the token is an integer literal
-    exact: np.ndarray  # (N,) int64 exact value of integer literals (where exact_ok)
-    exact_ok: np.ndarray  # (N,) bool, ``exact`` holds the value (an int64 integer literal)
-
-
-_CHUNK = 1 << 20  # tokens per conversion step (bounds temporary memory on huge inputs)
+    exact: np.ndarray  # (N,) int64 exact value of long integer literals (where exact_ok)
+    exact_ok: np.ndarray  # (N,) bool, ``exact`` holds the value (integers that floats round)
 
 
 def _convert(
-    raw: np.ndarray, win: np.ndarray, starts: np.ndarray, ends: np.ndarray
+    win: np.ndarray, starts: np.ndarray, ends: np.ndarray, first: np.ndarray
 ) -> tuple[np.ndarray, ...]:
-    """Convert tokens [starts, ends) with the SWAR method (see above).
+    """Convert tokens [starts, ends) (first byte ``first``) with the SWAR method (see above).
 
     Returns:
         values (N,) float64, valid where ``ok``; ok (N,) bool: a decimal of at most 16
@@ -244,7 +241,6 @@ def _convert(
     """
     length = ends - starts
     x = win.take(ends).view("<u8").reshape(-1, 2)  # (N, 2): chars e-16..e-9, e-8..e-1
-    first = raw.take(starts)
     neg = first == 45  # '-'
     n_chars = length - (neg | (first == 43))  # without the sign
     in_window = np.minimum(n_chars, 16)
@@ -265,6 +261,7 @@ def _convert(
     has_dot = dot_bit != 0
     # Table key of r, the number of digits after the dot (key 0: no dot).
     key = ((dot_bit * _U(_DEBRUIJN)) >> _U(58)) + (in_lo.astype(np.uint64) << _U(6))
+    key = key.view(np.int64)  # < 128: same bits, and take() needs no index conversion
     v = x ^ _B30
     t = v + _B76
     v |= t
@@ -304,52 +301,42 @@ def _convert(
 def _scan(data: bytes) -> _Tokens:
     """Split ``data`` into whitespace-separated tokens and convert all of them to numbers."""
     raw = np.frombuffer(data, dtype=np.uint8)
-    if np.count_nonzero(raw < 32) != np.count_nonzero(raw - 9 < 5):  # 9..13 wrap-free
-        raise _Reject  # control characters the reference would not treat as spaces
-    nonspace = np.frombuffer(b" " + data + b" ", dtype=np.uint8) > 32
+    # Separators are the 6 ASCII spaces; any other control byte stays inside a token and
+    # fails the digit test.
+    # One copy of the file serves both views: ``framed`` (a space on either side) for the
+    # token edges, and ``win``, where win[e] holds the 16 bytes before char e (16-byte
+    # records at every byte offset; bytes before the file are masked below).
+    buf = b"0" * 15 + b" " + data + b" "
+    framed = np.frombuffer(buf, dtype=np.uint8)[15:]
+    nonspace = framed != 32
+    nonspace &= (framed - 9) > 4  # not 9..13 (uint8 arithmetic wraps below 9)
     edges = np.flatnonzero(nonspace[1:] != nonspace[:-1])
     starts, ends = edges[0::2], edges[1::2]
-    padded = b"0" * 16 + data
-    # win[e]: the 16 bytes before char e (16-byte records at every byte offset).
-    win = np.ndarray(shape=(len(padded) - 15,), dtype="V16", buffer=padded, strides=(1,))
-    n = starts.size
-    values = np.empty(n)
-    is_int = np.empty(n, dtype=bool)
-    ok = np.empty(n, dtype=bool)
-    exact = np.zeros(n, dtype=np.int64)
-    exact_ok = np.empty(n, dtype=bool)
-    for c in range(0, n, _CHUNK):
-        sl = slice(c, c + _CHUNK)
-        m, ok[sl], int_lit, mant, neg, n_chars, long_int = _convert(raw, win, starts[sl], ends[sl])
-        values[sl] = m
-        is_int[sl] = int_lit
-        exact_ok[sl] = int_lit
-        ex = exact[sl]
-        sgn = neg.astype(np.int64)
-        np.bitwise_xor(mant.view(np.int64), -sgn, out=ex)  # two's complement negation where -
-        ex += sgn  # (only meaningful where int_lit: < 10**16, exact)
-        # 17-19 digit integers (bodyIDs ~ 7.2e16): leading digits + the window's 16 digits.
-        li = np.flatnonzero(long_int & (n_chars <= 19))
-        if li.size:
-            head_len = n_chars[li] - 16
-            first_digit = starts[sl][li] + (ends[sl][li] - starts[sl][li] - n_chars[li])
-            head = np.zeros(li.size, dtype=np.uint64)
-            good = np.ones(li.size, dtype=bool)
-            for i in range(3):
-                use = head_len > i
-                d = raw.take(np.where(use, first_digit + i, 0)).astype(np.uint64) - _U(48)
-                good &= ~use | (d < _U(10))
-                head = np.where(use, head * _U(10) + d, head)
-            total = head * _U(10**16) + mant[li]  # < 10**19 < 2**64
-            good &= total <= _U(_INT64_MAX)
-            li, total = li[good], total[good]
-            value = total.astype(np.int64)
-            value[neg[li]] *= -1  # a few tokens (bodyIDs)
-            ex[li] = value
-            exact_ok[sl][li] = True
-            is_int[sl][li] = True
-            ok[sl][li] = True
-            values[sl][li] = value.astype(np.float64)
+    win = np.ndarray(shape=(len(buf) - 15,), dtype="V16", buffer=buf, strides=(1,))
+    first = raw.take(starts)
+    values, ok, is_int, mant, neg, n_chars, long_int = _convert(win, starts, ends, first)
+    exact = np.zeros(starts.size, dtype=np.int64)
+    exact_ok = np.zeros(starts.size, dtype=bool)
+    # 17-19 digit integers (bodyIDs ~ 7.2e16): leading digits + the window's 16 digits.
+    li = np.flatnonzero(long_int & (n_chars <= 19))
+    if li.size:
+        head_len = n_chars[li] - 16
+        first_digit = ends[li] - n_chars[li]
+        head = np.zeros(li.size, dtype=np.uint64)
+        good = np.ones(li.size, dtype=bool)
+        for i in range(3):
+            use = head_len > i
+            d = raw.take(np.where(use, first_digit + i, 0)).astype(np.uint64) - _U(48)
+            good &= ~use | (d < _U(10))
+            head = np.where(use, head * _U(10) + d, head)
+        total = head * _U(10**16) + mant[li]  # < 10**19 < 2**64
+        good &= total <= _U(_INT64_MAX)
+        li, total = li[good], total[good]
+        value = total.astype(np.int64)
+        value[neg[li]] *= -1  # a few tokens (bodyIDs)
+        values[li] = value.astype(np.float64)
+        is_int[li] = ok[li] = exact_ok[li] = True
+        exact[li] = value
     # The rest (exponents, huge integers, garbage): the reference's rules, token by token.
     slow = np.flatnonzero(~ok)
     slow_values: list[float] = []
@@ -384,32 +371,36 @@ def _parse_fast(data: bytes) -> _Parsed:
         raise _Reject
 
     # Walk the frames: the only sequential part (one step per frame, <= 300 in NTU).
-    n_frames = vals[0]
+    item = vals.item
+    n_frames = item(0)
     if not 0 <= n_frames <= n_tok:
         raise _Reject
     pos = 1
     count_pos: list[int] = []
-    body_start: list[int] = []
-    frame_of: list[int] = []
-    slot_of: list[int] = []
-    for fi in range(int(n_frames)):
+    n_bodies: list[int] = []
+    for _ in range(int(n_frames)):
         if pos >= n_tok:
             raise _Reject
-        nb = vals[pos]
+        nb = item(pos)
         if not 0 <= nb <= n_tok:
             raise _Reject
-        nb = int(nb)
         count_pos.append(pos)
-        body_start.extend(range(pos + 1, pos + 1 + _BODY_TOKENS * nb, _BODY_TOKENS))
-        frame_of.extend([fi] * nb)
-        slot_of.extend(range(nb))
-        pos += 1 + _BODY_TOKENS * nb
+        n_bodies.append(int(nb))
+        pos += 1 + _BODY_TOKENS * int(nb)
         if pos > n_tok:
             raise _Reject
     if pos != n_tok:  # trailing tokens after the last frame
         raise _Reject
-    b0 = np.asarray(body_start, dtype=np.int64)  # (E,) token index of each body line
-    cpos = np.asarray(count_pos, dtype=np.int64)
+    cpos = np.asarray(count_pos, dtype=np.int64)  # (F,) token index of each body count
+    nbs = np.asarray(n_bodies, dtype=np.int64)
+    frame = np.repeat(np.arange(nbs.size), nbs)  # (E,) frame of each body entry
+    slot = np.arange(frame.size) - np.repeat(np.cumsum(nbs) - nbs, nbs)  # (E,) position in frame
+    b0 = np.repeat(cpos + 1, nbs) + _BODY_TOKENS * slot  # (E,) token index of each body line
+    # All tokens but the counts are body blocks of 311: one compress, then views.
+    in_body = np.ones(n_tok, dtype=bool)
+    in_body[0] = False
+    in_body[cpos] = False
+    block = vals[in_body].reshape(-1, _BODY_TOKENS)  # (E, 311)
 
     # Layout (values per line, no blank lines): the first token of every line follows a
     # newline directly (leading blanks on a line are left to the reference parser), and there
@@ -417,28 +408,33 @@ def _parse_fast(data: bytes) -> _Parsed:
     line_first = np.concatenate([cpos, (b0[:, None] + _BODY_LINE_STARTS).ravel()])
     raw = np.frombuffer(data, dtype=np.uint8)
     if (
-        raw.take(tok.starts.take(line_first) - 1).min(initial=10) != 10
+        np.any(raw.take(tok.starts.take(line_first) - 1) != 10)
         or np.count_nonzero(raw[: tok.starts[-1]] == 10) != line_first.size
     ):
         raise _Reject
 
     # Integer fields must be integer literals.
-    int_tok = np.concatenate([[0], cpos, (b0[:, None] + _BODY_INT_OFFSETS).ravel()])
-    if not tok.is_int[int_tok].all():
-        raise _Reject
-    body = vals[b0[:, None] + np.arange(_N_BODY)]  # (E, 10)
-    joints = vals[b0[:, None] + _JOINT_VALUE_OFFSETS].reshape(-1, N_JOINTS, _N_JOINT)
     if not (
-        np.all(vals[b0 + 10] == N_JOINTS)
+        tok.is_int[0]
+        and tok.is_int[cpos].all()
+        and tok.is_int[in_body].reshape(-1, _BODY_TOKENS)[:, _BODY_INT_OFFSETS].all()
+    ):
+        raise _Reject
+    body = block[:, :_N_BODY]  # (E, 10)
+    joints = block[:, _N_BODY + 1 :].reshape(-1, N_JOINTS, _N_JOINT)  # (E, 25, 12)
+    if not (
+        np.all(block[:, _N_BODY] == N_JOINTS)
         and np.all(np.abs(body[:, list(_BODY_INT_COLS)]) <= _INT32_MAX)
         and np.all((joints[:, :, 11] >= 0) & (joints[:, :, 11] <= 2))
     ):
         raise _Reject
-    # bodyIDs exactly (float64 merges IDs above 2**53).
-    if not tok.exact_ok[b0].all():
-        raise _Reject
+    # bodyIDs exactly (float64 merges IDs above 2**53): long ones from their digits.
+    id_vals = block[:, 0]
+    from_digits = tok.exact_ok[b0]
+    if not np.all(from_digits | (np.abs(id_vals) <= 2.0**53)):
+        raise _Reject  # e.g. beyond int64: the reference parser reports it
     ids = tok.exact[b0]
-    frame = np.asarray(frame_of, dtype=np.int64)
+    ids[~from_digits] = id_vals[~from_digits].astype(np.int64)  # exact below 2**53
     if ids.size > 1:  # a bodyID may appear only once per frame
         key = np.lexsort((ids, frame))
         if np.any((np.diff(frame[key]) == 0) & (np.diff(ids[key]) == 0)):
@@ -446,7 +442,7 @@ def _parse_fast(data: bytes) -> _Parsed:
     return _Parsed(
         n_frames=int(n_frames),
         frame=frame,
-        slot=np.asarray(slot_of, dtype=np.int64),
+        slot=slot,
         ids=ids,
         body=body,
         joints=joints,
@@ -802,7 +798,8 @@ def _load_cached(file: Path, path: Path) -> Recording | None:
     if not file.is_file():
         return None
     try:
-        with np.load(file, allow_pickle=False) as z:
+        # Our own handle: np.load leaks its file when the zip is damaged.
+        with open(file, "rb") as fh, np.load(fh, allow_pickle=False) as z:
             extra = {k[len("extra__") :]: z[k] for k in z.files if k.startswith("extra__")}
             return Recording(
                 xyz=z["xyz"],
