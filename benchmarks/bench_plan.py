@@ -9,7 +9,7 @@ the built-in 7-DOF arm, 64 waypoints) is planned with the default settings. For 
   ``mj_comPos`` + ``mj_jac`` for every body point), measured in the same run: the cost of just
   asking MuJoCo for the body points and their Jacobians, with no optimization at all.
 
-Run by hand: ``.venv/bin/python benchmarks/bench_plan.py [--scenarios 24] [--seed 0]``.
+Run by hand: ``.venv/bin/python benchmarks/bench_plan.py [--scenarios 100] [--seed 0]``.
 """
 
 from __future__ import annotations
@@ -48,8 +48,11 @@ def _recording(i: int, rng: np.random.Generator):
         return rec, 0, 1
 
 
-def mujoco_floor_per_waypoint(problem: PlanningProblem, repeat: int = 400) -> float:
-    """[s] mj_kinematics + mj_comPos + one mj_jac per body point, for one waypoint."""
+def mujoco_floor_per_waypoint(
+    problem: PlanningProblem, repeat: int = 400, *, per_body: bool = False
+) -> float:
+    """[s] mj_kinematics + mj_comPos + one mj_jac per body point (or, with ``per_body``, one
+    mj_jacBody per body that carries points: the cheapest way to get them from MuJoCo)."""
     m = problem.scene.model
     d = mujoco.MjData(m)
     pts = problem.distance.points
@@ -58,14 +61,20 @@ def mujoco_floor_per_waypoint(problem: PlanningProblem, repeat: int = 400) -> fl
     adr = problem.scene.arm_qpos_adr
     bodies = pts.body_ids
     local = pts.local_pos
+    jacr = np.zeros((3, m.nv))
+    unique = [int(b) for b in np.unique(bodies)]
     t0 = time.perf_counter()
     for _ in range(repeat):
         d.qpos[adr] = q
         mujoco.mj_kinematics(m, d)
         mujoco.mj_comPos(m, d)
-        for b, p in zip(bodies, local, strict=True):
-            x = d.xpos[b] + d.xmat[b].reshape(3, 3) @ p
-            mujoco.mj_jac(m, d, jacp, None, x, int(b))
+        if per_body:
+            for b in unique:
+                mujoco.mj_jacBody(m, d, jacp, jacr, b)
+        else:
+            for b, p in zip(bodies, local, strict=True):
+                x = d.xpos[b] + d.xmat[b].reshape(3, 3) @ p
+                mujoco.mj_jac(m, d, jacp, None, x, int(b))
     return (time.perf_counter() - t0) / repeat
 
 
@@ -102,7 +111,7 @@ def scenarios(n: int, seed: int, waypoints: int = 64):
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--scenarios", type=int, default=24)
+    ap.add_argument("--scenarios", type=int, default=100)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--waypoints", type=int, default=64)
     args = ap.parse_args()
@@ -115,8 +124,10 @@ def main() -> None:
             and m1["static_collision_free"]
             and m1["joint_limit_violation_rad"] <= 1e-9
         )
-        floor = mujoco_floor_per_waypoint(problem) * args.waypoints * m1["evaluations"]
-        rows.append((ok, m1["plan_time_s"], floor, m0["max_penetration_m"], m1, kind, radius))
+        work = args.waypoints * m1["evaluations"]
+        floor = mujoco_floor_per_waypoint(problem) * work
+        floor_body = mujoco_floor_per_waypoint(problem, per_body=True) * work
+        rows.append((ok, m1["plan_time_s"], floor, m0["max_penetration_m"], m1, kind, floor_body))
         print(
             f"{i:3d} {kind:12s} R={radius:.2f}  pen {m0['max_penetration_m'] * 1e3:6.1f} -> "
             f"{m1['max_penetration_m'] * 1e3:5.2f} mm  jerk {m0['mean_sq_jerk']:9.3g} -> "
@@ -128,13 +139,19 @@ def main() -> None:
     t = np.array([r[1] for r in rows])
     fl = np.array([r[2] for r in rows])
     entered = np.array([r[3] > 1e-3 for r in rows])
+    fb = np.array([r[6] for r in rows])
     print(
         f"\nscenarios: {len(rows)} ({int(entered.sum())} whose initial trajectory enters the costmap)"
     )
     print(f"success rate        : {ok.mean() * 100:.1f} %   (target >= 99 %)")
     print(f"median plan time    : {np.median(t) * 1e3:.1f} ms (target <= 100 ms; cuRobo GPU 31 ms)")
     print(
-        f"plan / MuJoCo floor : {t.sum() / fl.sum():.2f}x total, median {np.median(t / fl):.2f}x (target <= 3x)"
+        f"plan / MuJoCo floor : {t.sum() / fl.sum():.2f}x total, median {np.median(t / fl):.2f}x "
+        "(target <= 3x; floor = mj_kinematics + mj_jac per body point)"
+    )
+    print(
+        f"plan / cheaper floor: {t.sum() / fb.sum():.2f}x total, median {np.median(t / fb):.2f}x "
+        "(floor = mj_kinematics + mj_jacBody per point-carrying body)"
     )
 
 

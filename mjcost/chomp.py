@@ -86,6 +86,7 @@ class ChompConfig:
             obstacle weight is multiplied by this and the descent continues (the penalty
             method of TrajOpt); at most ``max_penalty_increases`` times.
         max_penalty_increases: See ``penalty_growth``.
+        penalty_patience: Also raise the penalty after this many iterations still inside.
         limit_margin: [rad] keep joints this far inside their limits.
     """
 
@@ -104,6 +105,7 @@ class ChompConfig:
     shrink: float = 0.4
     penalty_growth: float = 10.0
     max_penalty_increases: int = 3
+    penalty_patience: int = 30
     limit_margin: float = 1e-3
 
     def __post_init__(self) -> None:
@@ -456,6 +458,7 @@ def optimize(
 
     penalty = 1.0
     increases = 0
+    last_increase = 0
     cost, grad, smooth, parts, ev = total(Q)
     evaluations = 1
     start_bad = _max_penetration(ev, slice(0, 1)) > 0
@@ -488,7 +491,12 @@ def optimize(
             rel = (cost - c_new) / max(abs(cost), 1e-12)
             Q, cost, grad, smooth, parts, ev = Q_new, c_new, g_new, s_new, p_new, ev_new
             direction = A_inv @ grad
-            alpha *= config.grow
+            # Grow the step, but not far beyond the joint cap: an unbounded scale would take
+            # many rejected steps to come back down when the landscape changes.
+            alpha = min(
+                alpha * config.grow,
+                10.0 * config.max_step / max(float(np.max(np.abs(direction))), 1e-12),
+            )
             pen = _max_penetration(ev, inner)
             if cost < best[0]:
                 best = (cost, Q.copy(), pen)
@@ -522,7 +530,8 @@ def optimize(
                 break
         else:
             free_since = None
-        if small_steps >= 3:
+        stalled = pen > 0 and it - last_increase >= config.penalty_patience
+        if small_steps >= 3 or stalled:
             if pen > 0 and increases < config.max_penalty_increases:
                 # converged inside an obstacle: raise the penalty and keep descending
                 increases += 1
@@ -533,6 +542,9 @@ def optimize(
                 alpha = config.max_step / max(float(np.max(np.abs(direction))), 1e-12)
                 best = (cost, Q.copy(), pen)
                 small_steps = 0
+                last_increase = it
+                continue
+            if not small_steps >= 3:
                 continue
             status = Status.CONVERGED
             break

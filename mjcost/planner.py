@@ -241,6 +241,7 @@ class PlanningProblem:
         policy: str = "project",
         margin: float = 0.02,
         max_tries: int = 12,
+        extra_seeds: tuple[np.ndarray, ...] = (),
     ) -> GoalInfo:
         """Solve the goal IK for a Cartesian target, moving it out of the costmap if asked.
 
@@ -252,6 +253,8 @@ class PlanningProblem:
                 the target under mink's collision-avoidance limit) or ``"keep"``.
             margin: [m] extra clearance added per projection attempt.
             max_tries: Projection attempts.
+            extra_seeds: Further configurations to start the clear search from (e.g. the
+                start), tried after the radial projection and before the home pose.
         """
         if policy not in GOAL_POLICIES:
             raise InvalidParameterError(
@@ -277,8 +280,11 @@ class PlanningProblem:
             if self.costmap_clearance(q, k) >= 0:
                 seed_clear = True
                 break
-        if not seed_clear and self.costmap_clearance(self.scene.home_q, k) >= 0:
-            q, seed_clear = self.scene.home_q.copy(), True
+        for extra in [*extra_seeds, self.scene.home_q]:
+            if seed_clear:
+                break
+            if self.costmap_clearance(extra, k) >= 0:
+                q, seed_clear = np.asarray(extra, dtype=float).copy(), True
         if not seed_clear:
             return GoalInfo(q, tgt, req, True, True, float(np.linalg.norm(tgt - req)), np.inf, True)
         # From there, slide towards the requested target while every arm geom keeps a margin
@@ -397,6 +403,7 @@ class PlanningProblem:
         rng: np.random.Generator | None = None,
         n_restarts: int = 3,
         restart_sigma: float = 0.3,
+        fallback_init: bool = True,
     ) -> PlanOutcome:
         """The whole pipeline: start, goal, initial trajectory, CHOMP, metrics.
 
@@ -414,6 +421,8 @@ class PlanningProblem:
                 costmap; the same generator state gives the same trajectory.
             n_restarts: Restart budget.
             restart_sigma: [rad] scale of the restart perturbation.
+            fallback_init: When CHOMP ends inside the costmap, also optimize from the other
+                initialisation (line <-> retarget) and keep the better result.
         """
         if init not in INITS:
             raise InvalidParameterError(f"unknown init {init!r}; valid choices: {', '.join(INITS)}")
@@ -431,7 +440,7 @@ class PlanningProblem:
             seed = qs
             if init == "retarget":  # seed the goal IK near the end of r's path
                 seed = self.ik.track(self.demonstrator_hand_path()[-8:], qs)[0][-1]
-            goal = self.goal_from_target(goal_xyz, seed, policy=goal_policy)
+            goal = self.goal_from_target(goal_xyz, seed, policy=goal_policy, extra_seeds=(qs,))
         if init == "retarget":
             Q0 = self.retarget(qs, goal.q, goal_target=goal.target_m)
         else:
@@ -439,14 +448,32 @@ class PlanningProblem:
         init_seconds = time.perf_counter() - t0
         config = ChompConfig() if config is None else config
         result = self.optimize(Q0, config)
+        init_used = init
         restarts = 0
+        fixed_end = result.status in (Status.START_IN_COSTMAP, Status.GOAL_IN_COSTMAP)
+        if not result.collision_free and not fixed_end and fallback_init:
+            # CHOMP is local: a retargeted motion deep inside the costmap can sit in a basin
+            # the straight line avoids, and vice versa. Try the other initialisation.
+            other = "line" if init == "retarget" else "retarget"
+            Q1 = (
+                self.line(qs, goal.q)
+                if other == "line"
+                else self.retarget(qs, goal.q, goal_target=goal.target_m)
+            )
+            trial = self.optimize(Q1, config)
+            elapsed = result.seconds + trial.seconds
+            if trial.max_penetration < result.max_penetration:
+                result, init_used = trial, other
+            result = dataclasses.replace(result, seconds=elapsed)
         if rng is not None:
-            # CHOMP is a local method: from a trajectory stuck in the costmap, retry from smooth
-            # random perturbations of the start (noise ~ N(0, sigma^2 A^-1), as CHOMP's HMC).
-            stuck = result.status not in (Status.START_IN_COSTMAP, Status.GOAL_IN_COSTMAP)
-            while stuck and not result.collision_free and restarts < n_restarts:
+            # Then retry from smooth random perturbations of the start (noise ~ N(0, sigma^2
+            # A^-1), as CHOMP's HMC variant).
+            base = (
+                Q0 if init_used == init else (self.line(qs, goal.q) if init_used == "line" else Q0)
+            )
+            while not fixed_end and not result.collision_free and restarts < n_restarts:
                 restarts += 1
-                trial = self.optimize(Q0 + self._smooth_noise(rng, restart_sigma), config)
+                trial = self.optimize(base + self._smooth_noise(rng, restart_sigma), config)
                 elapsed = result.seconds + trial.seconds
                 if trial.max_penetration < result.max_penetration:
                     result = trial
@@ -468,6 +495,7 @@ class PlanningProblem:
             iterations=result.iterations,
             evaluations=result.evaluations,
             restarts=restarts,
+            init_used=init_used,
         )
         return PlanOutcome(
             times=self.times,
