@@ -13,7 +13,15 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
-__all__ = ["Inputs", "add_input_arguments", "load_inputs"]
+__all__ = ["Inputs", "add_input_arguments", "add_robot_arguments", "load_inputs"]
+
+
+def add_robot_arguments(p: argparse.ArgumentParser) -> None:
+    """Add the demonstrator and user-arm options shared by plan, validate and render."""
+    p.add_argument("--robot-body", type=int, help="body index of the demonstrator (default: auto)")
+    p.add_argument("--robot", type=Path, help="MJCF of your own arm (default: built-in 7-DOF)")
+    p.add_argument("--ee-site", help="end-effector site of --robot")
+    p.add_argument("--joints", nargs="+", help="arm joint names of --robot")
 
 
 def add_input_arguments(p: argparse.ArgumentParser) -> None:
@@ -27,10 +35,7 @@ def add_input_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--recording", type=Path, help="recording (.skeleton) of --trajectory")
     p.add_argument("--radius", type=float, help="costmap sphere radius [m] of --trajectory")
-    p.add_argument("--robot-body", type=int, help="body index of the demonstrator (default: auto)")
-    p.add_argument("--robot", type=Path, help="MJCF of your own arm (default: built-in 7-DOF)")
-    p.add_argument("--ee-site", help="end-effector site of --robot")
-    p.add_argument("--joints", nargs="+", help="arm joint names of --robot")
+    add_robot_arguments(p)
 
 
 @dataclasses.dataclass(eq=False)

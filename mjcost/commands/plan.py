@@ -10,6 +10,8 @@ __all__ = ["register", "run"]
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``plan`` subcommand."""
+    from mjcost.commands._inputs import add_robot_arguments
+
     p = sub.add_parser(
         "plan",
         help="plan a CHOMP trajectory around the human's learned costmap",
@@ -25,9 +27,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     r.add_argument("--radius", type=float, help="costmap radius [m]")
     r.add_argument("--radii", type=Path, help="radii.json written by `mjcost learn`")
     p.add_argument("--action", type=str, help="task in --radii, e.g. 107 or A107")
-    p.add_argument("--robot", type=Path, help="MJCF of your own arm (default: built-in 7-DOF)")
-    p.add_argument("--ee-site", help="end-effector site of --robot")
-    p.add_argument("--joints", nargs="+", help="arm joint names of --robot")
+    add_robot_arguments(p)
     p.add_argument("--start", type=float, nargs="+", metavar="Q", help="start configuration [rad]")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--goal-xyz", type=float, nargs=3, metavar=("X", "Y", "Z"), help="goal [m]")
@@ -35,7 +35,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--init", choices=("retarget", "line"), default="retarget")
     p.add_argument("--goal-policy", choices=("project", "keep"), default="project")
     p.add_argument("--waypoints", type=int, default=64)
-    p.add_argument("--robot-body", type=int, help="body index of the demonstrator (default: auto)")
     p.add_argument("--out", type=Path, default=Path("plan_out"), help="output directory")
     p.set_defaults(run=run)
 
