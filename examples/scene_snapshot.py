@@ -19,12 +19,13 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # off-screen rendering; must precede 
 import imageio.v3 as iio
 import numpy as np
 
+from irl.demos import two_person_demo
 from irl.io import atomic_path
-from mjcost.replay import HumanReplay
+from irl.ntu import read_skeleton, write_skeleton
+from irl.synth import synth_recording
+from mjcost.replay import HumanReplay, Placement
+from mjcost.scenario import DEFAULT_BASE_HEIGHT_OFFSET
 from mjcost.scene import build_scene
-from mjcost.toy import toy_two_person_recording
-
-HUMAN_BODY, ROBOT_BODY = 0, 1
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -39,11 +40,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--cameras", nargs="+", default=["front", "side"])
     parser.add_argument("--cylinder", action="store_true", help="also show the cylinder baseline")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--recording", type=Path, help="a .skeleton file (default: synthetic)")
     args = parser.parse_args(argv)
 
-    rng = np.random.default_rng(args.seed)
-    recording = toy_two_person_recording(n_frames=90, noise=0.003, rng=rng, human_body=HUMAN_BODY)
-    replay = HumanReplay(recording, HUMAN_BODY, ROBOT_BODY)
+    if args.recording is None:  # a synthetic NTU file whose demonstrator keeps 0.5 m
+        args.recording = args.out / "S001C001P001R001A107.skeleton"
+        write_skeleton(args.recording, synth_recording(0.5, np.random.default_rng(args.seed)))
+    recording = read_skeleton(args.recording)
+    demo = two_person_demo(recording)  # roles: r = the demonstrator, h = the partner
+    placement = Placement.default(
+        recording, demo.human_body, demo.robot_body, base_height_offset=DEFAULT_BASE_HEIGHT_OFFSET
+    )
+    replay = HumanReplay.from_demo(demo, placement)
     traj = replay.sample(recording.times)
     with build_scene({"task": args.radius}, placement=replay.placement) as scene:
         scene.set_cylinder_enabled(args.cylinder)

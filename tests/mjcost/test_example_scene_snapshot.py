@@ -19,7 +19,7 @@ def test_scene_snapshot_writes_a_png_per_camera(tmp_path: Path) -> None:
         module.main(["--out", str(out), "--width", "200", "--height", "150", "--radius", "0.3"])
         == 0
     )
-    assert sorted(p.name for p in out.iterdir()) == ["front.png", "side.png"]
+    assert sorted(p.name for p in out.glob("*.png")) == ["front.png", "side.png"]
     for name in ("front.png", "side.png"):
         image = iio.imread(out / name)
         assert image.shape == (150, 200, 3)
