@@ -289,6 +289,9 @@ def run_task(
             arm_joints=None if arm.model == "builtin" else arm.joints,
             n_waypoints=task.planner.waypoints,
             base_height_offset=task.human.base_height_offset,
+            placement=task.human.placement,
+            human_xy=task.human.human_xy,
+            base_height=task.human.base_height,
         )
         world = scenario.build(recording=rec)
         problem = world.problem()

@@ -21,7 +21,10 @@ from mjcost.errors import InvalidParameterError
 from mjcost.replay import HumanReplay, Placement
 from mjcost.scene import ArmConfig, Scene, build_scene
 
-__all__ = ["Scenario", "World", "load_recording", "DEFAULT_BASE_HEIGHT_OFFSET"]
+__all__ = ["Scenario", "World", "load_recording", "DEFAULT_BASE_HEIGHT_OFFSET", "PLACEMENTS"]
+
+#: Values of ``Scenario.placement``.
+PLACEMENTS = ("demonstrator", "facing")
 
 #: Lowers the arm base so its shoulder joint (joint2, 0.333 m above the Panda's base) sits at
 #: the demonstrator's shoulder height: r's hand path then lies inside the arm's reach.
@@ -56,6 +59,11 @@ class Scenario:
         n_waypoints: Waypoints of the time grid.
         base_height_offset: [m] added to the pedestal height (see
             :data:`DEFAULT_BASE_HEIGHT_OFFSET`).
+        placement: ``"demonstrator"`` (the arm stands where r stood, facing h) or
+            ``"facing"`` (h's mean position at ``human_xy``, facing an arm at the origin on a
+            ``base_height`` pedestal).
+        human_xy: (2,) [m] where h stands with ``placement="facing"``.
+        base_height: [m] pedestal height with ``placement="facing"``.
     """
 
     recording: str
@@ -69,6 +77,9 @@ class Scenario:
     arm_joints: tuple[str, ...] | None = None
     n_waypoints: int = 64
     base_height_offset: float = DEFAULT_BASE_HEIGHT_OFFSET
+    placement: str = "demonstrator"
+    human_xy: tuple[float, float] = (1.2, 0.0)
+    base_height: float = 0.8
 
     def __post_init__(self) -> None:
         radii = self.radii
@@ -87,6 +98,11 @@ class Scenario:
                 f"active task {self.active!r} is not among the radii; valid choices: "
                 + ", ".join(names)
             )
+        if self.placement not in PLACEMENTS:
+            raise InvalidParameterError(
+                f"unknown placement {self.placement!r}; valid choices: {', '.join(PLACEMENTS)}"
+            )
+        object.__setattr__(self, "human_xy", tuple(float(v) for v in self.human_xy))
         if self.n_waypoints < 3:
             raise InvalidParameterError(f"n_waypoints must be >= 3, got {self.n_waypoints}")
         if self.arm_path is not None and (self.ee_site is None or not self.arm_joints):
@@ -118,6 +134,7 @@ class Scenario:
         d = dataclasses.asdict(self)
         d["radii"] = dict(self.radii)
         d["arm_joints"] = None if self.arm_joints is None else list(self.arm_joints)
+        d["human_xy"] = list(self.human_xy)
         return d
 
     @classmethod
@@ -162,7 +179,14 @@ class Scenario:
         demo = two_person_demo(rec, ee_joint=self.ee_joint, robot=self.robot_body)
         human = demo.human_body if self.human_body is None else int(self.human_body)
         robot = demo.robot_body
-        placement = Placement.default(rec, human, robot, base_height_offset=self.base_height_offset)
+        if self.placement == "facing":
+            placement = Placement.facing_robot(
+                rec, human, human_xy=self.human_xy, base_pos=(0.0, 0.0, self.base_height)
+            )
+        else:
+            placement = Placement.default(
+                rec, human, robot, base_height_offset=self.base_height_offset
+            )
         replay = HumanReplay(rec, human, robot, placement, ee_joint=self.ee_joint)
         scene = build_scene(
             dict(self.radii), active=self.active_task, arm=self.arm_config(), placement=placement

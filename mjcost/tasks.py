@@ -31,8 +31,10 @@ dataclasses below, and ``mjcost run --show-defaults`` prints them::
     goal = "demonstrator"         # r's terminal hand; or {xyz = [x, y, z]} / {q = [...]}
 
     [human]
-    placement = "demonstrator"    # the robot takes the demonstrator's place
+    placement = "demonstrator"    # the robot takes the demonstrator's place; or "facing"
     base_height_offset = -0.333   # [m] added to the pedestal (shoulder joint at r's shoulder)
+    human_xy = [1.2, 0.0]         # "facing": where h stands [m], facing the arm at the origin
+    base_height = 0.8             # "facing": pedestal height [m]
 
     [planner]
     waypoints = 64
@@ -138,6 +140,8 @@ class HumanSection:
 
     placement: str = "demonstrator"
     base_height_offset: float = -0.333
+    human_xy: tuple[float, float] = (1.2, 0.0)
+    base_height: float = 0.8
 
 
 @dataclasses.dataclass(frozen=True)
@@ -182,7 +186,7 @@ _CHOICES: dict[tuple[str, str], tuple[str, ...]] = {
     ("planner", "init"): ("retarget", "line"),
     ("planner", "goal_policy"): ("project", "keep"),
     ("render", "camera"): ("front", "side", "top"),
-    ("human", "placement"): ("demonstrator",),
+    ("human", "placement"): ("demonstrator", "facing"),
 }
 
 
