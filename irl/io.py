@@ -14,7 +14,27 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-__all__ = ["atomic_path", "atomic_write_bytes", "atomic_write_text", "atomic_write_json"]
+__all__ = [
+    "cache_dir",
+    "atomic_path",
+    "atomic_write_bytes",
+    "atomic_write_text",
+    "atomic_write_json",
+]
+
+
+def cache_dir(name: str) -> Path:
+    """The folder of one of mjcost's on-disk caches (parsed recordings, SDFs, learned radii).
+
+    ``$MJCOST_CACHE_DIR/<name>`` when the variable is set, else ``$XDG_CACHE_HOME/mjcost/<name>``,
+    else ``~/.cache/mjcost/<name>``.
+    """
+    root = os.environ.get("MJCOST_CACHE_DIR")
+    if root:
+        return Path(root).expanduser() / name
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    base = Path(xdg).expanduser() if xdg else Path.home() / ".cache"
+    return base / "mjcost" / name
 
 
 @contextlib.contextmanager

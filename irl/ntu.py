@@ -45,6 +45,7 @@ import numpy as np
 
 from irl.errors import InvalidParameterError, SkeletonFormatError
 from irl.io import atomic_path, atomic_write_text
+from irl.io import cache_dir as _cache_root
 from irl.recording import N_JOINTS, NtuName, Recording
 
 __all__ = [
@@ -763,17 +764,8 @@ class CorpusResult:
 
 
 def default_cache_dir() -> Path:
-    """Directory of the parsed-recording cache.
-
-    ``$MJCOST_CACHE_DIR/ntu`` when the variable is set, else ``$XDG_CACHE_HOME/mjcost/ntu``,
-    else ``~/.cache/mjcost/ntu``.
-    """
-    root = os.environ.get("MJCOST_CACHE_DIR")
-    if root:
-        return Path(root).expanduser() / "ntu"
-    xdg = os.environ.get("XDG_CACHE_HOME")
-    base = Path(xdg).expanduser() if xdg else Path.home() / ".cache"
-    return base / "mjcost" / "ntu"
+    """Directory of the parsed-recording cache: :func:`irl.io.cache_dir` ``("ntu")``."""
+    return _cache_root("ntu")
 
 
 def _cache_file(cache_dir: Path, digest: str) -> Path:

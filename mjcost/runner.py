@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from irl.io import atomic_write_json, atomic_write_text
+from irl.io import atomic_write_json, atomic_write_text, cache_dir
 from irl.learn import LearnConfig
 from irl.recording import NtuName, Recording
 from mjcost.chomp import ChompConfig
@@ -38,9 +38,8 @@ _CACHE_VERSION = 1
 
 
 def learn_cache_dir() -> Path:
-    """``$MJCOST_CACHE_DIR/learn`` or ``~/.cache/mjcost/learn``."""
-    base = os.environ.get("MJCOST_CACHE_DIR")
-    return (Path(base) if base else Path.home() / ".cache" / "mjcost") / "learn"
+    """Directory of the learned-radius cache: :func:`irl.io.cache_dir` ``("learn")``."""
+    return cache_dir("learn")
 
 
 @dataclasses.dataclass(frozen=True)

@@ -22,6 +22,7 @@ import numpy.typing as npt
 import trimesh
 
 from irl.io import atomic_path
+from irl.io import cache_dir as _cache_root
 from mjcost.errors import InvalidParameterError, ModelError
 
 __all__ = ["GridSDF", "geom_mesh", "static_geom_ids", "build_static_sdf", "default_cache_dir"]
@@ -32,9 +33,8 @@ _PLANE_HALF_WIDTH = 10.0
 
 
 def default_cache_dir() -> Path:
-    """``$MJCOST_CACHE_DIR/sdf`` or ``~/.cache/mjcost/sdf``."""
-    base = os.environ.get("MJCOST_CACHE_DIR")
-    return (Path(base) if base else Path.home() / ".cache" / "mjcost") / "sdf"
+    """Directory of the SDF cache: :func:`irl.io.cache_dir` ``("sdf")``."""
+    return _cache_root("sdf")
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
