@@ -39,6 +39,7 @@ __all__ = [
     "PointKinematics",
     "cylinder_distance",
     "sphere_distance",
+    "sphere_signed_distance",
 ]
 
 _HINGE = int(mujoco.mjtJoint.mjJNT_HINGE)
@@ -211,6 +212,32 @@ class PointDistances:
     jacobians: np.ndarray
 
 
+def sphere_signed_distance(
+    positions: np.ndarray,
+    point_radii: np.ndarray,
+    centers: np.ndarray,
+    radius: float | np.ndarray,
+    *,
+    at_centre: tuple[float, float, float] = (0.0, 0.0, 0.0),
+) -> tuple[np.ndarray, np.ndarray]:
+    """``d = ||x - c|| - R - r`` (T, P) [m] and the unit normal ``(x - c)/||x - c||`` (T, P, 3).
+
+    Args:
+        positions: (T, P, 3) [m] point positions.
+        point_radii: (P,) [m] point sphere radii.
+        centers: (T, 3) [m] sphere centre per waypoint.
+        radius: Sphere radius [m], scalar or (T,).
+        at_centre: Normal given to a point exactly at the centre, where it is undefined.
+    """
+    radius = np.asarray(radius, dtype=float)
+    radius = radius[:, None] if radius.ndim == 1 else radius
+    v = positions - centers[:, None, :]  # (T, P, 3)
+    dist = np.sqrt(np.sum(v * v, axis=-1))
+    safe = dist > 1e-12
+    normal = np.where(safe[..., None], v / np.where(safe, dist, 1.0)[..., None], at_centre)
+    return dist - radius - point_radii, normal
+
+
 def sphere_distance(
     positions: np.ndarray,
     jacobians: np.ndarray,
@@ -236,14 +263,10 @@ def sphere_distance(
         raise InvalidParameterError(
             f"centers must have shape ({positions.shape[0]}, 3), got {centers.shape}"
         )
-    radius = np.asarray(radius, dtype=float)
-    radius = radius[:, None] if radius.ndim == 1 else radius
-    v = positions - centers[:, None, :]  # (T, P, 3)
-    dist = np.linalg.norm(v, axis=-1)
-    normal = v / np.where(dist > 1e-12, dist, np.inf)[..., None]
+    distance, normal = sphere_signed_distance(positions, point_radii, centers, radius)
     gradient = np.einsum("tpi,tpin->tpn", normal, jacobians, optimize=False)
     return PointDistances(
-        distance=dist - radius - point_radii,
+        distance=distance,
         normal=normal,
         gradient=gradient,
         positions=positions,

@@ -25,7 +25,7 @@ import numpy.typing as npt
 import scipy.ndimage
 
 from mjcost.chomp import ChompConfig, ChompResult, Evaluation, FieldDistances, Status, optimize
-from mjcost.distance import ArmDistance
+from mjcost.distance import ArmDistance, sphere_signed_distance
 from mjcost.errors import InvalidParameterError
 from mjcost.ik import PositionIK
 from mjcost.replay import HumanReplay, HumanTrajectory
@@ -517,11 +517,11 @@ def sphere_distance_only(
     Like :func:`mjcost.distance.sphere_distance` without the joint-space gradient (CHOMP
     forms it from the normals). A point exactly at the centre gets the normal +z.
     """
-    v = positions - centers[:, None, :]
-    dist = np.sqrt(np.sum(v * v, axis=-1))
-    safe = dist > 1e-12
-    normal = np.where(safe[..., None], v / np.where(safe, dist, 1.0)[..., None], (0.0, 0.0, 1.0))
-    return FieldDistances(distance=dist - radius - point_radii, normal=normal)
+    # +z rather than a zero normal: CHOMP must still push a point out of the centre.
+    d, normal = sphere_signed_distance(
+        positions, point_radii, centers, radius, at_centre=(0.0, 0.0, 1.0)
+    )
+    return FieldDistances(distance=d, normal=normal)
 
 
 def trajectory_metrics(problem: PlanningProblem, Q: npt.ArrayLike) -> dict[str, object]:
