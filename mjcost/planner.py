@@ -369,13 +369,17 @@ class PlanningProblem:
         Q[-1] = np.asarray(q_goal, float)
         return np.clip(_low_pass(Q, self.dt), self.lower, self.upper)
 
-    def _smooth_noise(self, rng: np.random.Generator, sigma: float) -> np.ndarray:
-        """(n, d) smooth random perturbation, zero at the endpoints: N(0, A⁻¹) scaled to sigma."""
+    @functools.cached_property
+    def _noise_factor(self) -> np.ndarray:
+        """(n - 2, n - 2) Cholesky factor of A⁻¹, the covariance of CHOMP's smooth noise."""
         from mjcost.chomp import smoothness_matrix
 
         A, _ = smoothness_matrix(self.n, self.dt)
-        L = np.linalg.cholesky(np.linalg.inv(A))
-        z = L @ rng.standard_normal((self.n - 2, len(self.lower)))
+        return np.linalg.cholesky(np.linalg.inv(A))
+
+    def _smooth_noise(self, rng: np.random.Generator, sigma: float) -> np.ndarray:
+        """(n, d) smooth random perturbation, zero at the endpoints: N(0, A⁻¹) scaled to sigma."""
+        z = self._noise_factor @ rng.standard_normal((self.n - 2, len(self.lower)))
         z *= sigma / max(float(np.abs(z).max()), 1e-12)
         out = np.zeros((self.n, len(self.lower)))
         out[1:-1] = z
@@ -448,36 +452,34 @@ class PlanningProblem:
         init_seconds = time.perf_counter() - t0
         config = ChompConfig() if config is None else config
         result = self.optimize(Q0, config)
-        init_used = init
+        init_used, base = init, Q0
         restarts = 0
         fixed_end = result.status in (Status.START_IN_COSTMAP, Status.GOAL_IN_COSTMAP)
+
+        def keep_better(trial: ChompResult) -> bool:
+            """Keep the less penetrating result; the time spent counts either way."""
+            nonlocal result
+            better = trial.max_penetration < result.max_penetration
+            elapsed = result.seconds + trial.seconds
+            result = dataclasses.replace(trial if better else result, seconds=elapsed)
+            return better
+
         if not result.collision_free and not fixed_end and fallback_init:
             # CHOMP is local: a retargeted motion deep inside the costmap can sit in a basin
             # the straight line avoids, and vice versa. Try the other initialisation.
             other = "line" if init == "retarget" else "retarget"
-            Q1 = (
-                self.line(qs, goal.q)
-                if other == "line"
-                else self.retarget(qs, goal.q, goal_target=goal.target_m)
-            )
-            trial = self.optimize(Q1, config)
-            elapsed = result.seconds + trial.seconds
-            if trial.max_penetration < result.max_penetration:
-                result, init_used = trial, other
-            result = dataclasses.replace(result, seconds=elapsed)
+            if other == "line":
+                Q1 = self.line(qs, goal.q)
+            else:
+                Q1 = self.retarget(qs, goal.q, goal_target=goal.target_m)
+            if keep_better(self.optimize(Q1, config)):
+                init_used, base = other, Q1
         if rng is not None:
-            # Then retry from smooth random perturbations of the start (noise ~ N(0, sigma^2
-            # A^-1), as CHOMP's HMC variant).
-            base = (
-                Q0 if init_used == init else (self.line(qs, goal.q) if init_used == "line" else Q0)
-            )
+            # Then retry from smooth random perturbations of the better start (noise ~
+            # N(0, sigma^2 A^-1), as CHOMP's HMC variant).
             while not fixed_end and not result.collision_free and restarts < n_restarts:
                 restarts += 1
-                trial = self.optimize(base + self._smooth_noise(rng, restart_sigma), config)
-                elapsed = result.seconds + trial.seconds
-                if trial.max_penetration < result.max_penetration:
-                    result = trial
-                result = dataclasses.replace(result, seconds=elapsed)
+                keep_better(self.optimize(base + self._smooth_noise(rng, restart_sigma), config))
         metrics = {
             "initial": trajectory_metrics(self, Q0),
             "optimized": trajectory_metrics(self, result.trajectory),
