@@ -9,9 +9,11 @@ not make a demonstration, are skipped and reported (or, with ``strict``, raise).
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import os
 from collections.abc import Iterable, Sequence
+from concurrent.futures import Executor, ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -90,6 +92,7 @@ def learn_corpus(
     strict: bool = False,
     cache_dir: str | os.PathLike[str] | None | bool = None,
     progress: bool = True,
+    executor: Executor | None = None,
 ) -> LearnedCorpus:
     """Learn one radius per task from a directory (or list) of NTU recordings.
 
@@ -99,10 +102,13 @@ def learn_corpus(
         config: Learning parameters (default :class:`LearnConfig`).
         rng: Source of the bootstrap resampling (tasks use it in sorted order).
         ee_joint: End-effector joint.
-        jobs: Parser processes.
+        jobs: Parser processes, and bootstrap processes when no ``executor`` is given (one
+            :class:`~concurrent.futures.ProcessPoolExecutor` shared by all tasks).
         strict: Fail on the first bad file or recording instead of skipping it.
         cache_dir: Parsed-recording cache (None: default, False: off).
         progress: Show progress bars.
+        executor: Runs the bootstrap refits of every task (any
+            :class:`concurrent.futures.Executor`).
 
     Raises:
         InvalidParameterError: No recording of the requested actions was found.
@@ -138,21 +144,33 @@ def learn_corpus(
         raise InvalidParameterError(f"no usable recording of {what} found in {data}")
     tasks: dict[str, TaskRadius] = {}
     demos_by_task: dict[str, list[TwoPersonDemo]] = {}
-    for action in sorted(by_action):
-        key = task_key(action)
-        demos, bad = demonstrations(by_action[action], ee_joint=ee_joint, strict=strict)
-        skipped.extend(bad)
-        if not demos:
-            continue
-        feats = [feature_trajectory(d.r_hand, d.h_hand, d.goal) for d in demos]
-        try:
-            tasks[key] = learn_radius(feats, config, rng)
-        except IrlError as exc:
-            if strict:
-                raise
-            skipped.append(SkippedFile(Path(key), f"task {key} not learned: {exc}"))
-            continue
-        demos_by_task[key] = demos
+    with contextlib.ExitStack() as stack:
+        if executor is None and jobs > 1:
+            executor = stack.enter_context(ProcessPoolExecutor(max_workers=jobs))
+        for action in sorted(by_action):
+            key = task_key(action)
+            demos, bad = demonstrations(by_action[action], ee_joint=ee_joint, strict=strict)
+            skipped.extend(bad)
+            if not demos:
+                reasons = "; ".join(f"{s.file.name}: {s.reason}" for s in bad[:3])
+                more = f" (and {len(bad) - 3} more)" if len(bad) > 3 else ""
+                skipped.append(
+                    SkippedFile(
+                        Path(key),
+                        f"task {key} not learned: all {len(bad)} recordings were rejected: "
+                        f"{reasons}{more}",
+                    )
+                )
+                continue
+            feats = [feature_trajectory(d.r_hand, d.h_hand, d.goal) for d in demos]
+            try:
+                tasks[key] = learn_radius(feats, config, rng, jobs=jobs, executor=executor)
+            except IrlError as exc:
+                if strict:
+                    raise
+                skipped.append(SkippedFile(Path(key), f"task {key} not learned: {exc}"))
+                continue
+            demos_by_task[key] = demos
     return LearnedCorpus(tasks=tasks, demos=demos_by_task, skipped=skipped, config=config)
 
 
@@ -163,12 +181,30 @@ def radii_document(result: LearnedCorpus) -> dict[str, object]:
         action = int(key[1:])
         entry = {"name": action_name(action), "action": action}
         entry.update(t.summary())
+        entry["actors"] = [_actors(d) for d in result.demos.get(key, [])]
         tasks[key] = entry
     return {
         "version": RADII_VERSION,
         "tasks": tasks,
         "skipped": [{"file": str(s.file), "reason": s.reason} for s in result.skipped],
     }
+
+
+def _actors(demo: TwoPersonDemo) -> dict[str, object]:
+    """Which bodies a demonstration uses and why (for radii.json)."""
+    rec = demo.recording
+    sel = demo.selection
+    out: dict[str, object] = {
+        "file": str(rec.path) if rec.path is not None else str(rec.name),
+        "robot_body": demo.robot_body,
+        "human_body": demo.human_body,
+    }
+    if sel is not None:
+        out["why"] = sel.reasons.get(demo.robot_body, "")
+        out["dropped"] = {str(b): r for b, r in sorted(sel.dropped.items())}
+    if demo.level is not None:
+        out["tilt_deg"] = round(demo.level.tilt_deg, 2)
+    return out
 
 
 def write_radii(path: str | os.PathLike[str], result: LearnedCorpus) -> Path:

@@ -1,21 +1,34 @@
 """Two-person demonstrations from a recording: actors, roles, end-effector tracks and goal.
 
-Actor selection follows the standard NTU denoising (Microsoft SGN / CTR-GCN
-``get_raw_denoised_data.py``), applied in order:
+Actor selection uses what a person looking at the clip would, in this order:
 
-1. drop bodies present in at most 11 frames (spurious short detections);
-2. a frame of a body is *noisy* when its joints' x-spread exceeds 0.8 times their y-spread
-   (people are taller than wide; furniture is not); drop a body when at least 69.754 % of its
-   frames are noisy;
-3. rank the remaining bodies by motion energy and keep the top two.
+1. **plausibility**: a body whose joints (the median joint displacement between consecutive
+   valid frames) move faster than :data:`MAX_BODY_SPEED` m/s in more than
+   max(1, :data:`MAX_FAST_SHARE` of) its frame transitions is noise (a detection that jumps
+   metres between frames), not a person;
+2. **body shape**: a frame is *noisy* when its joints' x-spread exceeds 0.8 times their y-spread
+   (people are taller than wide; furniture is not); a body with at least 69.754 % noisy frames
+   is dropped (the CTR-GCN rule), first in camera space, then again in the frame levelled by
+   the person-shaped bodies (:mod:`irl.level`);
+3. **coverage**: of every pair of the remaining bodies, only those present together in at least
+   :data:`COVERAGE_SHARE` of the best pair's common frames compete (a figure seen in a fifth
+   of the clip is not the partner);
+4. **proximity**: of those, the pairs whose closest approach (10th percentile over the common
+   frames of the smallest joint-to-joint distance) is within :data:`PROXIMITY_TIE_M` of the
+   closest pair's;
+5. **motion energy** breaks the remaining ties (the most moving pair).
 
-A rule never leaves fewer than two candidates: when it would, the bodies it rejected are
-ranked (longest, least noisy) and the best are kept back, with a warning. The CTR-GCN merging
-of bodies that do not overlap in time (a person whose bodyID changed) is not done: a demo is
-one body per role.
+A recording with fewer than two bodies left after 1-2 is rejected (:class:`DemonstrationError`
+naming every body and why). Each choice is recorded in :class:`ActorSelection` (``reasons``).
+The CTR-GCN merging of bodies that do not overlap in time (a person whose bodyID changed) is not
+done: a demo is one body per role.
 
 Roles: r, the demonstrator whose behaviour is learned, is the actor whose end effector moves
 more (larger total variance of its positions over the demo frames); h is the other.
+
+The shape rule runs in the levelled frame (:mod:`irl.level`, up from the plausible bodies' feet
+or spines); each demo records its actors' up direction (``level``) for the replay, while its
+tracks stay in camera space (distances, and so the IRL features, do not depend on it).
 
 Untracked joints (state 0 or all-zero coordinates) and frames missing a body are dropped,
 never interpolated: the demo keeps only frames where both end effectors are valid.
@@ -31,9 +44,14 @@ import numpy as np
 import numpy.typing as npt
 
 from irl.errors import DemonstrationError, InvalidParameterError
+from irl.level import Level, estimate_up, level_points
 from irl.recording import Recording, joint_index
 
 __all__ = [
+    "COVERAGE_SHARE",
+    "MAX_BODY_SPEED",
+    "MAX_FAST_SHARE",
+    "PROXIMITY_TIE_M",
     "MIN_BODY_FRAMES",
     "NOISY_SPREAD_RATIO",
     "NOISY_FRAME_FRACTION",
@@ -47,8 +65,17 @@ __all__ = [
 
 _log = logging.getLogger(__name__)
 
-#: Bodies present in at most this many frames are spurious (CTR-GCN ``noise_len_thres``).
+#: CTR-GCN's length rule (bodies in at most this many frames are spurious); kept for reference,
+#: selection uses coverage (:data:`COVERAGE_SHARE`) instead of a fixed length.
 MIN_BODY_FRAMES = 11
+#: [m/s] fastest plausible motion of a whole body (median joint) between frames.
+MAX_BODY_SPEED = 4.0
+#: Share of a body's frame transitions allowed above :data:`MAX_BODY_SPEED` (at least one).
+MAX_FAST_SHARE = 0.01
+#: Pairs present together in fewer than this share of the best pair's common frames lose.
+COVERAGE_SHARE = 0.8
+#: [m] pairs whose closest approach is within this of the closest pair's tie on proximity.
+PROXIMITY_TIE_M = 0.05
 #: A frame is noisy when x-spread > this times y-spread (CTR-GCN ``noise_spr_thres1``).
 NOISY_SPREAD_RATIO = 0.8
 #: A body is dropped when at least this fraction of its frames is noisy (``noise_spr_thres2``).
@@ -101,10 +128,12 @@ def motion_energy(recording: Recording, frames: np.ndarray | None = None) -> np.
     return var.sum(axis=(1, 2))
 
 
-def _noisy_frames(recording: Recording) -> np.ndarray:
-    """(F, B) bool: present frames whose x-spread exceeds 0.8 times the y-spread."""
+def _noisy_frames(recording: Recording, rotation: np.ndarray | None = None) -> np.ndarray:
+    """(F, B) bool: present frames whose x-spread exceeds 0.8 times the y-spread (levelled)."""
     valid = _valid_joints(recording)
     pts = _masked(recording, valid)
+    if rotation is not None:
+        pts = level_points(pts, rotation)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         spread = np.nanmax(pts, axis=2) - np.nanmin(pts, axis=2)  # (F, B, 3)
@@ -112,71 +141,159 @@ def _noisy_frames(recording: Recording) -> np.ndarray:
     return noisy & valid.any(axis=2)
 
 
+def _fast_transitions(recording: Recording, valid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(B,) number of frame transitions faster than MAX_BODY_SPEED, (B,) transitions."""
+    rec = recording
+    fast = np.zeros(rec.n_bodies, dtype=np.int64)
+    total = np.zeros(rec.n_bodies, dtype=np.int64)
+    for b in range(rec.n_bodies):
+        frames = np.flatnonzero(valid[:, b].any(axis=1))
+        if frames.size < 2:
+            continue
+        pts = np.where(valid[frames, b][..., None], rec.xyz[frames, b], np.nan)  # (n, 25, 3)
+        step = np.linalg.norm(np.diff(pts, axis=0), axis=-1)  # (n-1, 25) [m]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            med = np.nanmedian(step, axis=1)
+        dt = np.diff(frames) / rec.fps
+        ok = np.isfinite(med)
+        speed = med[ok] / dt[ok]
+        fast[b] = int(np.sum(speed > MAX_BODY_SPEED))
+        total[b] = int(ok.sum())
+    return fast, total
+
+
+def _closest_approach(rec: Recording, valid: np.ndarray, a: int, b: int, common) -> float:
+    """[m] 10th percentile over common frames of the smallest joint-joint distance of a, b."""
+    pa = np.where(valid[common, a][..., None], rec.xyz[common, a], np.nan)  # (n, 25, 3)
+    pb = np.where(valid[common, b][..., None], rec.xyz[common, b], np.nan)
+    d = np.linalg.norm(pa[:, :, None] - pb[:, None], axis=-1)  # (n, 25, 25)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        per_frame = np.nanmin(d.reshape(d.shape[0], -1), axis=1)
+    per_frame = per_frame[np.isfinite(per_frame)]
+    return float(np.quantile(per_frame, 0.1)) if per_frame.size else float("inf")
+
+
 @dataclasses.dataclass(frozen=True)
 class ActorSelection:
-    """Which bodies of a recording are the two actors, and why the others were dropped.
+    """Which bodies of a recording are the two actors, and why.
 
     Attributes:
-        actors: (2,) body indices ranked by motion energy (most first).
+        actors: (2,) body indices of the chosen pair (the more moving first).
         motion: (B,) [m^2] motion energy of each body over its non-noisy frames.
         dropped: Body index -> reason, for the bodies that were not selected.
+        reasons: Body index -> why it was chosen, for the two actors.
+        level: The up direction used for the shape rule (from all plausible bodies).
     """
 
     actors: tuple[int, int]
     motion: np.ndarray
     dropped: dict[int, str]
+    reasons: dict[int, str] = dataclasses.field(default_factory=dict)
+    level: Level | None = None
 
 
 def select_actors(recording: Recording) -> ActorSelection:
-    """Choose the two actors with the standard NTU denoising rules (see the module docstring).
+    """Choose the two actors by plausibility, shape, coverage and proximity (module docstring).
 
     Raises:
-        DemonstrationError: The recording has fewer than two bodies with any valid joint.
+        DemonstrationError: Fewer than two plausible person-shaped bodies; the message names
+            the file and every body's reason.
     """
     rec = recording
-    valid_any = _valid_joints(rec).any(axis=2)  # (F, B)
-    lengths = rec.present.sum(axis=0)
-    usable = [b for b in range(rec.n_bodies) if valid_any[:, b].any()]
+    valid = _valid_joints(rec)  # (F, B, 25)
+    valid_any = valid.any(axis=2)  # (F, B)
+    usable = [b for b in range(rec.n_bodies) if valid_any[:, b].sum() >= 2]
     if len(usable) < 2:
         raise DemonstrationError(
             f"{_label(rec)}: expected two people, found {len(usable)} body(ies) with tracked "
-            f"joints (of {rec.n_bodies} in the file)"
+            f"joints in two or more frames (of {rec.n_bodies} in the file)"
         )
     dropped: dict[int, str] = {}
-
-    def apply(cands: list[int], reject: dict[int, str], keep_key) -> list[int]:
-        kept = [b for b in cands if b not in reject]
-        if len(kept) < 2:
-            back = sorted((b for b in cands if b in reject), key=keep_key)[: 2 - len(kept)]
-            for b in back:
-                _log.warning("%s: keeping body %d despite: %s", _label(rec), b, reject[b])
-            kept = [b for b in cands if b not in reject or b in back]
-        dropped.update({b: r for b, r in reject.items() if b not in kept})
-        return kept
-
-    # 1. length
-    reject = {
-        b: f"present in only {lengths[b]} frames (<= {MIN_BODY_FRAMES})"
-        for b in usable
-        if lengths[b] <= MIN_BODY_FRAMES
-    }
-    cands = apply(usable, reject, lambda b: -lengths[b])
-    # 2. spread
+    # 1. plausibility
+    fast, total = _fast_transitions(rec, valid)
+    cands = []
+    for b in usable:
+        allowed = max(1, int(MAX_FAST_SHARE * total[b]))
+        if fast[b] > allowed:
+            dropped[b] = (
+                f"implausible: moves faster than {MAX_BODY_SPEED:g} m/s in {fast[b]} of "
+                f"{total[b]} frame transitions (allowed {allowed})"
+            )
+        else:
+            cands.append(b)
+    # 2. shape: first in camera space, then again levelled by the person-shaped bodies
     noisy = _noisy_frames(rec)
-    n_valid = np.maximum(valid_any.sum(axis=0), 1)
-    ratio = noisy.sum(axis=0) / n_valid
-    reject = {
-        b: f"{100 * ratio[b]:.1f} % of its frames are wider than tall (>= {100 * NOISY_FRAME_FRACTION:.3f} %)"
-        for b in cands
-        if ratio[b] >= NOISY_FRAME_FRACTION
-    }
-    cands = apply(cands, reject, lambda b: ratio[b])
-    # 3. motion over the non-noisy frames
+    shaped = cands
+    level = None
+    for _pass in range(2):
+        ratio = noisy.sum(axis=0) / np.maximum(valid_any.sum(axis=0), 1)
+        for b in shaped:
+            if ratio[b] >= NOISY_FRAME_FRACTION:
+                dropped[b] = (
+                    f"{100 * ratio[b]:.1f} % of its frames are wider than tall "
+                    f"(>= {100 * NOISY_FRAME_FRACTION:.3f} %)"
+                )
+        shaped = [b for b in shaped if b not in dropped]
+        if not shaped or _pass == 1:
+            break
+        try:
+            level = estimate_up(rec, shaped)
+        except DemonstrationError:
+            break
+        noisy = _noisy_frames(rec, level.rotation)
     motion = motion_energy(rec, valid_any & ~noisy)
-    ranked = sorted(cands, key=lambda b: -motion[b])
-    for b in ranked[2:]:
-        dropped[b] = f"motion energy {motion[b]:.4g} m^2 below the two actors'"
-    return ActorSelection(actors=(ranked[0], ranked[1]), motion=motion, dropped=dropped)
+    if len(shaped) < 2:
+        why = "; ".join(f"body {b}: {dropped[b]}" for b in usable if b in dropped)
+        raise DemonstrationError(
+            f"{_label(rec)}: expected two people, found {len(shaped)} plausible person-shaped "
+            f"body(ies) of {rec.n_bodies}: {why}"
+        )
+    # 3.-5. pairs: coverage, proximity, motion energy
+    n_frames = max(int(rec.present.any(axis=1).sum()), 1)
+    pairs = []
+    for i, a in enumerate(shaped):
+        for b in shaped[i + 1 :]:
+            common = np.flatnonzero(valid_any[:, a] & valid_any[:, b])
+            cov = common.size / n_frames
+            near = _closest_approach(rec, valid, a, b, common) if common.size else float("inf")
+            pairs.append((a, b, cov, near, float(motion[a] + motion[b])))
+    best_cov = max(p[2] for p in pairs)
+    covered = [p for p in pairs if p[2] >= COVERAGE_SHARE * best_cov and p[2] > 0]
+    nearest = min(p[3] for p in covered)
+    close = [p for p in covered if p[3] <= nearest + PROXIMITY_TIE_M]
+    a, b, cov, near, _ = max(close, key=lambda p: p[4])
+    if motion[b] > motion[a]:
+        a, b = b, a
+    for x, y, c, d, _ in pairs:
+        for body in (x, y):
+            if body in (a, b) or body in dropped:
+                continue
+            other = y if body == x else x
+            if c < COVERAGE_SHARE * best_cov:
+                dropped[body] = (
+                    f"present with body {other} in only {100 * c:.0f} % of the frames "
+                    f"(the actors: {100 * cov:.0f} %)"
+                )
+            elif d > nearest + PROXIMITY_TIE_M:
+                dropped[body] = (
+                    f"farther from the others (closest approach {d:.2f} m vs {near:.2f} m)"
+                )
+    for body in shaped:
+        if body not in (a, b) and body not in dropped:
+            dropped[body] = f"motion energy {motion[body]:.4g} m^2 below the two actors'"
+    reason = (
+        f"together in {100 * cov:.0f} % of the frames, closest approach {near:.2f} m, "
+        f"{fast[a]}/{fast[b]} implausibly fast transitions"
+    )
+    reasons = {
+        int(a): f"{reason}; motion energy {motion[a]:.4g} m^2",
+        int(b): f"{reason}; motion energy {motion[b]:.4g} m^2",
+    }
+    return ActorSelection(
+        actors=(int(a), int(b)), motion=motion, dropped=dropped, reasons=reasons, level=level
+    )
 
 
 @dataclasses.dataclass(frozen=True)
@@ -192,6 +309,10 @@ class TwoPersonDemo:
         r_hand: (T, 3) [m] r's end effector, camera frame.
         h_hand: (T, 3) [m] h's end effector.
         goal: (3,) [m] goal g (default: r's end effector in the last valid frame).
+        selection: Why these two bodies were chosen (and the others dropped).
+        level: The up direction of the two actors (``level.rotation @ camera`` is upright);
+            the tracks stay in camera space (distances do not change), consumers that place
+            people in a world (replay, rendering) apply it.
     """
 
     recording: Recording
@@ -202,6 +323,8 @@ class TwoPersonDemo:
     r_hand: np.ndarray
     h_hand: np.ndarray
     goal: np.ndarray
+    selection: ActorSelection | None = None
+    level: Level | None = None
 
     def __post_init__(self) -> None:
         t = self.frames.shape[0]
@@ -260,7 +383,11 @@ def two_person_demo(
             f"{_label(rec)}: expected at least 2 frames where both bodies' end effector "
             f"{joint} is tracked, found {frames.size}"
         )
-    hand_a = rec.xyz[frames, a, joint]  # (T, 3) [m]
+    try:
+        level: Level | None = estimate_up(rec, [a, b])
+    except DemonstrationError:
+        level = None
+    hand_a = rec.xyz[frames, a, joint]  # (T, 3) [m], camera space
     hand_b = rec.xyz[frames, b, joint]
     if robot is None:
         var_a = np.var(hand_a, axis=0).sum()
@@ -282,6 +409,8 @@ def two_person_demo(
         r_hand=hand_a,
         h_hand=hand_b,
         goal=g,
+        selection=sel,
+        level=level,
     )
 
 

@@ -16,7 +16,13 @@ import numpy.typing as npt
 
 from irl.errors import DemonstrationError, InvalidParameterError
 
-__all__ = ["FeatureGrid", "neighbour_offsets", "rasterize", "StateActionSequence"]
+__all__ = [
+    "FeatureGrid",
+    "neighbour_offsets",
+    "rasterize",
+    "StateActionSequence",
+    "episode_bins",
+]
 
 
 def neighbour_offsets(k: int) -> np.ndarray:
@@ -126,6 +132,7 @@ class FeatureGrid:
         *,
         lower: float | Sequence[float] = 0.0,
         margin_cells: int = 2,
+        quantile: float | None = None,
     ) -> FeatureGrid:
         """Smallest grid from ``lower`` that holds every feature trajectory plus a margin.
 
@@ -134,6 +141,9 @@ class FeatureGrid:
             z: [m] bin width.
             lower: [m] centre of bin 0 (0 suits distances).
             margin_cells: Extra empty bins beyond the largest value, so the model can move there.
+            quantile: Bound each axis by this quantile of all frames' values instead of the
+                largest (a few far outliers then do not grow the grid; values beyond it are
+                clipped to the last cell by ``to_bins(clip=True)``). None: the largest value.
         """
         arrays = [_as_feature_array(f, i) for i, f in enumerate(features)]
         if not arrays:
@@ -141,7 +151,12 @@ class FeatureGrid:
         k = arrays[0].shape[1]
         if any(a.shape[1] != k for a in arrays):
             raise DemonstrationError("all trajectories must have the same number of features")
-        top = np.max([a.max(axis=0) for a in arrays], axis=0)
+        if quantile is None:
+            top = np.max([a.max(axis=0) for a in arrays], axis=0)
+        else:
+            if not 0.0 < quantile <= 1.0:
+                raise InvalidParameterError(f"quantile must be in (0, 1], got {quantile}")
+            top = np.quantile(np.concatenate(arrays, axis=0), quantile, axis=0)
         zz = np.broadcast_to(np.asarray(z, dtype=float), (k,))
         lo = np.broadcast_to(np.asarray(lower, dtype=float), (k,))
         if np.any(~np.isfinite(zz)) or np.any(zz <= 0):
@@ -184,11 +199,13 @@ class FeatureGrid:
         return self.lower[axis] + self.z[axis] * np.arange(self.shape[axis])
 
     # ------------------------------------------------------------------ indexing
-    def to_bins(self, features: npt.ArrayLike) -> np.ndarray:
+    def to_bins(self, features: npt.ArrayLike, *, clip: bool = False) -> np.ndarray:
         """Round features to integer bins (the paper's ROUND_z).
 
         Args:
             features: (..., k) [m] feature values.
+            clip: Put values beyond the last cell into the last cell (the far wall) instead
+                of raising; values below the first cell still raise.
 
         Returns:
             (..., k) int bins.
@@ -207,6 +224,8 @@ class FeatureGrid:
         lo = np.asarray(self.lower)
         zz = np.asarray(self.z)
         bins = np.floor((phi - lo) / zz + 0.5).astype(np.int64)
+        if clip:
+            bins = np.minimum(bins, np.asarray(self.shape) - 1)
         bad = (bins < 0) | (bins >= np.asarray(self.shape))
         if np.any(bad):
             idx = np.argwhere(bad)[0]
@@ -246,10 +265,61 @@ class FeatureGrid:
             features: (T, k) [m] feature trajectory.
         """
         phi = _as_feature_array(features, None)
-        bins = rasterize(self.to_bins(phi))
-        states = self.ravel(bins)
-        actions = self.action_index(np.diff(bins, axis=0))
+        return self.path(self.to_bins(phi))
+
+    def path(self, bins: npt.ArrayLike) -> StateActionSequence:
+        """(T, k) int bins -> a legal state/action sequence (rasterized, see :func:`rasterize`)."""
+        b = rasterize(bins)
+        states = self.ravel(b)
+        actions = self.action_index(np.diff(b, axis=0))
         return StateActionSequence(states=states, actions=actions)
+
+    def episode(self, features: npt.ArrayLike, *, clip: bool = False) -> StateActionSequence:
+        """The episode of a feature trajectory that ends in the goal row (see :func:`episode_bins`).
+
+        Args:
+            features: (T, k) [m] feature trajectory; axis 0 is the distance to the goal.
+            clip: Clip values beyond the grid's far end to its last cell.
+        """
+        phi = _as_feature_array(features, None)
+        return self.path(episode_bins(self.to_bins(phi, clip=clip)))
+
+
+def episode_bins(bins: npt.ArrayLike) -> np.ndarray:
+    """Cut a binned trajectory at its **last** entry into the goal row (bin 0 of axis 0).
+
+    An episode of the feature MDP ends when it enters the goal row. A demonstrator can pass near
+    the goal and move on before the interaction (the real handshake reaches its final hand
+    position, then shakes 0.13 m from the partner, then returns): cutting at the first entry
+    would drop the closest approach. So the episode runs to the last entry, and earlier visits
+    to the goal row are counted in the row next to it (axis-0 bin 1), which changes the distance
+    to the goal by one cell and keeps the distance to the partner. The frames after the last
+    entry stay in the goal row (the trajectory ends there) and are not part of the episode.
+
+    Args:
+        bins: (T, k) int bins; the last one must be in the goal row.
+
+    Returns:
+        (T', k) int bins, T' <= T, whose only goal-row entry is the last.
+
+    Raises:
+        DemonstrationError: The trajectory does not end in the goal row.
+    """
+    b = np.array(bins, dtype=np.int64)
+    if b.ndim != 2 or len(b) == 0:
+        raise DemonstrationError(f"bins must be a non-empty (T, k) array, got shape {b.shape}")
+    goal = b[:, 0] == 0
+    if not goal[-1]:
+        raise DemonstrationError(
+            f"the trajectory ends {int(b[-1, 0])} cells from its goal; the last frame must be "
+            "the goal (phi0 = 0)"
+        )
+    outside = np.flatnonzero(~goal)
+    last_entry = 0 if outside.size == 0 else int(outside[-1]) + 1
+    out = b[: last_entry + 1]
+    early = out[:-1, 0] == 0
+    out[:-1, 0][early] = 1
+    return out
 
 
 def rasterize(bins: npt.ArrayLike) -> np.ndarray:

@@ -1,17 +1,24 @@
 """From feature-space demonstrations of one task to its costmap radius with a bootstrap interval.
 
 The steps of the paper's Fig. 2 after feature extraction: bound and discretise the
-(phi0, phi1) feature space, rasterize each demonstration into legal neighbour moves, learn the
-reward with ME-IRL (the phi0 = 0 row is where every demonstration ends), read the radius off
-``∂R̂/∂phi1`` (eq. 4) in the rows the demonstrations visit, and repeat the fit on bootstrap
-resamples of the demonstrations for a confidence interval.
+(phi0, phi1) feature space (up to a robust quantile of the data, so a few far frames do not
+grow the grid; values beyond are clipped to the far wall), cut each demonstration into its
+episode (it ends at its **last** entry into the goal row, :func:`irl.grid.episode_bins`) and
+rasterize it into legal neighbour moves, learn the reward with ME-IRL, read the radius off
+``∂R̂/∂phi1`` (:mod:`irl.radius`, robust or the paper's eq. 4) in the rows the demonstrations
+visit, and repeat the fit on bootstrap resamples of the demonstrations for a confidence
+interval: each refit starts from the full fit's reward and runs to convergence; resamples whose
+refit does not converge are counted (``statuses``) and left out. The resamples can run in
+parallel on any :class:`concurrent.futures.Executor`.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import time
 from collections.abc import Sequence
+from concurrent.futures import Executor, ProcessPoolExecutor
 
 import numpy as np
 import numpy.typing as npt
@@ -20,16 +27,20 @@ from irl.errors import DemonstrationError, InvalidParameterError
 from irl.grid import FeatureGrid, StateActionSequence
 from irl.maxent import IrlResult, MaxEntIRL
 from irl.mdp import DeterministicMDP, goal_row_terminals, grid_mdp
-from irl.optimize import OPTIMIZERS
+from irl.optimize import OPTIMIZERS, Status
 from irl.radius import (
+    MIN_SUPPORT,
+    PSI_METHODS,
+    RELATIVE_STEP,
     BootstrapInterval,
     RadiusEstimate,
     bootstrap_radius,
     extract_radius,
+    extract_radius_robust,
     visited_rows,
 )
 
-__all__ = ["LearnConfig", "TaskRadius", "learn_radius"]
+__all__ = ["LearnConfig", "TaskRadius", "closest_bins", "learn_radius"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -38,29 +49,40 @@ class LearnConfig:
 
     Attributes:
         z: [m] discretization of both features (the paper's z).
-        threshold: [reward / m] minimum ``∂R̂/∂phi1`` of the costmap boundary (eq. 4's Th).
+        threshold: [reward / m] minimum ``∂R̂/∂phi1`` of the paper's psi (eq. 4's Th).
         l2: L2 regularisation of the one-hot reward.
         optimizer: ``"lbfgs"``, ``"adam"`` or ``"eg"``.
         max_iter: Iteration cap of the full fit.
         n_boot: Bootstrap resamples for the interval (0 to skip it).
-        boot_max_iter: Iteration cap of each bootstrap fit; they start from the full fit's
-            reward, so a few L-BFGS iterations move it to the resample's optimum closely
-            enough for the boundary (the radius only moves in whole cells).
+        boot_max_iter: Iteration cap of each bootstrap refit (warm-started from the full fit;
+            refits that reach it are counted and left out of the interval).
         level: Coverage of the interval.
-        margin_cells: Empty cells added beyond the largest feature value.
+        margin_cells: Empty cells added beyond the grid's upper bound.
         phi_max: [m] optional fixed upper bounds (phi0, phi1) instead of covering the data.
+        psi: ``"robust"`` (default) or ``"paper"`` (eq. 4 with ``threshold``); see
+            :mod:`irl.radius`.
+        relative_step: Robust psi: a step is at least this share of the largest one.
+        min_support: Robust psi: share of demonstrations that must reach the boundary cell.
+        grid_quantile: The grid covers this quantile of all frames' features (plus the margin);
+            1.0 for the largest value.
+        ftol: Relative NLL change at which a fit has converged.
     """
 
     z: float = 0.05
     threshold: float = 20.0
-    l2: float = 1e-2
+    l2: float = 0.1
     optimizer: str = "lbfgs"
     max_iter: int = 300
-    n_boot: int = 20
-    boot_max_iter: int = 15
+    n_boot: int = 100
+    boot_max_iter: int = 200
     level: float = 0.95
     margin_cells: int = 2
     phi_max: tuple[float, float] | None = None
+    psi: str = "robust"
+    relative_step: float = RELATIVE_STEP
+    min_support: float = MIN_SUPPORT
+    grid_quantile: float = 0.99
+    ftol: float = 1e-6
 
     def __post_init__(self) -> None:
         for name in ("z", "threshold"):
@@ -83,6 +105,22 @@ class LearnConfig:
             raise InvalidParameterError(f"level must be in (0, 1), got {self.level}")
         if self.margin_cells < 0:
             raise InvalidParameterError(f"margin_cells must be >= 0, got {self.margin_cells}")
+        if self.psi not in PSI_METHODS:
+            raise InvalidParameterError(
+                f"unknown psi {self.psi!r}; valid choices: {', '.join(PSI_METHODS)}"
+            )
+        if not 0.0 < self.relative_step <= 1.0:
+            raise InvalidParameterError(
+                f"relative_step must be in (0, 1], got {self.relative_step!r}"
+            )
+        if not 0.0 <= self.min_support <= 1.0:
+            raise InvalidParameterError(f"min_support must be in [0, 1], got {self.min_support!r}")
+        if not 0.0 < self.grid_quantile <= 1.0:
+            raise InvalidParameterError(
+                f"grid_quantile must be in (0, 1], got {self.grid_quantile!r}"
+            )
+        if not (np.isfinite(self.ftol) and self.ftol >= 0):
+            raise InvalidParameterError(f"ftol must be >= 0, got {self.ftol!r}")
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -131,11 +169,19 @@ class TaskRadius:
             "ci95_m": [r(self.ci_m[0]), r(self.ci_m[1])],
             "n_demos": self.n_demos,
             "z_m": self.config.z,
-            "threshold": self.config.threshold,
+            "cell_m": self.config.z,
+            "boundary_m": r(self.estimate.boundary_m),
+            "psi": self.estimate.method,
+            "threshold": self.estimate.threshold,
+            "support": r(self.estimate.support),
+            "demos_below_boundary": self.estimate.n_below,
             "iterations": self.iterations,
             "status": self.fit.status.name,
             "seconds": self.seconds,
+            "bootstrap": 0 if self.bootstrap is None else self.config.n_boot,
             "bootstrap_failed": 0 if self.bootstrap is None else self.bootstrap.n_failed,
+            "bootstrap_statuses": {} if self.bootstrap is None else self.bootstrap.statuses,
+            "grid_shape": list(self.grid.shape),
         }
 
 
@@ -143,6 +189,9 @@ def learn_radius(
     features: Sequence[npt.ArrayLike],
     config: LearnConfig,
     rng: np.random.Generator,
+    *,
+    jobs: int = 1,
+    executor: Executor | None = None,
 ) -> TaskRadius:
     """Learn one task's radius from its demonstrations in feature space.
 
@@ -151,12 +200,15 @@ def learn_radius(
             of r's hand to its goal), column 1 is phi1 (distance to h's hand). Each must end at
             its goal (phi0 rounds to 0 on its last frame).
         config: Learning parameters.
-        rng: Source of the bootstrap resampling.
+        rng: Source of the bootstrap resampling (one seed, split per resample).
+        jobs: Processes for the bootstrap refits when no ``executor`` is given (a
+            :class:`~concurrent.futures.ProcessPoolExecutor` is made when > 1).
+        executor: Runs the bootstrap refits (any :class:`concurrent.futures.Executor`).
 
     Raises:
         DemonstrationError: No demonstrations, a bad trajectory, or one that never reaches
             its goal.
-        NoBoundaryError: The learned reward has no boundary above the threshold.
+        NoBoundaryError: The learned reward has no (supported) boundary.
     """
     t0 = time.perf_counter()
     arrays = [np.asarray(f, dtype=np.float64) for f in features]
@@ -167,34 +219,49 @@ def learn_radius(
             raise DemonstrationError(
                 f"demonstration {i} must be a (T, 2) array of (phi0, phi1), got shape {a.shape}"
             )
+    if jobs < 1:
+        raise InvalidParameterError(f"jobs must be >= 1, got {jobs}")
     if config.phi_max is None:
-        grid = FeatureGrid.covering(arrays, config.z, lower=0.0, margin_cells=config.margin_cells)
+        q = None if config.grid_quantile >= 1.0 else config.grid_quantile
+        grid = FeatureGrid.covering(
+            arrays, config.z, lower=0.0, margin_cells=config.margin_cells, quantile=q
+        )
     else:
         grid = FeatureGrid.from_bounds([0.0, 0.0], list(config.phi_max), config.z)
-    sequences = [grid.sequence(a) for a in arrays]
-    mdp = grid_mdp(grid, goal_row_terminals(grid))
-    for i, seq in enumerate(sequences):
-        if not mdp.terminal[seq.states[-1]]:
+    sequences = []
+    for i, a in enumerate(arrays):
+        if grid.to_bins(a[-1], clip=True)[0] != 0:
             raise DemonstrationError(
-                f"demonstration {i} ends {arrays[i][-1, 0]:.3f} m from its goal; the last frame "
+                f"demonstration {i} ends {a[-1, 0]:.3f} m from its goal; the last frame "
                 "must be the goal (phi0 = 0)"
             )
-    learner = MaxEntIRL(mdp, l2=config.l2, optimizer=config.optimizer, max_iter=config.max_iter)
+        sequences.append(grid.episode(a, clip=True))
+    mdp = grid_mdp(grid, goal_row_terminals(grid))
+    learner = _learner(mdp, config, config.max_iter)
     fit = learner.fit(sequences)
-    estimate = _extract(fit, grid, config)
+    estimate = _extract(fit, grid, config, sequences)
 
     boot: BootstrapInterval | None = None
     ci = (float("nan"), float("nan"))
     if config.n_boot:
-        warm = MaxEntIRL(
-            mdp, l2=config.l2, optimizer=config.optimizer, max_iter=config.boot_max_iter
-        )
-
-        def refit(sample: list[StateActionSequence]) -> float:
-            f = warm.fit(sample, theta0=fit.theta)
-            return _extract(f, grid, config).radius_m
-
-        boot = bootstrap_radius(sequences, refit, rng, n_boot=config.n_boot, level=config.level)
+        refit = functools.partial(_refit, grid, config, fit.theta)
+        own = None
+        if executor is None and jobs > 1:
+            own = executor = ProcessPoolExecutor(max_workers=jobs)
+        try:
+            boot = bootstrap_radius(
+                sequences,
+                refit,
+                rng,
+                n_boot=config.n_boot,
+                level=config.level,
+                executor=executor,
+                chunks=1 if executor is None else 2 * jobs,
+                converged=_converged,
+            )
+        finally:
+            if own is not None:
+                own.shutdown()
         ci = (boot.low, boot.high)
     return TaskRadius(
         radius_m=estimate.radius_m,
@@ -210,6 +277,48 @@ def learn_radius(
     )
 
 
-def _extract(fit: IrlResult, grid: FeatureGrid, config: LearnConfig) -> RadiusEstimate:
+def _converged(status: str) -> bool:
+    return status in (Status.GRADIENT_TOL.name, Status.NLL_TOL.name)
+
+
+def _learner(mdp: DeterministicMDP, config: LearnConfig, max_iter: int) -> MaxEntIRL:
+    return MaxEntIRL(
+        mdp, l2=config.l2, optimizer=config.optimizer, max_iter=max_iter, ftol=config.ftol
+    )
+
+
+@functools.lru_cache(maxsize=4)
+def _grid_mdp(grid: FeatureGrid) -> DeterministicMDP:
+    return grid_mdp(grid, goal_row_terminals(grid))
+
+
+def _refit(
+    grid: FeatureGrid,
+    config: LearnConfig,
+    theta0: np.ndarray,
+    sample: list[StateActionSequence],
+) -> tuple[float, str]:
+    """One bootstrap refit (top level, so process pools can pickle it): (radius, status)."""
+    fit = _learner(_grid_mdp(grid), config, config.boot_max_iter).fit(sample, theta0=theta0)
+    return _extract(fit, grid, config, sample).radius_m, fit.status.name
+
+
+def closest_bins(grid: FeatureGrid, sequences: Sequence[StateActionSequence]) -> np.ndarray:
+    """(N,) int: each episode's smallest phi1 bin (its closest approach, in cells)."""
+    return np.array([int(grid.unravel(s.states)[:, 1].min()) for s in sequences])
+
+
+def _extract(
+    fit: IrlResult, grid: FeatureGrid, config: LearnConfig, sequences: Sequence[StateActionSequence]
+) -> RadiusEstimate:
     rows = visited_rows(fit.problem.empirical, grid)
-    return extract_radius(fit.reward, grid, threshold=config.threshold, rows=rows)
+    if config.psi == "paper":
+        return extract_radius(fit.reward, grid, threshold=config.threshold, rows=rows)
+    return extract_radius_robust(
+        fit.reward,
+        grid,
+        closest_bins=closest_bins(grid, sequences),
+        rows=rows,
+        relative_step=config.relative_step,
+        min_support=config.min_support,
+    )

@@ -1,20 +1,41 @@
-r"""Costmap radius from a learned feature-space reward (the paper's eq. 4), with a bootstrap.
+r"""Costmap radius from a learned feature-space reward, with a bootstrap interval.
 
 The learned reward ``R̂(phi0, phi1)`` is low where the demonstrator came too close to the other
-person and high outside; the radius is the smallest ``phi1`` at which the reward climbs steeply:
+person and high outside; the radius is where it climbs steeply along ``phi1``. Two definitions:
+
+**paper** (eq. 4, :func:`extract_radius`), kept for reproduction:
 
 .. math:: \psi(\hat R) = \min \{\phi_1 : \partial \hat R(\phi_0 = p) / \partial \phi_1 > Th\}
           \quad \forall p \text{ in the rows the demonstrations visit}
 
-The derivative is the backward difference ``(R̂[:, j] - R̂[:, j-1]) / z`` in reward units per
-metre, so the threshold does not depend on the discretization, and the reported radius is the
-centre of cell ``j``: the first cell on the high side of the jump.
+with the backward difference ``(R̂[:, j] - R̂[:, j-1]) / z`` in reward units per metre. Any
+visited row counts, so two demonstrations of forty that come closer set the radius, and a
+one-hot reward's step grows as 1/z and shrinks with the L2 weight, so a fixed ``Th`` means
+something else at every z and regularisation.
+
+**robust** (the default, :func:`extract_radius_robust`): a *step* is a cell-to-cell rise
+``R̂[p, j] - R̂[p, j-1]`` of at least :data:`RELATIVE_STEP` times the largest such rise in the
+visited rows (normalised: the same at any z and L2 weight, since the optimum's reward is
+``(D̄ - D) / l2``). Candidate boundaries are the columns ``j`` of steps, in increasing order;
+a boundary is **supported** when at least :data:`MIN_SUPPORT` of the demonstrations come as
+close as cell ``j`` (their closest approach, in cells, is ``<= j``). The radius is the first
+supported candidate. The outlier rule, stated: demonstrations whose closest approach lies
+below the chosen boundary are outliers (counted in ``n_below``); a boundary that fewer than
+:data:`MIN_SUPPORT` of the demonstrations reach is theirs, not the task's.
+
+Both report the **centre** of cell ``j`` as ``radius_m`` and its lower edge (the boundary
+between cells ``j - 1`` and ``j``) as ``boundary_m``. A demonstrator keeping ``d`` lands in
+cell ``round(d / z)``, so the centre is off by at most z/2 with no bias over off-grid radii,
+while the edge lies in ``(d - z, d]``, biased by -z/2 on average; ``benchmarks/
+bench_learn_accuracy.py`` measures both.
 """
 
 from __future__ import annotations
 
 import dataclasses
+from collections import Counter
 from collections.abc import Callable, Sequence
+from concurrent.futures import Executor
 from typing import TypeVar
 
 import numpy as np
@@ -24,6 +45,11 @@ from irl.errors import InvalidParameterError, IrlError, NoBoundaryError
 from irl.grid import FeatureGrid
 
 __all__ = [
+    "PSI_METHODS",
+    "RELATIVE_STEP",
+    "MIN_SUPPORT",
+    "extract_radius_robust",
+    "resample_indices",
     "reward_gradient_phi1",
     "visited_rows",
     "RadiusEstimate",
@@ -33,6 +59,13 @@ __all__ = [
 ]
 
 T = TypeVar("T")
+
+#: Radius definitions: the robust default and the paper's eq. 4.
+PSI_METHODS = ("robust", "paper")
+#: Robust psi: a step counts when it is at least this share of the largest step along phi1.
+RELATIVE_STEP = 0.25
+#: Robust psi: share of the demonstrations that must come as close as the boundary cell.
+MIN_SUPPORT = 0.2
 
 
 def reward_gradient_phi1(reward: npt.ArrayLike, z: float) -> np.ndarray:
@@ -73,9 +106,15 @@ class RadiusEstimate:
         radius_m: The costmap radius [m].
         phi1_bin: Bin index of the radius along phi1.
         phi0_bin: The phi0 row in which the boundary was found.
-        threshold: Threshold used [reward / m].
+        threshold: Threshold used ([reward / m] for the paper's psi, a share of the largest
+            step for the robust one).
         gradient: (n0, n1) ``∂R̂/∂phi1`` [reward / m] (column 0 NaN).
         rows: (n0,) bool rows that were searched.
+        method: ``"paper"`` or ``"robust"``.
+        boundary_m: [m] lower edge of cell ``phi1_bin`` (the boundary between the cells).
+        support: Share of the demonstrations whose closest approach is in the boundary cell
+            or below (NaN when not known).
+        n_below: Demonstrations whose closest approach lies below the boundary (outliers).
     """
 
     radius_m: float
@@ -84,6 +123,10 @@ class RadiusEstimate:
     threshold: float
     gradient: np.ndarray
     rows: np.ndarray
+    method: str = "paper"
+    boundary_m: float = float("nan")
+    support: float = float("nan")
+    n_below: int = 0
 
 
 def extract_radius(
@@ -145,6 +188,90 @@ def extract_radius(
         threshold=float(threshold),
         gradient=grad,
         rows=mask,
+        method="paper",
+        boundary_m=float(grid.centers(1)[j] - grid.z[1] / 2),
+    )
+
+
+def _row_mask(rows: npt.ArrayLike | None, n0: int) -> np.ndarray:
+    if rows is None:
+        return np.ones(n0, bool)
+    r = np.asarray(rows)
+    mask = r.astype(bool) if r.dtype == bool else np.isin(np.arange(n0), r)
+    if mask.shape != (n0,):
+        raise InvalidParameterError(f"rows must select among {n0} phi0 rows")
+    if not mask.any():
+        raise InvalidParameterError("no phi0 row selected: the demonstrations visit no row?")
+    return mask
+
+
+def extract_radius_robust(
+    reward: npt.ArrayLike,
+    grid: FeatureGrid,
+    *,
+    closest_bins: npt.ArrayLike,
+    rows: npt.ArrayLike | None = None,
+    relative_step: float = RELATIVE_STEP,
+    min_support: float = MIN_SUPPORT,
+) -> RadiusEstimate:
+    """The first step of ``R̂`` along phi1 that enough demonstrations support (module docstring).
+
+    Args:
+        reward: (S,) or (n0, n1) learned reward on a 2-D grid (axis 0 phi0, axis 1 phi1).
+        grid: The 2-D feature grid.
+        closest_bins: (N,) int, each demonstration's smallest phi1 bin.
+        rows: (n0,) bool or indices of the phi0 rows to search (the visited ones).
+        relative_step: Share of the largest step a step must reach, in (0, 1].
+        min_support: Share of demonstrations that must reach the boundary cell, in [0, 1].
+
+    Raises:
+        NoBoundaryError: No step at all, or none that enough demonstrations support; the
+            message says which.
+    """
+    if grid.k != 2:
+        raise InvalidParameterError(
+            f"radius extraction needs a 2-D (phi0, phi1) grid, got k={grid.k}"
+        )
+    if not 0.0 < relative_step <= 1.0:
+        raise InvalidParameterError(f"relative_step must be in (0, 1], got {relative_step}")
+    if not 0.0 <= min_support <= 1.0:
+        raise InvalidParameterError(f"min_support must be in [0, 1], got {min_support}")
+    closest = np.asarray(closest_bins, dtype=np.int64)
+    if closest.ndim != 1 or closest.size == 0:
+        raise InvalidParameterError("closest_bins needs one bin per demonstration")
+    R = np.asarray(reward, dtype=np.float64).reshape(grid.shape)
+    mask = _row_mask(rows, grid.shape[0])
+    grad = reward_gradient_phi1(R, grid.z[1])
+    step = np.where(mask[:, None], grad * grid.z[1], np.nan)  # (n0, n1) [reward per cell]
+    top = np.nanmax(step) if np.any(np.isfinite(step)) else float("nan")
+    if not (np.isfinite(top) and top > 0):
+        raise NoBoundaryError(
+            "no boundary: the learned reward never rises along phi1 in the visited rows; "
+            "check that the demonstrations keep a distance"
+        )
+    with np.errstate(invalid="ignore"):
+        hits = np.argwhere(step >= relative_step * top)
+    for j in np.unique(hits[:, 1]):
+        support = float(np.mean(closest <= j))
+        if support >= min_support:
+            p = int(hits[hits[:, 1] == j, 0][0])
+            centre = float(grid.centers(1)[j])
+            return RadiusEstimate(
+                radius_m=centre,
+                phi1_bin=int(j),
+                phi0_bin=p,
+                threshold=float(relative_step),
+                gradient=grad,
+                rows=mask,
+                method="robust",
+                boundary_m=centre - grid.z[1] / 2,
+                support=support,
+                n_below=int(np.sum(closest < j)),
+            )
+    raise NoBoundaryError(
+        f"no supported boundary: none of the {np.unique(hits[:, 1]).size} steps of the reward "
+        f"along phi1 is reached by {100 * min_support:.0f} % of the {closest.size} "
+        "demonstrations; the demonstrations do not keep a common distance"
     )
 
 
@@ -156,8 +283,11 @@ class BootstrapInterval:
         low: Lower end [m].
         high: Upper end [m].
         level: Coverage (0.95 for a 95 % interval).
-        samples: (B_ok,) radii of the resamples that produced one [m].
-        n_failed: Resamples without a boundary (excluded from the interval).
+        samples: (B_ok,) radii of the resamples that produced one [m], in resample order.
+        n_failed: Resamples without a radius (no boundary, or a refit that did not converge),
+            excluded from the interval.
+        statuses: How each resample ended: optimizer status name (e.g. ``"NLL_TOL"``) or
+            ``"NO_BOUNDARY"`` -> count.
     """
 
     low: float
@@ -165,25 +295,66 @@ class BootstrapInterval:
     level: float
     samples: np.ndarray
     n_failed: int
+    statuses: dict[str, int] = dataclasses.field(default_factory=dict)
+
+
+def resample_indices(n: int, n_boot: int, seed: np.random.SeedSequence) -> list[np.ndarray]:
+    """``n_boot`` resamples (each (n,) int indices, with replacement), resample ``i`` drawn from
+    ``seed.spawn(n_boot)[i]``: the same for any number of workers and any completion order."""
+    return [np.random.default_rng(c).integers(0, n, size=n) for c in seed.spawn(n_boot)]
+
+
+def _run_chunk(
+    estimate: Callable[[list[T]], float | tuple[float, str]],
+    demonstrations: Sequence[T],
+    picks: list[np.ndarray],
+) -> list[tuple[float, str]]:
+    """Estimate on each resample of a chunk; (nan, reason) for a resample without a radius."""
+    out: list[tuple[float, str]] = []
+    for pick in picks:
+        try:
+            r = estimate([demonstrations[i] for i in pick])
+        except IrlError as exc:
+            out.append(
+                (
+                    float("nan"),
+                    "NO_BOUNDARY" if isinstance(exc, NoBoundaryError) else type(exc).__name__,
+                )
+            )
+            continue
+        out.append((float(r[0]), str(r[1])) if isinstance(r, tuple) else (float(r), "OK"))
+    return out
 
 
 def bootstrap_radius(
     demonstrations: Sequence[T],
-    estimate: Callable[[list[T]], float],
+    estimate: Callable[[list[T]], float | tuple[float, str]],
     rng: np.random.Generator,
     *,
     n_boot: int = 30,
     level: float = 0.95,
+    executor: Executor | None = None,
+    chunks: int = 1,
+    converged: Callable[[str], bool] | None = None,
 ) -> BootstrapInterval:
     """Resample demonstrations with replacement and re-estimate the radius each time.
 
+    The resamples come from one seed drawn from ``rng`` and split with
+    :meth:`numpy.random.SeedSequence.spawn` (:func:`resample_indices`), so the interval does
+    not depend on ``executor``, ``chunks`` or the order in which chunks finish.
+
     Args:
         demonstrations: The demonstrations of one task.
-        estimate: Maps a list of demonstrations to a radius [m]; may raise :class:`IrlError`
-            (e.g. :class:`NoBoundaryError`) for a resample, which is then counted as failed.
-        rng: Source of the resampling.
+        estimate: Maps a list of demonstrations to a radius [m], or to (radius, status name);
+            may raise :class:`IrlError` (e.g. :class:`NoBoundaryError`) for a resample, which
+            is then counted as failed. Must be picklable when ``executor`` runs processes.
+        rng: Source of the resampling seed.
         n_boot: Number of resamples (>= 2).
         level: Interval coverage in (0, 1).
+        executor: Runs the chunks (``concurrent.futures`` or compatible, e.g. a Dask client's
+            executor); None runs them here, one after the other.
+        chunks: Number of pieces the resamples are split into for the executor.
+        converged: Which status names count (default: all); the others are failures.
 
     Raises:
         NoBoundaryError: Fewer than half of the resamples produced a radius.
@@ -195,20 +366,28 @@ def bootstrap_radius(
     n = len(demonstrations)
     if n == 0:
         raise InvalidParameterError("no demonstrations to resample")
-    radii: list[float] = []
-    failed = 0
-    for _ in range(n_boot):
-        pick = rng.integers(0, n, size=n)
-        try:
-            radii.append(float(estimate([demonstrations[i] for i in pick])))
-        except IrlError:
-            failed += 1
-    if len(radii) < max(2, n_boot // 2):
+    seed = np.random.SeedSequence(int(rng.integers(0, 2**63)))
+    picks = resample_indices(n, n_boot, seed)
+    k = max(1, min(int(chunks), n_boot))
+    parts = [picks[i::k] for i in range(k)]  # resample i -> part i % k, position i // k
+    if executor is None:
+        results = [_run_chunk(estimate, demonstrations, p) for p in parts]
+    else:
+        futures = [executor.submit(_run_chunk, estimate, demonstrations, p) for p in parts]
+        results = [f.result() for f in futures]
+    ordered = [results[i % k][i // k] for i in range(n_boot)]
+    statuses = Counter(status for _, status in ordered)
+    ok = [r for r, status in ordered if np.isfinite(r) and (converged is None or converged(status))]
+    failed = n_boot - len(ok)
+    if len(ok) < max(2, n_boot // 2):
         raise NoBoundaryError(
-            f"only {len(radii)} of {n_boot} bootstrap resamples found a boundary; the radius "
+            f"only {len(ok)} of {n_boot} bootstrap resamples found a boundary "
+            f"({', '.join(f'{k_}: {v}' for k_, v in sorted(statuses.items()))}); the radius "
             "is not stable for these demonstrations"
         )
-    samples = np.asarray(radii)
+    samples = np.asarray(ok)
     alpha = (1 - level) / 2
     low, high = np.quantile(samples, [alpha, 1 - alpha])
-    return BootstrapInterval(float(low), float(high), float(level), samples, failed)
+    return BootstrapInterval(
+        float(low), float(high), float(level), samples, failed, dict(sorted(statuses.items()))
+    )

@@ -7,13 +7,24 @@ cannot lean on quirks of the generator: body heights, where the pair stands and 
 to the camera, start distance, walking and reaching schedules (speeds, durations 40-120
 frames), approach direction (azimuth and elevation around the partner's hand), hover
 behaviour, which body comes first in the file, bodyIDs, sensor jitter, inferred and untracked
-joints, dropped frames and, occasionally, a short-lived spurious detection.
+joints, dropped frames and, occasionally, a spurious detection of 3-30 frames.
+
+:class:`SynthOptions` adds the properties of real Kinect capture (all off by default, so the
+default corpus is the clean one of ``make demo``; :meth:`SynthOptions.messy` turns them on):
+per-demonstrator spread of the kept distance (``R + |N(0, spread)|``), a share of
+demonstrations that come much closer (0.5-0.8 R), jittery spurious bodies (a standing figure
+1-2 m behind the pair for a contiguous 12-40 frames, jittering 1 cm per frame), teleporting
+spurious bodies (jumping metres in about 8 % of their frames) and a tilted camera. Radii are
+arbitrary floats (nothing snaps them to a grid). Layouts are drawn once; the only redraws are
+physically impossible ones (a hand out of its arm's reach), never to satisfy a rule of the
+learner (such as "r's hand moves more than h's").
 
 Coordinates follow Kinect v2 camera space: metres, +Y up, +Z away from the sensor, 30 Hz.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -25,7 +36,7 @@ from irl.ntu import write_skeleton
 from irl.recording import N_JOINTS, NtuName, Recording
 
 __all__ = ["synth_recording", "synth_name", "write_synthetic_corpus", "ROLE_DEMONSTRATOR",
-           "ROLE_PARTNER", "ROLE_SPURIOUS"]  # fmt: skip
+           "ROLE_PARTNER", "ROLE_SPURIOUS", "SynthOptions", "tilt_rotation"]  # fmt: skip
 
 #: Values of ``extra["synth_role"]`` (B,): which body plays which part.
 ROLE_DEMONSTRATOR, ROLE_PARTNER, ROLE_SPURIOUS = 1, 0, -1
@@ -36,6 +47,76 @@ _HAND_R, _HAND_L = 11, 7
 _LEAVES = (3, 15, 19, 21, 22, 23, 24)
 _HAND_JOINTS = (6, 7, 10, 11, 21, 22, 23, 24)
 _BASE_ID = 72057594037927936  # 2**56: Kinect bodyIDs in NTU files sit just above it
+
+
+@dataclasses.dataclass(frozen=True)
+class SynthOptions:
+    """Properties of real capture that the generator can add (all off: the clean corpus).
+
+    Attributes:
+        spread_m: [m] per-demonstrator spread: each keeps ``R + |N(0, spread_m)|``.
+        p_closer: Share of demonstrations that come much closer, to U(0.5, 0.8) R.
+        p_jitter_spurious: Probability per recording of a standing figure 1-2 m behind the pair,
+            present for a contiguous 12-40 frames, jittering 1 cm per frame.
+        p_teleport_spurious: Probability per recording of a body that jumps metres between
+            frames (in about 8 % of its frames) while present in most of the clip.
+        tilt_deg: (low, high) [deg] camera pitch per recording (the Kinect looks down), plus a
+            roll of N(0, 2 deg) when high > 0; (0, 0) for a level camera.
+    """
+
+    spread_m: float = 0.0
+    p_closer: float = 0.0
+    p_jitter_spurious: float = 0.0
+    p_teleport_spurious: float = 0.0
+    tilt_deg: tuple[float, float] = (0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.spread_m <= 0.2:
+            raise InvalidParameterError(f"spread_m must be in [0, 0.2] m, got {self.spread_m}")
+        for name in ("p_closer", "p_jitter_spurious", "p_teleport_spurious"):
+            v = getattr(self, name)
+            if not 0.0 <= v <= 1.0:
+                raise InvalidParameterError(f"{name} must be in [0, 1], got {v}")
+        lo, hi = (float(v) for v in self.tilt_deg)
+        if not 0.0 <= lo <= hi <= 45.0:
+            raise InvalidParameterError(
+                f"tilt_deg must be (low, high) with 0 <= low <= high <= 45 deg, got {self.tilt_deg}"
+            )
+        object.__setattr__(self, "tilt_deg", (lo, hi))
+
+    @classmethod
+    def messy(cls) -> SynthOptions:
+        """Every property of real capture at the strength the issue reports seeing."""
+        return cls(
+            spread_m=0.025,
+            p_closer=0.05,
+            p_jitter_spurious=1.0,
+            p_teleport_spurious=0.25,
+            tilt_deg=(10.0, 25.0),
+        )
+
+    def kept_distance(self, radius_m: float, rng: np.random.Generator) -> float:
+        """[m] the distance one demonstrator keeps for a task radius ``radius_m``."""
+        r = float(radius_m)
+        if self.p_closer and rng.random() < self.p_closer:
+            return r * float(rng.uniform(0.5, 0.8))
+        if self.spread_m:
+            r += abs(float(rng.normal(0.0, self.spread_m)))
+        return min(r, 1.0)
+
+
+def tilt_rotation(pitch_rad: float, roll_rad: float = 0.0) -> np.ndarray:
+    """(3, 3) rotation from level coordinates to those of a camera pitched down by ``pitch``.
+
+    The level up direction (0, 1, 0) becomes (0, cos p, -sin p) (people lean towards -Z, as in
+    real NTU files), then the roll turns it about the optical axis.
+    """
+    c, s = np.cos(pitch_rad), np.sin(pitch_rad)
+    rx = np.array([[1.0, 0.0, 0.0], [0.0, c, s], [0.0, -s, c]])
+    cr, sr = np.cos(roll_rad), np.sin(roll_rad)
+    rz = np.array([[cr, -sr, 0.0], [sr, cr, 0.0], [0.0, 0.0, 1.0]])
+    return rz @ rx
+
 
 # Joint positions of a standing person, in units of body height H, in the body frame
 # (right, up, forward) relative to the floor point below the pelvis. Arms are posed by IK.
@@ -203,6 +284,7 @@ def synth_recording(
     p_dropped: float = 0.3,
     p_spurious: float = 0.1,
     name: NtuName | None = None,
+    options: SynthOptions | None = None,
 ) -> Recording:
     """A realistic two-person recording whose demonstrator keeps ``radius_m`` from the partner.
 
@@ -222,13 +304,16 @@ def synth_recording(
             closest approach) are reported untracked (state 0, zero or stale coordinates).
         p_dropped: Probability of one or two frames with a missing body or no body at all
             (away from the closest approach).
-        p_spurious: Probability of an extra short-lived (<= 11 frames) spurious detection.
+        p_spurious: Probability of an extra spurious detection of 3-30 frames.
         name: NTU name fields; a random one for ``action`` when None.
+        options: Jittery/teleporting spurious bodies and camera tilt (the kept distance is
+            ``radius_m`` itself; :meth:`SynthOptions.kept_distance` draws it per demonstrator).
 
     Returns:
         A :class:`Recording` with all NTU fields in ``extra`` plus ``synth_role`` (B,) int8
         (:data:`ROLE_DEMONSTRATOR`, :data:`ROLE_PARTNER`, :data:`ROLE_SPURIOUS`) and
-        ``synth_closest_frame`` (1,) int64, the frame of closest approach.
+        ``synth_closest_frame`` (1,) int64, the frame of closest approach, and
+        ``synth_tilt`` (3, 3), the level -> camera rotation applied to every body.
 
     Raises:
         InvalidParameterError: Out-of-range radius, frame count, probability or action.
@@ -248,17 +333,18 @@ def synth_recording(
             raise InvalidParameterError(f"{pname} must be in [0, 1], got {p}")
     if not 0.0 <= noise_m <= 0.02:
         raise InvalidParameterError(f"noise_m must be in [0, 0.02] m, got {noise_m}")
+    opts = SynthOptions() if options is None else options
     radius = float(radius_m)
     n = int(n_frames) if n_frames is not None else int(rng.integers(40, 121))
     t = np.arange(n, dtype=np.float64)
 
-    for _attempt in range(100):
+    for _attempt in range(100):  # redraw only physically impossible (out of reach) layouts
         layout = _draw_layout(radius, n, t, rng)
         if layout is not None:
             break
     else:  # pragma: no cover - the ranges above make this practically unreachable
         raise InvalidParameterError(f"could not lay out a scene for radius {radius} m")
-    r_xyz, h_xyz, r_hand, h_hand, t_arr, extra_r, extra_h = layout
+    r_xyz, h_xyz, r_hand, h_hand, t_arr, extra_r, extra_h, mid = layout
 
     # Sensor jitter on every joint (the geometry above is exact before it).
     r_xyz = r_xyz + _jitter(r_xyz.shape, noise_m, rng)
@@ -267,7 +353,18 @@ def synth_recording(
     if rng.random() < 0.5:
         bodies.reverse()  # which actor the sensor lists first is arbitrary
     if rng.random() < p_spurious:
-        bodies.insert(int(rng.integers(0, 3)), _spurious_body(n, rng))
+        bodies.insert(int(rng.integers(0, len(bodies) + 1)), _spurious_body(n, rng))
+    if opts.p_jitter_spurious and rng.random() < opts.p_jitter_spurious:
+        bodies.insert(int(rng.integers(0, len(bodies) + 1)), _jittery_body(n, mid, rng))
+    if opts.p_teleport_spurious and rng.random() < opts.p_teleport_spurious:
+        bodies.insert(int(rng.integers(0, len(bodies) + 1)), _teleporting_body(n, mid, rng))
+    lo_deg, hi_deg = opts.tilt_deg
+    if hi_deg > 0:
+        pitch = np.deg2rad(rng.uniform(lo_deg, hi_deg))
+        tilt = tilt_rotation(pitch, np.deg2rad(rng.normal(0.0, 2.0)))
+        bodies = [(b[0] @ tilt.T, b[1], b[2]) for b in bodies]
+    else:
+        tilt = np.eye(3)
     n_bodies = len(bodies)
     xyz = np.stack([b[0] for b in bodies], axis=1)  # (F, B, 25, 3)
     role = np.array([b[2] for b in bodies], dtype=np.int8)
@@ -306,13 +403,14 @@ def synth_recording(
     extra = _sensor_fields(xyz, present, bodies, rng)
     extra["synth_role"] = role
     extra["synth_closest_frame"] = np.array([t_arr], dtype=np.int64)
+    extra["synth_tilt"] = tilt
     ids = _BASE_ID + rng.choice(20000, size=n_bodies, replace=False).astype(np.int64)
     # Body index order = order of first appearance, as the reader produces it.
     first = np.array([np.flatnonzero(present[:, k])[0] if present[:, k].any() else n
                       for k in range(n_bodies)])  # fmt: skip
     order = np.argsort(first, kind="stable")
     keep = order[first[order] < n]
-    extra = {k: (v[:, keep] if v.ndim >= 2 and v.shape[:2] == (n, n_bodies) else v)
+    extra = {k: (v[:, keep] if v.ndim >= 2 and v.shape[:2] == (n, n_bodies) and k != "synth_tilt" else v)
              for k, v in extra.items()}  # fmt: skip
     extra["synth_role"] = role[keep]
     return Recording(
@@ -336,10 +434,8 @@ def _draw_layout(radius: float, n: int, t: np.ndarray, rng: np.random.Generator)
     r_axes = _axes(_rot_y(-a, rng.normal(0.0, np.deg2rad(5))))
 
     # Schedule (frames): the walk starts, the arm starts, the body arrives, the hand arrives.
-    t_start = rng.uniform(0.0, 0.2) * n
     t_arr = int(round(rng.uniform(0.55, 0.85) * n))
-    if t_arr - t_start < 15:
-        return None
+    t_start = rng.uniform(0.0, min(0.2 * n, t_arr - 15.0))  # at least 15 frames to get there
     t_body = t_start + rng.uniform(0.45, 0.85) * (t_arr - t_start)
     t_arm = t_start + rng.uniform(0.3, 0.8) * (t_body - t_start)  # reach while walking in
 
@@ -387,7 +483,9 @@ def _draw_layout(radius: float, n: int, t: np.ndarray, rng: np.random.Generator)
     if d_end < 0.5:
         return None
     d_start = min(max(d_pair0, d_end + rng.uniform(0.0, 0.9)), 2.3)
-    d_start = max(d_start, d_end)
+    # People walk at most ~2 m/s: the min-jerk walk peaks at 1.875 x its mean speed.
+    walk_max = 2.0 * max(t_body - t_start, 1.0) / 30.0 / 1.875
+    d_start = max(min(d_start, d_end + walk_max), d_end)
     w = _minjerk((t - t_start) / max(t_body - t_start, 1.0))
     r_root = h_root0 + (d_start + (d_end - d_start) * w)[:, None] * a
     lean = lean_end * _minjerk((t - t_arm) / max(t_arr - t_arm, 1.0))
@@ -427,11 +525,6 @@ def _draw_layout(radius: float, n: int, t: np.ndarray, rng: np.random.Generator)
         > reach_max * h_h
     ):
         return None
-    # The demonstrator's hand must travel clearly more than the partner's (roles by motion).
-    var_r = np.trace(np.cov(r_hand.T))
-    var_h = np.trace(np.cov(h_hand.T))
-    if var_r < 4.0 * var_h or np.linalg.norm(r_hand[0] - r_hand[t_arr]) < 0.15:
-        return None
 
     left_r = (
         0.015 * np.sin(np.pi * travelled / 0.35)[:, None] * r_axes[2]
@@ -443,12 +536,56 @@ def _draw_layout(radius: float, n: int, t: np.ndarray, rng: np.random.Generator)
     h_xyz = _pose(h_root, h_axes, h_h, h_hand, left_h, np.zeros(n), np.zeros(n))
     extra_r = {"lean": lean, "axes": r_axes}
     extra_h = {"lean": np.zeros(n), "axes": h_axes}
-    return r_xyz, h_xyz, r_hand, h_hand, t_arr, extra_r, extra_h
+    return r_xyz, h_xyz, r_hand, h_hand, t_arr, extra_r, extra_h, mid
+
+
+def _standing(n: int, root: np.ndarray, rng: np.random.Generator):
+    """(n, 25, 3) [m] a standing person with hanging arms at ``root`` (n, 3), and its axes."""
+    axes = _axes(_rot_y(np.array([0.0, 0.0, -1.0]), rng.uniform(-np.pi / 3, np.pi / 3)))
+    height = rng.uniform(1.5, 1.9)
+    xyz = _pose(root, axes, height, None, np.zeros((n, 3)), np.zeros(n), np.zeros(n))
+    return xyz, axes
+
+
+def _jittery_body(n: int, mid: np.ndarray, rng: np.random.Generator):
+    """A standing figure 1-2 m behind the pair, present for a contiguous 12-40 frames, jittering
+    1 cm per frame (a random walk of the whole body plus 1 cm per-joint noise)."""
+    length = min(int(rng.integers(12, 41)), n)
+    f0 = int(rng.integers(0, n - length + 1))
+    present = np.zeros(n, dtype=bool)
+    present[f0 : f0 + length] = True
+    base = mid + np.array([rng.uniform(-0.6, 0.6), 0.0, rng.uniform(1.0, 2.0)])
+    walk = np.cumsum(rng.normal(0.0, 0.01 / np.sqrt(3.0), (n, 3)), axis=0)
+    walk[:, 1] = 0.0
+    xyz, axes = _standing(n, base + walk, rng)
+    xyz = xyz + rng.normal(0.0, 0.01, xyz.shape)
+    return xyz, {"present": present, "lean": np.zeros(n), "axes": axes}, ROLE_SPURIOUS
+
+
+def _teleporting_body(n: int, mid: np.ndarray, rng: np.random.Generator):
+    """A person-shaped detection present in 60-100 % of the clip that jumps to a new place
+    metres away in about 8 % of its frames."""
+    length = max(2, int(round(rng.uniform(0.6, 1.0) * n)))
+    f0 = int(rng.integers(0, n - length + 1))
+    present = np.zeros(n, dtype=bool)
+    present[f0 : f0 + length] = True
+
+    def place() -> np.ndarray:
+        return np.array([rng.uniform(-2.0, 2.0), mid[1], rng.uniform(1.5, 5.0)])
+
+    root = np.empty((n, 3))
+    root[0] = place()
+    jumps = rng.random(n) < 0.08
+    for f in range(1, n):
+        root[f] = place() if jumps[f] else root[f - 1]
+    xyz, axes = _standing(n, root, rng)
+    xyz = xyz + rng.normal(0.0, 0.015, xyz.shape)
+    return xyz, {"present": present, "lean": np.zeros(n), "axes": axes}, ROLE_SPURIOUS
 
 
 def _spurious_body(n: int, rng: np.random.Generator):
-    """A short-lived false detection (<= 11 frames), e.g. a chair seen as a person."""
-    length = int(rng.integers(3, 12))
+    """A short false detection (3-30 frames), e.g. a chair seen as a person."""
+    length = min(int(rng.integers(3, 31)), n - 1)
     f0 = int(rng.integers(0, n - length))
     present = np.zeros(n, dtype=bool)
     present[f0 : f0 + length] = True
@@ -514,6 +651,7 @@ def write_synthetic_corpus(
     *,
     n_demos: int = 50,
     rng: np.random.Generator,
+    options: SynthOptions | None = None,
 ) -> list[Path]:
     """Write ``n_demos`` synthetic recordings per action as NTU ``.skeleton`` files.
 
@@ -522,6 +660,8 @@ def write_synthetic_corpus(
         radii: Action id -> kept distance [m] of that action's demonstrations.
         n_demos: Files per action.
         rng: Random generator.
+        options: Properties of real capture to add (default: none, the clean corpus); each
+            demonstrator keeps :meth:`SynthOptions.kept_distance` of its action's radius.
 
     Returns:
         The written files, named ``SsssCcccPpppRrrrAaaa.skeleton`` (unique names).
@@ -535,6 +675,7 @@ def write_synthetic_corpus(
         action_name(aid)  # validates the id
         if not 0.0 < float(radius) <= 1.0:
             raise InvalidParameterError(f"radius of action {aid} must be in (0, 1] m, got {radius}")
+    opts = SynthOptions() if options is None else options
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     used = {p.stem for p in out.glob("*.skeleton")}
@@ -548,6 +689,7 @@ def write_synthetic_corpus(
             else:  # pragma: no cover - 32*3*106*2 names per action
                 raise InvalidParameterError(f"ran out of unique file names for action {aid}")
             used.add(str(name))
-            rec = synth_recording(radius, rng, action=aid, name=name)
+            kept = opts.kept_distance(radius, rng)
+            rec = synth_recording(kept, rng, action=aid, name=name, options=opts)
             written.append(write_skeleton(out / f"{name}.skeleton", rec))
     return written

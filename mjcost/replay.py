@@ -27,6 +27,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from irl.errors import IrlError
+from irl.level import estimate_up, level_points
 from irl.recording import N_JOINTS, Recording, joint_index
 from mjcost.errors import InvalidParameterError
 from mjcost.skeleton import JOINT_PARENTS, BonePoses, SpineCylinder, bone_poses, spine_cylinder
@@ -42,6 +44,7 @@ __all__ = [
     "facing_direction",
     "floor_height",
     "interpolate_valid",
+    "levelled",
 ]
 
 #: Rotation of Kinect camera coordinates (y up, z away) into a z-up frame: (x, y, z) -> (x, -z, y).
@@ -118,6 +121,19 @@ def floor_height(recording: Recording, bodies: Sequence[int] | None = None) -> f
     return float(min(lows))
 
 
+def levelled(recording: Recording, bodies: Sequence[int]) -> tuple[Recording, np.ndarray]:
+    """The recording rotated so that ``bodies`` stand upright, and that (3, 3) rotation.
+
+    The up direction comes from :func:`irl.level.estimate_up` (feet over the clip, else the
+    mean spine); a recording without a valid spine is left as it is (identity).
+    """
+    try:
+        rot = estimate_up(recording, list(bodies)).rotation
+    except IrlError:
+        return recording, np.eye(3)
+    return dataclasses.replace(recording, xyz=level_points(recording.xyz, rot)), rot
+
+
 def facing_direction(joints_zup: np.ndarray) -> np.ndarray:
     """Horizontal unit direction a person faces, from z-up joint positions (..., 25, 3).
 
@@ -133,7 +149,9 @@ def facing_direction(joints_zup: np.ndarray) -> np.ndarray:
 class Placement:
     """Rigid camera -> world transform of a recording, and where the arm base stands.
 
-    ``world = Rz(yaw) @ CAMERA_TO_ZUP @ p_cam + translation``.
+    ``world = Rz(yaw) @ CAMERA_TO_ZUP @ level @ p_cam + translation``, where ``level`` turns the
+    recording's estimated up direction (:func:`irl.level.estimate_up`, from the people's feet or
+    spines) into camera +Y, so people stand upright even when the Kinect looked down at them.
 
     Attributes:
         yaw: Rotation about world z after the z-up conversion [rad].
@@ -141,6 +159,7 @@ class Placement:
         base_pos: (3,) [m] arm base (top of the pedestal) in world; z = pedestal height.
         base_yaw: Heading of the arm base's x axis [rad] (0 = world +x).
         human_xy: (2,) [m] where h stands on average (mean SpineBase), for cameras and layout.
+        level: (9,) row-major (3, 3) camera-space levelling rotation (identity: none).
     """
 
     yaw: float
@@ -148,9 +167,10 @@ class Placement:
     base_pos: tuple[float, float, float] = (0.0, 0.0, 0.8)
     base_yaw: float = 0.0
     human_xy: tuple[float, float] = (1.2, 0.0)
+    level: tuple[float, ...] = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
 
     def __post_init__(self) -> None:
-        for name, size in (("translation", 3), ("base_pos", 3), ("human_xy", 2)):
+        for name, size in (("translation", 3), ("base_pos", 3), ("human_xy", 2), ("level", 9)):
             value = tuple(float(v) for v in np.asarray(getattr(self, name), dtype=float).ravel())
             if len(value) != size or not np.all(np.isfinite(value)):
                 raise InvalidParameterError(
@@ -162,8 +182,8 @@ class Placement:
 
     @property
     def rotation(self) -> np.ndarray:
-        """(3, 3) camera -> world rotation ``Rz(yaw) @ CAMERA_TO_ZUP``."""
-        return _rot_z(self.yaw) @ CAMERA_TO_ZUP
+        """(3, 3) camera -> world rotation ``Rz(yaw) @ CAMERA_TO_ZUP @ level``."""
+        return _rot_z(self.yaw) @ CAMERA_TO_ZUP @ np.asarray(self.level).reshape(3, 3)
 
     def to_world(self, xyz_cam: npt.ArrayLike) -> np.ndarray:
         """(..., 3) camera-space points [m] -> (..., 3) world points [m]."""
@@ -211,6 +231,7 @@ class Placement:
         r = _check_body(recording, robot_body, "robot_body")
         if h == r:
             raise InvalidParameterError(f"human_body and robot_body must differ, both are {h}")
+        recording, level = levelled(recording, [h, r])
         floor = floor_height(recording)
         if at not in ("first", "last"):
             raise InvalidParameterError(f"at must be 'first' or 'last', got {at!r}")
@@ -235,6 +256,7 @@ class Placement:
             base_pos=(base_xy[0], base_xy[1], height),
             base_yaw=float(base_yaw),
             human_xy=tuple(human[:2]),
+            level=tuple(level.ravel()),
         )
 
     @classmethod
@@ -260,6 +282,7 @@ class Placement:
             base_yaw: Arm heading [rad]; default: facing h.
         """
         h = _check_body(recording, human_body, "human_body")
+        recording, level = levelled(recording, [h])
         floor = floor_height(recording, [h])
         valid = (
             recording.valid_joint(_SHOULDER_LEFT)[:, h]
@@ -286,6 +309,7 @@ class Placement:
             base_pos=tuple(base_pos),
             base_yaw=float(base_yaw),
             human_xy=tuple(human_xy),
+            level=tuple(level.ravel()),
         )
 
 

@@ -136,6 +136,7 @@ def _learn_config(task: Task) -> LearnConfig:
         threshold=task.irl.threshold,
         max_iter=task.irl.max_iter,
         n_boot=task.irl.bootstrap,
+        psi=task.irl.psi,
     )
 
 

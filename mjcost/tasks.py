@@ -16,9 +16,10 @@ dataclasses below, and ``mjcost run --show-defaults`` prints them::
     ee_joint = "HandRight"        # end-effector joint of both people
 
     [irl]
-    threshold = 20.0              # eq. 4 threshold on dR/dphi1 [reward/m]
+    psi = "robust"                # radius rule: "robust" or "paper" (eq. 4)
+    threshold = 20.0              # eq. 4 threshold on dR/dphi1 [reward/m] (psi = "paper")
     max_iter = 300                # ME-IRL iterations
-    bootstrap = 20                # resamples for the 95 % interval (0: none)
+    bootstrap = 100               # resamples for the 95 % interval (0: none)
 
     [costmap]
     radius = 0.5                  # optional: use this radius [m] instead of learning one
@@ -65,6 +66,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from irl.learn import LearnConfig
+from irl.radius import PSI_METHODS
 from mjcost.errors import TaskFileError
 
 if sys.version_info >= (3, 11):
@@ -110,10 +113,11 @@ class FeaturesSection:
 class IrlSection:
     """``[irl]``: learning and radius extraction."""
 
-    threshold: float = 20.0
-    max_iter: int = 300
-    bootstrap: int = 20
+    threshold: float = LearnConfig.threshold
+    max_iter: int = LearnConfig.max_iter
+    bootstrap: int = LearnConfig.n_boot
     seed: int = 0
+    psi: str = LearnConfig.psi
 
 
 @dataclasses.dataclass(frozen=True)
@@ -187,6 +191,7 @@ _CHOICES: dict[tuple[str, str], tuple[str, ...]] = {
     ("planner", "goal_policy"): ("project", "keep"),
     ("render", "camera"): ("front", "side", "top"),
     ("human", "placement"): ("demonstrator", "facing"),
+    ("irl", "psi"): PSI_METHODS,
 }
 
 

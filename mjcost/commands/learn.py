@@ -34,11 +34,21 @@ def register(sub: argparse._SubParsersAction) -> None:
         "two-person action found)",
     )
     p.add_argument("--z", type=float, default=d.z, help=f"discretization [m] (default {d.z})")
+    from irl.radius import PSI_METHODS
+
+    p.add_argument(
+        "--psi",
+        choices=PSI_METHODS,
+        default=d.psi,
+        help=f"radius rule: 'robust' (a step of the reward that {100 * d.min_support:.0f} %% of "
+        "the demonstrations reach) or 'paper' (eq. 4: the smallest phi1 over any visited row "
+        f"where dR/dphi1 > --threshold) (default {d.psi})",
+    )
     p.add_argument(
         "--threshold",
         type=float,
         default=d.threshold,
-        help=f"radius threshold on dR/dphi1 [reward/m] (default {d.threshold:g})",
+        help=f"eq. 4 threshold on dR/dphi1 [reward/m] for --psi paper (default {d.threshold:g})",
     )
     p.add_argument(
         "--bootstrap",
@@ -48,7 +58,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--out", type=Path, default=Path("radii.json"), help="output radii.json")
     p.add_argument("--plots", type=Path, help="directory for per-task figures")
-    p.add_argument("--jobs", type=int, default=1, help="parser processes")
+    p.add_argument(
+        "--jobs", type=int, default=1, help="processes for parsing and the bootstrap refits"
+    )
     p.add_argument("--strict", action="store_true", help="fail on the first bad file")
     p.add_argument("--no-cache", action="store_true", help="do not read or write the parse cache")
     p.add_argument("--seed", type=int, default=0, help="bootstrap seed")
@@ -71,7 +83,9 @@ def run(args: argparse.Namespace) -> int:
     if not args.data_dir.is_dir():
         raise InvalidParameterError(f"DATA_DIR {args.data_dir} is not a directory")
     actions = None if not args.action else [parse_action_id(a) for a in args.action]
-    config = LearnConfig(z=args.z, threshold=args.threshold, n_boot=args.bootstrap)
+    if args.jobs < 1:
+        raise InvalidParameterError(f"--jobs must be >= 1, got {args.jobs}")
+    config = LearnConfig(z=args.z, threshold=args.threshold, n_boot=args.bootstrap, psi=args.psi)
     t0 = time.perf_counter()
     result = learn_corpus(
         args.data_dir,
@@ -86,21 +100,28 @@ def run(args: argparse.Namespace) -> int:
     write_radii(args.out, result)
     from irl.actions import action_name
 
-    print(f"{'task':6s} {'name':40s} {'radius':>8s} {'95% CI':>15s} {'demos':>6s} {'time':>7s}")
+    print(
+        f"{'task':6s} {'name':40s} {'radius':>8s} {'95% CI':>15s} {'cell':>6s} {'demos':>6s} "
+        f"{'time':>7s}"
+    )
     for key, t in result.tasks.items():
         lo, hi = t.ci_m
         ci = f"[{lo:.2f}, {hi:.2f}]" if np.isfinite(lo) else "-"
         print(
             f"{key:6s} {action_name(int(key[1:]))[:40]:40s} {t.radius_m:6.2f} m {ci:>15s} "
-            f"{t.n_demos:6d} {t.seconds:6.2f}s"
+            f"{t.config.z:5.3f}m {t.n_demos:6d} {t.seconds:6.2f}s"
         )
         if args.plots is not None:
             save_task_figures(args.plots, key, action_name(int(key[1:])), t)
-    if result.skipped:
-        print(f"skipped {len(result.skipped)} file(s) (listed in {args.out}):")
-        for s in result.skipped[:10]:
+    for s in result.skipped:
+        if s.reason.startswith("task "):
+            print(f"{s.file}: {s.reason}")
+    files = [s for s in result.skipped if not s.reason.startswith("task ")]
+    if files:
+        print(f"skipped {len(files)} file(s) (listed in {args.out}):")
+        for s in files[:10]:
             print(f"  {s.file}: {s.reason}")
-        if len(result.skipped) > 10:
-            print(f"  ... and {len(result.skipped) - 10} more")
+        if len(files) > 10:
+            print(f"  ... and {len(files) - 10} more")
     print(f"wrote {args.out} in {time.perf_counter() - t0:.1f} s")
     return 0

@@ -3,6 +3,7 @@
 Example::
 
     mjcost synth data/synth --action 107=0.5 --action 113=0.2 --demos 50 --seed 0
+    mjcost synth data/messy --action 58=0.31 --messy --seed 7   # the properties of real capture
 """
 
 from __future__ import annotations
@@ -70,7 +71,66 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--demos", type=int, default=50, help="files per action (default: 50)")
     parser.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
+    from irl.synth import SynthOptions
+
+    d, m = SynthOptions(), SynthOptions.messy()
+    g = parser.add_argument_group(
+        "properties of real capture (default: off, the clean corpus; --messy turns all on, "
+        "the flags below override single ones)"
+    )
+    g.add_argument("--messy", action="store_true", help="all of the properties below")
+    g.add_argument(
+        "--spread",
+        type=float,
+        metavar="SIGMA",
+        help=f"per-demonstrator spread [m]: each keeps R + |N(0, SIGMA)| (--messy: {m.spread_m})",
+    )
+    g.add_argument(
+        "--closer",
+        type=float,
+        metavar="SHARE",
+        help=f"share of demonstrations that come to 0.5-0.8 R (--messy: {m.p_closer})",
+    )
+    g.add_argument(
+        "--jitter-spurious",
+        type=float,
+        metavar="P",
+        help="probability of a jittering standing figure 1-2 m behind the pair "
+        f"(--messy: {m.p_jitter_spurious})",
+    )
+    g.add_argument(
+        "--teleport-spurious",
+        type=float,
+        metavar="P",
+        help=f"probability of a body that jumps metres between frames (--messy: "
+        f"{m.p_teleport_spurious})",
+    )
+    g.add_argument(
+        "--tilt",
+        type=float,
+        nargs=2,
+        metavar=("LOW", "HIGH"),
+        help=f"camera pitch range [deg] (default {d.tilt_deg[0]:g} {d.tilt_deg[1]:g}; --messy: "
+        f"{m.tilt_deg[0]:g} {m.tilt_deg[1]:g})",
+    )
     parser.set_defaults(run=run)
+
+
+def synth_options(args: argparse.Namespace):
+    """The :class:`irl.synth.SynthOptions` of the parsed flags (``--messy`` then overrides)."""
+    import dataclasses
+
+    from irl.synth import SynthOptions
+
+    opts = SynthOptions.messy() if args.messy else SynthOptions()
+    over = {
+        "spread_m": args.spread,
+        "p_closer": args.closer,
+        "p_jitter_spurious": args.jitter_spurious,
+        "p_teleport_spurious": args.teleport_spurious,
+        "tilt_deg": None if args.tilt is None else tuple(args.tilt),
+    }
+    return dataclasses.replace(opts, **{k: v for k, v in over.items() if v is not None})
 
 
 def run(args: argparse.Namespace) -> int:
@@ -79,7 +139,7 @@ def run(args: argparse.Namespace) -> int:
 
     from irl.actions import action_name
     from irl.errors import InvalidParameterError
-    from irl.synth import write_synthetic_corpus
+    from irl.synth import SynthOptions, write_synthetic_corpus
 
     if args.demos < 1:
         raise InvalidParameterError(f"--demos must be >= 1, got {args.demos}")
@@ -90,12 +150,15 @@ def run(args: argparse.Namespace) -> int:
                 f"--action {aid} given twice with different radii ({radii[aid]} and {radius})"
             )
         radii[aid] = radius
+    opts = synth_options(args)
     paths = write_synthetic_corpus(
-        args.out_dir, radii, n_demos=args.demos, rng=np.random.default_rng(args.seed)
+        args.out_dir, radii, n_demos=args.demos, rng=np.random.default_rng(args.seed), options=opts
     )
     for aid, radius in radii.items():
         n = sum(1 for p in paths if p.stem.endswith(f"A{aid:03d}"))
         print(f"A{aid:03d} ({action_name(aid)}): {n} files, kept distance {radius:.3f} m")
+    if opts != SynthOptions():
+        print(f"with {opts}")
     size = sum(p.stat().st_size for p in paths) / 1e6
     print(f"wrote {len(paths)} files ({size:.1f} MB) to {args.out_dir}")
     return 0

@@ -150,7 +150,7 @@ def _with_body(rec: Recording, body_xyz: np.ndarray) -> Recording:
 
 def test_spurious_bodies_are_rejected(rng):
     """Short-lived and wide-and-flat detections are dropped with a reason; a still person-
-    shaped third body loses on motion energy."""
+    shaped third body farther away loses on proximity."""
     rec = synth_recording(0.4, rng, n_frames=50, p_spurious=0.0)
     r, h = _roles(rec)
     short = _with_body(rec, _static_body(50, wide=False, frames=slice(3, 3 + MIN_BODY_FRAMES)))
@@ -161,13 +161,15 @@ def test_spurious_bodies_are_rejected(rng):
     assert set(sel.actors) == {r, h} and "wider than tall" in sel.dropped[2]
     still = _with_body(rec, _static_body(50, wide=False))
     sel = select_actors(still)
-    assert set(sel.actors) == {r, h} and "motion energy" in sel.dropped[2]
+    assert set(sel.actors) == {r, h} and "farther" in sel.dropped[2]
     assert sel.motion[2] == pytest.approx(0.0, abs=1e-12)
+    assert "closest approach" in sel.reasons[r] and "together in" in sel.reasons[h]
     assert two_person_demo(still).robot_body == r
 
 
-def test_fallback_keeps_two_bodies_and_errors_on_one(rng, caplog):
-    """A rule never leaves fewer than two actors; a single body is a DemonstrationError."""
+def test_two_short_bodies_are_still_the_pair_and_one_body_is_an_error(rng):
+    """Coverage is relative to the best pair: two people seen in 8 of 30 frames are the pair;
+    a single body is a DemonstrationError."""
     rec = synth_recording(0.4, rng, n_frames=30, p_spurious=0.0)
     short = dataclasses.replace(
         rec,
@@ -175,9 +177,8 @@ def test_fallback_keeps_two_bodies_and_errors_on_one(rng, caplog):
         xyz=np.where((np.arange(30) < 8)[:, None, None, None], rec.xyz, np.nan),
         tracking=np.where((np.arange(30) < 8)[:, None, None], rec.tracking, -1).astype(np.int8),
     )
-    with caplog.at_level("WARNING", logger="irl.demos"):
-        sel = select_actors(short)
-    assert sorted(sel.actors) == [0, 1] and "keeping body" in caplog.text
+    sel = select_actors(short)
+    assert sorted(sel.actors) == [0, 1]
     one = Recording(
         xyz=rec.xyz[:, :1], tracking=rec.tracking[:, :1], present=rec.present[:, :1],
         body_ids=rec.body_ids[:1], path="S001C001P001R001A107.skeleton",

@@ -16,8 +16,9 @@ _PANDA_REACH = 0.855  # [m] from the shoulder joint (joint2)
 
 
 def _world(recording: Recording, placement: Placement, body: int) -> np.ndarray:
-    """The transform written out independently: camera (x, y, z) -> z-up (x, -z, y), yaw, shift."""
-    p = recording.xyz[:, body]
+    """The transform written out independently: levelling, camera (x, y, z) -> z-up (x, -z, y),
+    yaw, shift."""
+    p = recording.xyz[:, body] @ np.asarray(placement.level).reshape(3, 3).T
     zup = np.stack([p[..., 0], -p[..., 2], p[..., 1]], axis=-1)
     c, s = np.cos(placement.yaw), np.sin(placement.yaw)
     rotated = np.stack(
@@ -70,8 +71,9 @@ def test_default_placement_puts_the_base_at_r_right_shoulder(
     placement = Placement.default(rec, human_body, robot_body, base_xy=(0.3, -0.2))
     shoulder = _world(rec, placement, robot_body)[0, 8]
     np.testing.assert_allclose(shoulder, placement.base_pos, atol=1e-12)
-    floor_y = min(rec.xyz[:, b, j, 1].min() for b in (0, 1) for j in (15, 19))
-    assert placement.base_pos[2] == pytest.approx(rec.xyz[0, robot_body, 8, 1] - floor_y)
+    lev = rec.xyz @ np.asarray(placement.level).reshape(3, 3).T  # the levelled recording
+    floor_y = min(np.nanmin(lev[:, b, j, 1]) for b in (0, 1) for j in (15, 19))
+    assert placement.base_pos[2] == pytest.approx(lev[0, robot_body, 8, 1] - floor_y)
     lower = Placement.default(rec, human_body, robot_body, base_height_offset=-0.333)
     assert lower.base_pos[2] == pytest.approx(placement.base_pos[2] - 0.333)
 
