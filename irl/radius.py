@@ -158,16 +158,7 @@ def extract_radius(
             f"threshold must be > 0 reward units per metre, got {threshold}"
         )
     R = np.asarray(reward, dtype=np.float64).reshape(grid.shape)
-    n0 = grid.shape[0]
-    if rows is None:
-        mask = np.ones(n0, bool)
-    else:
-        r = np.asarray(rows)
-        mask = r.astype(bool) if r.dtype == bool else np.isin(np.arange(n0), r)
-        if mask.shape != (n0,):
-            raise InvalidParameterError(f"rows must select among {n0} phi0 rows")
-    if not mask.any():
-        raise InvalidParameterError("no phi0 row selected: the demonstrations visit no row?")
+    mask = _row_mask(rows, grid.shape[0])
     grad = reward_gradient_phi1(R, grid.z[1])
     searched = np.where(mask[:, None], grad, np.nan)
     with np.errstate(invalid="ignore"):
