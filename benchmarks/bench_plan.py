@@ -1,13 +1,30 @@
-"""Planning benchmark: success rate, median plan time and the ratio to the "MuJoCo floor".
+"""Planning benchmark: success by status and by simulation, end-to-end times, a strict floor.
 
-A fixed set of scenarios (synthetic two-person recordings × start/goal pairs × costmap radii,
-the built-in 7-DOF arm, 64 waypoints) is planned with the default settings. For each:
+A fixed, seeded set of scenarios (``irl.synth`` two-person recordings, the built-in 7-DOF arm,
+64 waypoints, costmap radii 0.2/0.35/0.5 m) is planned with the default settings. Kinds:
 
-* success: max penetration of the costmap <= 1 mm, no static collision, joint limits held;
-* plan time: CHOMP's wall-clock time (the initial IK is reported separately);
-* MuJoCo floor: the same number of kinematics evaluations × waypoints × (``mj_kinematics`` +
-  ``mj_comPos`` + ``mj_jac`` for every body point), measured in the same run: the cost of just
-  asking MuJoCo for the body points and their Jacobians, with no optimization at all.
+* ``retarget`` / ``line``: the paper's scenario (goal = the demonstrator's terminal hand);
+* ``random-start``: a random clear start, goal = the configuration of a random reachable
+  end-effector position (forward kinematics of a random configuration: reachable by
+  construction);
+* ``short``: the last 12-18 frames of a clip (0.4-0.6 s): the recording asks for more speed
+  than the arm has;
+* ``walking``: the demonstrator walks 0.3-0.6 m towards the partner during the clip;
+* ``spurious``: extra short-lived bodies in the recording and sensor noise 3x;
+* ``unreachable``: a Cartesian goal 1.3-2.0 m from the arm's shoulder (its reach is < 1.0 m).
+
+A demonstrator goal counts as *reachable* when it lies within 0.75 m of the arm's shoulder
+joint, *unreachable* beyond 1.2 m, and is left out of both rates in between (listed).
+
+For each scenario, timed end to end around ``PlanningProblem.plan`` (goal IK, initialisation,
+fallbacks, restarts, CHOMP, time parameterization, the executed-timing check and any
+re-optimization; the scene and the problem are built before the clock starts):
+
+* success: the plan's status is SUCCESS (:mod:`mjcost.verdict`) *and* the executed timing
+  simulated with ``mjcost.validate`` (position servos, the person on the recording's clock)
+  stays within the validation's penetration tolerance;
+* strict floor: (cost evaluations) x (waypoints) x one ``mj_kinematics`` call, the call timed in
+  the same run: the least any MuJoCo-based planner doing that many evaluations must spend.
 
 Run by hand: ``.venv/bin/python benchmarks/bench_plan.py [--scenarios 100] [--seed 0]``.
 """
@@ -20,93 +37,127 @@ import time
 import mujoco
 import numpy as np
 
+from irl.demos import two_person_demo
+from irl.recording import Recording
+from irl.synth import ROLE_DEMONSTRATOR, ROLE_PARTNER, synth_recording
 from mjcost.planner import PlanningProblem
 from mjcost.replay import HumanReplay, Placement
 from mjcost.scenario import DEFAULT_BASE_HEIGHT_OFFSET
 from mjcost.scene import build_scene
+from mjcost.validate import validate_trajectory
+
+KINDS = ("retarget", "line", "random-start", "short", "walking", "spurious", "unreachable")
+REACHABLE_M = 0.75  # [m] from the shoulder joint: reachable demonstrator goal
+UNREACHABLE_M = 1.2  # [m] beyond every configuration's reach
 
 
-def _recording(i: int, rng: np.random.Generator):
-    """A synthetic recording: irl.synth when available, else the toy generator."""
-    try:
-        from irl.demos import two_person_demo
-        from irl.synth import synth_recording
-
-        rec = synth_recording(float(rng.choice([0.2, 0.35, 0.5])), rng, action=107)
-        demo = two_person_demo(rec)
-        return rec, demo.human_body, demo.robot_body
-    except ImportError:  # pragma: no cover - before irl.synth existed
-        from mjcost.toy import toy_two_person_recording
-
-        rec = toy_two_person_recording(
-            reach=rng.uniform(0.35, 0.75),
-            distance=rng.uniform(1.0, 1.5),
-            pair_yaw=rng.uniform(-0.6, 0.6),
-            noise=0.004,
-            rng=rng,
-        )
-        return rec, 0, 1
-
-
-def mujoco_floor_per_waypoint(
-    problem: PlanningProblem, repeat: int = 400, *, per_body: bool = False
-) -> float:
-    """[s] mj_kinematics + mj_comPos + one mj_jac per body point (or, with ``per_body``, one
-    mj_jacBody per body that carries points: the cheapest way to get them from MuJoCo)."""
+def kinematics_seconds(problem: PlanningProblem, repeat: int = 2000) -> float:
+    """[s] one ``mj_kinematics`` call on the scene's model (the floor's unit)."""
     m = problem.scene.model
     d = mujoco.MjData(m)
-    pts = problem.distance.points
-    jacp = np.zeros((3, m.nv))
-    q = problem.scene.home_q
+    rng = np.random.default_rng(0)
+    qs = rng.uniform(problem.lower, problem.upper, (16, problem.scene.n_arm))
     adr = problem.scene.arm_qpos_adr
-    bodies = pts.body_ids
-    local = pts.local_pos
-    jacr = np.zeros((3, m.nv))
-    unique = [int(b) for b in np.unique(bodies)]
     t0 = time.perf_counter()
-    for _ in range(repeat):
-        d.qpos[adr] = q
+    for k in range(repeat):
+        d.qpos[adr] = qs[k % 16]
         mujoco.mj_kinematics(m, d)
-        mujoco.mj_comPos(m, d)
-        if per_body:
-            for b in unique:
-                mujoco.mj_jacBody(m, d, jacp, jacr, b)
-        else:
-            for b, p in zip(bodies, local, strict=True):
-                x = d.xpos[b] + d.xmat[b].reshape(3, 3) @ p
-                mujoco.mj_jac(m, d, jacp, None, x, int(b))
     return (time.perf_counter() - t0) / repeat
 
 
-def scenarios(n: int, seed: int, waypoints: int = 64):
-    """Yield ``(index, kind, radius, problem, plan_kwargs)`` for a fixed, seeded scenario set.
+def _slice(rec: Recording, frames: slice) -> Recording:
+    return Recording(
+        rec.xyz[frames], rec.tracking[frames], rec.present[frames], rec.body_ids, rec.fps
+    )
 
-    A scenario whose start cannot be made clear of the costmap at t = 0 (the fixed start would
-    make any plan fail) is replaced by another recording.
+
+def _walk(rec: Recording, body: int, other: int, metres: float) -> Recording:
+    """The demonstrator ``body`` walks ``metres`` towards ``other`` over the clip."""
+    xyz = rec.xyz.copy()
+    a = np.nanmean(rec.xyz[:, body, 0], axis=0)
+    b = np.nanmean(rec.xyz[:, other, 0], axis=0)
+    u = b - a
+    u[1] = 0.0  # horizontal (camera y is up)
+    u /= max(float(np.linalg.norm(u)), 1e-9)
+    s = np.linspace(-1.0, 0.0, len(xyz))[:, None, None]  # ends where it ended
+    xyz[:, body] += s * metres * u
+    return Recording(xyz, rec.tracking, rec.present, rec.body_ids, rec.fps)
+
+
+def scenarios(n: int, seed: int, waypoints: int = 64):
+    """Yield ``(index, kind, radius, problem, plan_kwargs, label)`` for a seeded scenario set;
+    ``label`` is ``"reachable"``, ``"unreachable"`` or ``"undetermined"``.
+
+    A scenario whose start cannot be made clear of the costmap at t = 0 (no plan could succeed
+    from it) is replaced by another recording.
     """
     rng = np.random.default_rng(seed)
     i = 0
     while i < n:
-        rec, h, r = _recording(i, rng)
+        kind = KINDS[i % len(KINDS)]
+        radius = (0.2, 0.35, 0.5)[i % 3]
+        rec = synth_recording(
+            float(rng.choice([0.2, 0.35, 0.5])),
+            rng,
+            action=107,
+            p_spurious=1.0 if kind == "spurious" else 0.1,
+            noise_m=0.0045 if kind == "spurious" else 0.0015,
+        )
+        role = rec.extra["synth_role"]
+        r_body = int(np.flatnonzero(role == ROLE_DEMONSTRATOR)[0])
+        if kind == "short":
+            rec = _slice(rec, slice(len(rec.xyz) - int(rng.integers(12, 19)), None))
+        elif kind == "walking":
+            h_body = int(np.flatnonzero(role == ROLE_PARTNER)[0])
+            rec = _walk(rec, r_body, h_body, float(rng.uniform(0.3, 0.6)))
+        demo = two_person_demo(rec)
+        h, r = demo.human_body, demo.robot_body
         placement = Placement.default(rec, h, r, base_height_offset=DEFAULT_BASE_HEIGHT_OFFSET)
         replay = HumanReplay(rec, h, r, placement)
-        radius = (0.2, 0.35, 0.5)[i % 3]
         scene = build_scene(radius, placement=placement)
         problem = PlanningProblem(scene, replay, replay.time_grid(waypoints))
-        kind = ("retarget", "line", "random-start")[i % 3]
         kw: dict = {"init": "line" if kind == "line" else "retarget"}
         start = scene.home_q
-        if kind == "random-start" or problem.costmap_clearance(start, 0) < 0.02:
-            lo, hi = problem.lower, problem.upper
+        if kind in ("random-start", "spurious") or problem.costmap_clearance(start, 0) < 0.02:
             for _ in range(100):
-                start = np.clip(scene.home_q + rng.uniform(-0.6, 0.6, scene.n_arm), lo, hi)
+                start = np.clip(
+                    scene.home_q + rng.uniform(-0.6, 0.6, scene.n_arm), problem.lower, problem.upper
+                )
                 if problem.costmap_clearance(start, 0) > 0.02:
                     break
             else:
                 continue  # no clear start for this recording: draw another
             kw["q_start"] = start
-        yield i, kind, radius, problem, kw
+        shoulder = _shoulder(problem)
+        if kind == "random-start":
+            q = rng.uniform(problem.lower, problem.upper)
+            kw["goal_xyz"] = problem.ee_positions(q)[0]
+            label = "reachable"
+        elif kind == "unreachable":
+            u = rng.normal(size=3)
+            u /= np.linalg.norm(u)
+            kw["goal_xyz"] = shoulder + u * rng.uniform(1.3, 2.0)
+            label = "unreachable"
+        else:
+            goal = replay.robot_hand_path(problem.times[-1:])[0]
+            dist = float(np.linalg.norm(goal - shoulder))
+            label = (
+                "reachable"
+                if dist <= REACHABLE_M
+                else "unreachable"
+                if dist >= UNREACHABLE_M
+                else "undetermined"
+            )
+        yield i, kind, radius, problem, kw, label
         i += 1
+
+
+def _shoulder(problem: PlanningProblem) -> np.ndarray:
+    """(3,) [m] the arm's shoulder joint (joint2's anchor) in the world."""
+    m, d = problem.scene.model, problem.distance.data
+    d.qpos[problem.scene.arm_qpos_adr] = problem.scene.home_q
+    mujoco.mj_kinematics(m, d)
+    return d.xanchor[problem.scene.arm_joint_ids[1]].copy()
 
 
 def main() -> None:
@@ -114,45 +165,60 @@ def main() -> None:
     ap.add_argument("--scenarios", type=int, default=100)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--waypoints", type=int, default=64)
+    ap.add_argument("--no-sim", action="store_true", help="skip the simulated validation")
     args = ap.parse_args()
     rows = []
-    for i, kind, radius, problem, kw in scenarios(args.scenarios, args.seed, args.waypoints):
+    for i, kind, radius, problem, kw, label in scenarios(args.scenarios, args.seed, args.waypoints):
+        t0 = time.perf_counter()
         out = problem.plan(rng=np.random.default_rng(i), **kw)
-        m0, m1 = out.metrics["initial"], out.metrics["optimized"]
-        ok = (
-            m1["max_penetration_m"] <= 1e-3
-            and m1["static_collision_free"]
-            and m1["joint_limit_violation_rad"] <= 1e-9
-        )
-        work = args.waypoints * m1["evaluations"]
-        floor = mujoco_floor_per_waypoint(problem) * work
-        floor_body = mujoco_floor_per_waypoint(problem, per_body=True) * work
-        rows.append((ok, m1["plan_time_s"], floor, m0["max_penetration_m"], m1, kind, floor_body))
+        wall = time.perf_counter() - t0
+        m1 = out.metrics["optimized"]
+        sim_ok = True
+        sim_pen = float("nan")
+        if not args.no_sim and out.success:
+            executed, q = problem.executed_problem(out.timing)
+            v = validate_trajectory(executed, q).summary
+            sim_ok, sim_pen = bool(v["within_tolerance"]), v["simulated_max_penetration_m"]
+        ok = out.success and sim_ok
+        floor = m1["evaluations"] * args.waypoints * kinematics_seconds(problem)
+        rows.append((label, ok, out.success, wall, floor, kind))
         print(
-            f"{i:3d} {kind:12s} R={radius:.2f}  pen {m0['max_penetration_m'] * 1e3:6.1f} -> "
-            f"{m1['max_penetration_m'] * 1e3:5.2f} mm  jerk {m0['mean_sq_jerk']:9.3g} -> "
-            f"{m1['mean_sq_jerk']:8.3g}  {m1['iterations']:3d} it  "
-            f"{m1['plan_time_s'] * 1e3:6.1f} ms (floor {floor * 1e3:5.1f} ms)  "
-            f"{m1['status']}{'' if ok else '  FAIL'}"
+            f"{i:3d} {kind:12s} {label:12s} R={radius:.2f} {m1['status']:16s} "
+            f"{'sim ok' if sim_ok else 'SIM FAIL'} (pen {sim_pen * 1e3:5.1f} mm) "
+            f"stretch {m1['stretch']:5.2f}  {m1['evaluations']:4d} ev  {wall * 1e3:7.1f} ms "
+            f"(floor {floor * 1e3:5.1f} ms)" + ("" if out.success else f"  {m1['status_message']}")
         )
-    ok = np.array([r[0] for r in rows])
-    t = np.array([r[1] for r in rows])
-    fl = np.array([r[2] for r in rows])
-    entered = np.array([r[3] > 1e-3 for r in rows])
-    fb = np.array([r[6] for r in rows])
+    label = np.array([r[0] for r in rows])
+    ok = np.array([r[1] for r in rows])
+    status_ok = np.array([r[2] for r in rows])
+    t = np.array([r[3] for r in rows])
+    fl = np.array([r[4] for r in rows])
+    reach, unreach = label == "reachable", label == "unreachable"
+    p50, p95, worst = np.percentile(t, 50), np.percentile(t, 95), t.max()
+    print()
     print(
-        f"\nscenarios: {len(rows)} ({int(entered.sum())} whose initial trajectory enters the costmap)"
+        f"| scenarios | {len(rows)} ({int(reach.sum())} reachable, {int(unreach.sum())} "
+        f"unreachable, {int((label == 'undetermined').sum())} undetermined) | |"
     )
-    print(f"success rate        : {ok.mean() * 100:.1f} %   (target >= 99 %)")
-    print(f"median plan time    : {np.median(t) * 1e3:.1f} ms (target <= 100 ms; cuRobo GPU 31 ms)")
+    print("|---|---|---|")
     print(
-        f"plan / MuJoCo floor : {t.sum() / fl.sum():.2f}x total, median {np.median(t / fl):.2f}x "
-        "(target <= 3x; floor = mj_kinematics + mj_jac per body point)"
+        f"| success on reachable (status and simulation) | {ok[reach].mean() * 100:.1f} % | >= 99 % |"
+    )
+    print(f"| false successes on unreachable | {int(status_ok[unreach].sum())} | 0 |")
+    print(f"| status SUCCESS but simulation fails | {int((status_ok & ~ok).sum())} | 0 |")
+    print(
+        f"| end-to-end p50 / p95 / worst | {p50 * 1e3:.1f} / {p95 * 1e3:.1f} / {worst * 1e3:.0f} ms | <= 30 / <= 100 ms |"
     )
     print(
-        f"plan / cheaper floor: {t.sum() / fb.sum():.2f}x total, median {np.median(t / fb):.2f}x "
-        "(floor = mj_kinematics + mj_jacBody per point-carrying body)"
+        f"| total / strict floor | {t.sum() / fl.sum():.2f}x (median per plan {np.median(t / fl):.2f}x) | <= 3x |"
     )
+    by_kind = ", ".join(
+        f"{k} {int(ok[np.array([r[5] == k for r in rows]) & reach].sum())}/"
+        f"{int((np.array([r[5] == k for r in rows]) & reach).sum())}"
+        for k in KINDS
+        if k != "unreachable"
+    )
+    print(f"| successes per kind (reachable) | {by_kind} | |")
 
 
 if __name__ == "__main__":

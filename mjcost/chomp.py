@@ -87,7 +87,8 @@ class ChompConfig:
             method of TrajOpt); at most ``max_penalty_increases`` times.
         max_penalty_increases: See ``penalty_growth``.
         penalty_patience: Also raise the penalty after this many iterations still inside.
-        limit_margin: [rad] keep joints this far inside their limits.
+        limit_margin: [rad] keep joints this far inside their limits (the executed spline
+            between waypoints must not cross them either).
     """
 
     w_smooth: float = 1.0
@@ -106,7 +107,7 @@ class ChompConfig:
     penalty_growth: float = 10.0
     max_penalty_increases: int = 3
     penalty_patience: int = 30
-    limit_margin: float = 1e-3
+    limit_margin: float = 0.01
 
     def __post_init__(self) -> None:
         for name in ("epsilon", "v_ref", "max_step", "grow"):

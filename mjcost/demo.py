@@ -164,7 +164,7 @@ def run_demo(
 
 def _summary_table(reports: dict[str, TaskReport], truth: dict[str, float], out: Path) -> str:
     lines = [
-        "| task | true radius | learned radius (95 % CI) | penetration before → after | plan time | videos |",
+        "| task | true radius | learned radius (95 % CI) | penetration before → after | plan time, status | videos |",
         "|---|---|---|---|---|---|",
     ]
     for key, r in reports.items():
@@ -173,7 +173,10 @@ def _summary_table(reports: dict[str, TaskReport], truth: dict[str, float], out:
             f"{x.initial['max_penetration_m'] * 1000:.0f} → {x.optimized['max_penetration_m'] * 1000:.1f} mm"
             for x in r.recordings
         )
-        times = ", ".join(f"{x.optimized['plan_time_s'] * 1000:.0f} ms" for x in r.recordings)
+        times = ", ".join(
+            f"{x.optimized['plan_time_s'] * 1000:.0f} ms {x.optimized['status']}"
+            for x in r.recordings
+        )
         videos = (
             ", ".join(str(x.video.relative_to(out)) for x in r.recordings if x.video is not None)
             or "–"

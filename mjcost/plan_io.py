@@ -1,11 +1,17 @@
 """The plan directory: what ``mjcost plan`` writes and ``mjcost render`` / ``mjcost run`` read.
 
 ``DIR/scenario.json``  the :class:`mjcost.scenario.Scenario` (recording, radius, arm, grid)
-``DIR/trajectory.npz`` ``t`` (n,) [s], ``q`` (n, d) [rad] optimized, ``q_init`` (n, d) initial
-``DIR/metrics.json``   metrics of the initial and optimized trajectories, goal handling and the
-                       optimizer's per-iteration log
+``DIR/trajectory.npz`` ``t`` (n,) [s], ``q`` (n, d) [rad] optimized, ``q_init`` (n, d) initial,
+                       ``t_exec`` (n,) [s] when the arm passes each waypoint at the executed
+                       timing, ``t_dense`` (T,) [s] and ``q_dense`` (T, d) [rad] the executed
+                       trajectory sampled on its dense check grid
+``DIR/metrics.json``   metrics of the initial and optimized trajectories (``optimized.status``
+                       is the plan's :class:`mjcost.verdict.PlanStatus`, ``status_message`` why),
+                       goal handling, the joint limits, and the optimizer's per-iteration log
 
-Every file is written atomically.
+Every file is written atomically, and nothing is written before every file's content is ready
+(a value that cannot be written, e.g. a non-finite number, fails before the first file).
+Non-finite numbers in metrics are written as ``null``.
 """
 
 from __future__ import annotations
@@ -22,7 +28,20 @@ from mjcost.errors import InvalidParameterError
 from mjcost.planner import PlanOutcome
 from mjcost.scenario import Scenario
 
-__all__ = ["PlanFiles", "write_plan_dir", "read_plan_dir"]
+__all__ = ["PlanFiles", "write_plan_dir", "read_plan_dir", "finite_json"]
+
+
+def finite_json(value: Any) -> Any:
+    """``value`` with every non-finite float (and numpy scalar) replaced by None, for JSON."""
+    if isinstance(value, dict):
+        return {k: finite_json(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [finite_json(v) for v in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    return value
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -49,18 +68,28 @@ class PlanFiles:
 def write_plan_dir(out: str | Path, scenario: Scenario, outcome: PlanOutcome) -> dict[str, Path]:
     """Write scenario.json, trajectory.npz and metrics.json to ``out``."""
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     files = {
         "scenario": out / "scenario.json",
         "trajectory": out / "trajectory.npz",
         "metrics": out / "metrics.json",
     }
-    scenario.save(files["scenario"])
-    with atomic_path(files["trajectory"]) as tmp:
-        np.savez(tmp, t=outcome.times, q=outcome.optimized, q_init=outcome.initial)
+    t_dense, q_dense, _, _ = outcome.timing.dense()
+    arrays = {
+        "t": outcome.times,
+        "q": outcome.optimized,
+        "q_init": outcome.initial,
+        "t_exec": outcome.timing.waypoint_times,
+        "t_dense": t_dense,
+        "q_dense": q_dense,
+    }
+    for name, a in arrays.items():
+        if not np.all(np.isfinite(a)):
+            raise InvalidParameterError(f"{files['trajectory']}: {name} has non-finite values")
     metrics = {
         "initial": outcome.metrics["initial"],
         "optimized": outcome.metrics["optimized"],
+        "success": outcome.verdict.success,
+        "limits": outcome.limits.summary(),
         "goal": outcome.goal.summary(),
         "radius_m": scenario.radius,
         "task": scenario.active_task,
@@ -78,6 +107,12 @@ def write_plan_dir(out: str | Path, scenario: Scenario, outcome: PlanOutcome) ->
             for e in outcome.chomp.log
         ],
     }
+    metrics = finite_json(metrics)
+    json.dumps(metrics, allow_nan=False)  # fails here, before anything is written
+    out.mkdir(parents=True, exist_ok=True)
+    scenario.save(files["scenario"])
+    with atomic_path(files["trajectory"]) as tmp:
+        np.savez(tmp, **arrays)
     atomic_write_json(files["metrics"], metrics)
     return files
 

@@ -15,6 +15,7 @@ the static obstacles as a precomputed signed distance field. It provides
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import functools
 import time
@@ -28,11 +29,15 @@ from mjcost.chomp import ChompConfig, ChompResult, Evaluation, FieldDistances, S
 from mjcost.distance import ArmDistance, sphere_signed_distance
 from mjcost.errors import InvalidParameterError
 from mjcost.ik import PositionIK
+from mjcost.limits import JointLimits, arm_joint_limits
 from mjcost.replay import HumanReplay, HumanTrajectory
 from mjcost.scene import Scene
 from mjcost.sdf import GridSDF, build_static_sdf, static_geom_ids
+from mjcost.timing import Timing, time_parameterize
+from mjcost.verdict import DEFAULT_GOAL_TOLERANCE, PlanChecks, PlanStatus, Verdict, judge
 
 __all__ = [
+    "DEFAULT_RETIME_ROUNDS",
     "GOAL_POLICIES",
     "INITS",
     "GoalInfo",
@@ -52,6 +57,16 @@ _SDF_MARGIN = 0.15
 _DEFAULT_REACH = 1.2
 # [m] beyond this distance from every static obstacle's box the optimizer skips SDF lookups.
 _FAR_STATIC = 0.1
+# [m] a projected goal counts as the goal while it moved at most radius + this (out of the
+# sphere and past the hand's own extent); farther, the arm reached some other point.
+_PROJECTION_SLACK = 0.15
+# [m] static distance reported for the arm's fixed base points (beyond every cost band).
+_FIXED_CLEAR = 1.0
+#: Re-optimizations against the costmap at the executed timing when the first plan enters it.
+DEFAULT_RETIME_ROUNDS = 2
+# CHOMP's clearance band grows by this factor per re-optimization round (the dense check sees
+# dips between waypoints that a band of the same width let through).
+_RETIME_EPSILON_GROWTH = 1.5
 
 
 @dataclasses.dataclass(frozen=True)
@@ -105,6 +120,9 @@ class PlanOutcome:
         init_seconds: Time spent building the initial trajectory (IK) [s].
         metrics: ``{"initial": {...}, "optimized": {...}}`` from :func:`trajectory_metrics`,
             plus status, timing and iteration fields.
+        verdict: The plan's :class:`mjcost.verdict.PlanStatus` with the reason and numbers.
+        timing: The executed timing of ``optimized`` (:mod:`mjcost.timing`).
+        limits: The joint limits the plan was judged against.
     """
 
     times: np.ndarray
@@ -115,6 +133,14 @@ class PlanOutcome:
     init_method: str
     init_seconds: float
     metrics: dict[str, dict[str, object]]
+    verdict: Verdict
+    timing: Timing
+    limits: JointLimits
+
+    @property
+    def success(self) -> bool:
+        """The plan succeeded (see :mod:`mjcost.verdict`)."""
+        return self.verdict.success
 
 
 class PlanningProblem:
@@ -127,6 +153,8 @@ class PlanningProblem:
         point_spacing: [m] spacing of the arm's body points.
         sdf_spacing: [m] grid spacing of the static signed distance field.
         sdf_cache_dir: Where SDF grids are cached (None: the default cache).
+        limits: Joint limits (None: the arm model's, :func:`mjcost.limits.arm_joint_limits`);
+            their position limits must be the scene's.
     """
 
     def __init__(
@@ -138,6 +166,7 @@ class PlanningProblem:
         point_spacing: float = 0.06,
         sdf_spacing: float = 0.03,
         sdf_cache_dir: str | None = None,
+        limits: JointLimits | None = None,
     ) -> None:
         t = np.asarray(times, dtype=float)
         if t.ndim != 1 or len(t) < 3 or np.any(np.diff(t) <= 0):
@@ -166,7 +195,49 @@ class PlanningProblem:
         )
         self.lower = scene.joint_limits[:, 0]
         self.upper = scene.joint_limits[:, 1]
+        self.limits = arm_joint_limits(scene.arm) if limits is None else limits
+        if self.limits.n != scene.n_arm:
+            raise InvalidParameterError(
+                f"limits are for {self.limits.n} joints, the arm has {scene.n_arm}"
+            )
+        # Body points on bodies no arm joint moves (the base): the costmap there cannot be fixed.
+        self._fixed_points = np.asarray(
+            m.body_weldid[self.distance.points.body_ids] == 0, dtype=bool
+        )
         self.sdf = self._static_sdf(sdf_spacing, sdf_cache_dir)
+
+    def retimed(self, times: npt.ArrayLike) -> PlanningProblem:
+        """The same scene and geometry on another evenly spaced time grid (recording clock;
+        beyond the clip the person holds the last pose), e.g. an executed timing's."""
+        t = np.asarray(times, dtype=float)
+        if t.ndim != 1 or len(t) < 3 or np.any(np.diff(t) <= 0):
+            raise InvalidParameterError("times must be increasing with at least 3 entries [s]")
+        other = copy.copy(self)
+        other.__dict__.pop("_noise_factor", None)
+        other.times = t
+        other.dt = float(np.diff(t).mean())
+        other.human = self.replay.sample(t)
+        other.hand = other.human.hand
+        return other
+
+    def costmap_centres(self, clock: npt.ArrayLike) -> np.ndarray:
+        """(T, 3) [m] the costmap centre at recording times ``clock`` [s]: the person's hand
+        from the replay (held after the clip), or, when ``hand`` was set by hand (a test pinning
+        the costmap), that array interpolated over :attr:`times`."""
+        c = np.atleast_1d(np.asarray(clock, dtype=float))
+        if self.hand is self.human.hand:
+            return self.replay.sample(c).hand
+        return np.stack([np.interp(c, self.times, self.hand[:, k]) for k in range(3)], axis=1)
+
+    def with_costmap_at(self, clock: npt.ArrayLike) -> PlanningProblem:
+        """The same problem whose costmap at waypoint k is the person's hand at ``clock[k]``
+        [s] (the recording time at which the arm actually passes waypoint k)."""
+        c = np.asarray(clock, dtype=float)
+        if c.shape != self.times.shape:
+            raise InvalidParameterError(f"clock must have shape {self.times.shape}")
+        other = copy.copy(self)
+        other.hand = self.costmap_centres(c)
+        return other
 
     # ------------------------------------------------------------------ geometry
     @property
@@ -181,9 +252,10 @@ class PlanningProblem:
 
     def _static_sdf(self, spacing: float, cache_dir: str | None) -> GridSDF | None:
         m = self.scene.model
-        pedestal = [g for g in range(m.ngeom) if m.geom(g).name == "pedestal"]
         arm = self.scene.arm_body_ids  # the arm's own welded base is not an obstacle
-        geoms = [g for g in static_geom_ids(m, exclude_bodies=arm) if g not in pedestal]
+        # The pedestal is: the arm can swing its hand into it. The base's own points, which
+        # rest on it and cannot move, are left out of the static field (see ``fields``).
+        geoms = list(static_geom_ids(m, exclude_bodies=arm))
         if not geoms:
             return None
         base = self.scene.base_pos
@@ -191,6 +263,16 @@ class PlanningProblem:
         lower = np.array([base[0] - reach, base[1] - reach, max(0.0, base[2] - reach) - 0.05])
         upper = np.array([base[0] + reach, base[1] + reach, base[2] + reach])
         return build_static_sdf(m, geoms, lower, upper, spacing=spacing, cache_dir=cache_dir)
+
+    def _static(self, positions: np.ndarray, far: float | None) -> FieldDistances:
+        """Static signed distances of the movable body points; the fixed base points (resting
+        on the pedestal, which no trajectory can change) get a constant clear distance."""
+        d, g = self.sdf.query(positions, max_distance=far)
+        d = d - self.point_radii
+        if self._fixed_points.any():
+            d[..., self._fixed_points] = _FIXED_CLEAR
+            g[..., self._fixed_points, :] = 0.0
+        return FieldDistances(distance=d, normal=g)
 
     def fields(self, positions: np.ndarray, *, exact: bool = True) -> dict[str, FieldDistances]:
         """Signed distances of body points (n, P, 3) to the costmap and the static obstacles.
@@ -202,8 +284,7 @@ class PlanningProblem:
         out = {"costmap": sph}
         if self.sdf is not None:
             far = None if exact else _FAR_STATIC + float(self.point_radii.max())
-            d, g = self.sdf.query(positions, max_distance=far)
-            out["static"] = FieldDistances(distance=d - self.point_radii, normal=g)
+            out["static"] = self._static(positions, far)
         return out
 
     def evaluate(self, Q: np.ndarray, *, exact: bool = True) -> Evaluation:
@@ -285,8 +366,8 @@ class PlanningProblem:
                 break
             if self.costmap_clearance(extra, k) >= 0:
                 q, seed_clear = np.asarray(extra, dtype=float).copy(), True
-        if not seed_clear:
-            return GoalInfo(q, tgt, req, True, True, float(np.linalg.norm(tgt - req)), np.inf, True)
+        if not seed_clear:  # no clear goal: keep the requested one (the plan is infeasible)
+            return GoalInfo(res.q, req, req, True, False, 0.0, res.error_m, True)
         # From there, slide towards the requested target while every arm geom keeps a margin
         # from the sphere (mink's collision-avoidance limit): the closest clear goal.
         # The body points cover the geoms conservatively, so widen the margin until they agree.
@@ -408,8 +489,10 @@ class PlanningProblem:
         n_restarts: int = 3,
         restart_sigma: float = 0.3,
         fallback_init: bool = True,
+        goal_tolerance: float = DEFAULT_GOAL_TOLERANCE,
+        retime_rounds: int = DEFAULT_RETIME_ROUNDS,
     ) -> PlanOutcome:
-        """The whole pipeline: start, goal, initial trajectory, CHOMP, metrics.
+        """The whole pipeline: start, goal, initial trajectory, CHOMP, executed timing, verdict.
 
         Defaults follow the paper's scenario: start at the arm's home pose, goal = IK of r's
         terminal hand position, initial trajectory retargeted from r's hand path.
@@ -427,13 +510,26 @@ class PlanningProblem:
             restart_sigma: [rad] scale of the restart perturbation.
             fallback_init: When CHOMP ends inside the costmap, also optimize from the other
                 initialisation (line <-> retarget) and keep the better result.
+            goal_tolerance: [m] end-effector goal tolerance of the verdict.
+            retime_rounds: When the plan enters the costmap or an obstacle at its executed
+                timing (slower than the recording, so the person is elsewhere when the arm
+                passes; or between waypoints), CHOMP runs again with the costmap where the
+                person is when the arm passes each waypoint and a wider clearance band, at most
+                this many times; the clearest plan is kept.
+
+        Returns:
+            The outcome; ``outcome.verdict`` says whether it succeeded and why not.
         """
         if init not in INITS:
             raise InvalidParameterError(f"unknown init {init!r}; valid choices: {', '.join(INITS)}")
         if goal_q is not None and goal_xyz is not None:
             raise InvalidParameterError("give goal_q or goal_xyz, not both")
-        qs = self.scene.home_q.copy() if q_start is None else _check_q(q_start, self, "q_start")
+        if not (np.isfinite(goal_tolerance) and goal_tolerance > 0):
+            raise InvalidParameterError(f"goal_tolerance must be > 0 [m], got {goal_tolerance}")
+        if retime_rounds < 0:
+            raise InvalidParameterError(f"retime_rounds must be >= 0, got {retime_rounds}")
         t0 = time.perf_counter()
+        qs = self.scene.home_q.copy() if q_start is None else _check_q(q_start, self, "q_start")
         if goal_q is not None:
             qg = _check_q(goal_q, self, "goal_q")
             inside = self.costmap_clearance(qg, self.n - 1) < 0
@@ -441,6 +537,11 @@ class PlanningProblem:
         else:
             if goal_xyz is None:
                 goal_xyz = self.replay.robot_hand_path(self.times[-1:])[0]
+            goal_xyz = np.asarray(goal_xyz, dtype=float)
+            if goal_xyz.shape != (3,) or not np.all(np.isfinite(goal_xyz)):
+                raise InvalidParameterError(
+                    f"goal_xyz must be 3 finite numbers [m], got {goal_xyz}"
+                )
             seed = qs
             if init == "retarget":  # seed the goal IK near the end of r's path
                 seed = self.ik.track(self.demonstrator_hand_path()[-8:], qs)[0][-1]
@@ -457,11 +558,14 @@ class PlanningProblem:
         fixed_end = result.status in (Status.START_IN_COSTMAP, Status.GOAL_IN_COSTMAP)
 
         def keep_better(trial: ChompResult) -> bool:
-            """Keep the less penetrating result; the time spent counts either way."""
+            """Keep the less penetrating result; the time and work spent count either way."""
             nonlocal result
             better = trial.max_penetration < result.max_penetration
-            elapsed = result.seconds + trial.seconds
-            result = dataclasses.replace(trial if better else result, seconds=elapsed)
+            result = dataclasses.replace(
+                trial if better else result,
+                seconds=result.seconds + trial.seconds,
+                evaluations=result.evaluations + trial.evaluations,
+            )
             return better
 
         if not result.collision_free and not fixed_end and fallback_init:
@@ -480,35 +584,134 @@ class PlanningProblem:
             while not fixed_end and not result.collision_free and restarts < n_restarts:
                 restarts += 1
                 keep_better(self.optimize(base + self._smooth_noise(rng, restart_sigma), config))
+        # Never hand back something worse than the start without saying so.
+        initial_pen = float(trajectory_metrics(self, Q0)["max_penetration_m"])
+        kept_initial = bool(result.max_penetration > initial_pen)
+        if kept_initial:
+            result = dataclasses.replace(result, trajectory=Q0.copy(), max_penetration=initial_pen)
+        # The executed timing, the dense check and, when the arm now meets the person somewhere
+        # else, bounded re-optimization against the costmap where it will be.
+        Q = result.trajectory
+        timing, checks = self._execute(Q, goal, goal_tolerance)
+        verdict = judge(checks)
+        reopt = 0
+        cfg = config
+        while (
+            verdict.status is PlanStatus.IN_COSTMAP and reopt < retime_rounds and not kept_initial
+        ):
+            reopt += 1
+            cfg = dataclasses.replace(cfg, epsilon=cfg.epsilon * _RETIME_EPSILON_GROWTH)
+            moved = self.with_costmap_at(self.times[0] + timing.waypoint_times)
+            trial = moved.optimize(Q, cfg)
+            result = dataclasses.replace(
+                result,
+                seconds=result.seconds + trial.seconds,
+                evaluations=result.evaluations + trial.evaluations,
+                iterations=result.iterations + trial.iterations,
+            )
+            t2, c2 = self._execute(trial.trajectory, goal, goal_tolerance)
+            v2 = judge(c2)
+            if v2.success or _worst_overlap(c2) < _worst_overlap(checks):
+                Q, timing, checks, verdict = trial.trajectory, t2, c2, v2
+                result = dataclasses.replace(result, trajectory=Q, log=result.log + trial.log)
+        total_seconds = time.perf_counter() - t0
         metrics = {
             "initial": trajectory_metrics(self, Q0),
-            "optimized": trajectory_metrics(self, result.trajectory),
+            "optimized": trajectory_metrics(self, Q),
         }
         metrics["initial"].update(
             status="INITIAL", plan_time_s=init_seconds, iterations=0, init=init
         )
-        status = result.status
-        if status is not Status.START_IN_COSTMAP and goal.still_in_costmap:
-            status = Status.GOAL_IN_COSTMAP
+        chomp_status = result.status
+        if chomp_status is not Status.START_IN_COSTMAP and goal.still_in_costmap:
+            chomp_status = Status.GOAL_IN_COSTMAP
         metrics["optimized"].update(
-            status=status.name,
-            status_message=status.value,
-            plan_time_s=result.seconds,
+            status=verdict.status.name,
+            status_message=verdict.reason,
+            success=verdict.success,
+            chomp_status=chomp_status.name,
+            plan_time_s=total_seconds,
+            chomp_time_s=result.seconds,
             iterations=result.iterations,
             evaluations=result.evaluations,
             restarts=restarts,
+            reoptimizations=reopt,
             init_used=init_used,
+            kept_initial=kept_initial,
+            **timing.summary(self.limits),
+            checks=checks.summary(),
         )
         return PlanOutcome(
             times=self.times,
             initial=Q0,
-            optimized=result.trajectory,
-            chomp=dataclasses.replace(result, status=status),
+            optimized=Q,
+            chomp=dataclasses.replace(result, status=chomp_status),
             goal=goal,
             init_method=init,
             init_seconds=init_seconds,
             metrics=metrics,
+            verdict=verdict,
+            timing=timing,
+            limits=self.limits,
         )
+
+    def _execute(
+        self, Q: np.ndarray, goal: GoalInfo, goal_tolerance: float
+    ) -> tuple[Timing, PlanChecks]:
+        """Time-parameterize ``Q`` and measure it at the executed timing (dense grid)."""
+        if not np.all(np.isfinite(Q)):
+            nan = float("nan")
+            timing = time_parameterize(self.times, self.line(Q[0], Q[0]), self.limits)
+            return timing, PlanChecks(False, 0, 0, 0, nan, goal_tolerance, nan, None, 0, 0, 0, 0)
+        timing = time_parameterize(self.times, Q, self.limits)
+        return timing, self.executed_checks(timing, goal, goal_tolerance)
+
+    def executed_checks(
+        self, timing: Timing, goal: GoalInfo, goal_tolerance: float = DEFAULT_GOAL_TOLERANCE
+    ) -> PlanChecks:
+        """The verdict's numbers of an executed timing, on its dense grid: the person moves on
+        the recording's clock (starting with the plan, holding the last pose after the clip)."""
+        t, q, _, _ = timing.dense()  # (T,), (T, d)
+        clock = self.times[0] + t
+        pos = self.distance.frames(q).positions  # (T, P, 3) [m]
+        hand = self.costmap_centres(clock)  # (T, 3) [m]
+        d = sphere_distance_only(pos, self.point_radii, hand, self.radius).distance  # (T, P)
+        min_static = None
+        if self.sdf is not None:
+            min_static = float(self._static(pos, None).distance.min())
+        fixed = d[:, self._fixed_points]
+        viol = np.maximum(q - self.upper, 0) + np.maximum(self.lower - q, 0)
+        ee = self.ee_positions(q[-1])[0]
+        target = goal.target_m if goal.target_m is not None else self.ee_positions(goal.q)[0]
+        if goal.projected and goal.shift_m > self.radius + _PROJECTION_SLACK:
+            target = goal.requested_m  # not moved out of the costmap: replaced by another goal
+        ratios = timing.ratios(self.limits)
+        return PlanChecks(
+            finite=bool(np.all(np.isfinite(q))),
+            start_penetration_m=float(max(0.0, -d[0].min())),
+            goal_penetration_m=float(max(0.0, -d[-1].min())),
+            base_penetration_m=float(max(0.0, -fixed.min())) if fixed.size else 0.0,
+            goal_error_m=float(np.linalg.norm(ee - target)),
+            goal_tolerance_m=float(goal_tolerance),
+            max_penetration_m=float(max(0.0, -d.min())),
+            min_static_clearance_m=min_static,
+            position_violation_rad=float(viol.max()),
+            velocity_ratio=ratios["velocity"],
+            acceleration_ratio=ratios["acceleration"],
+            jerk_ratio=ratios["jerk"],
+        )
+
+    def executed_problem(self, timing: Timing) -> tuple[PlanningProblem, np.ndarray]:
+        """``(problem, Q)``: this problem on the executed timing's dense grid (recording clock)
+        and the trajectory sampled on it, e.g. for :mod:`mjcost.validate`."""
+        t, q, _, _ = timing.dense()
+        return self.retimed(self.times[0] + t), q
+
+
+def _worst_overlap(c: PlanChecks) -> float:
+    """[m] the deeper of the costmap and the static penetration of an executed check."""
+    static = 0.0 if c.min_static_clearance_m is None else max(0.0, -c.min_static_clearance_m)
+    return max(c.max_penetration_m, static)
 
 
 def sphere_distance_only(

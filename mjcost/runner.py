@@ -103,6 +103,11 @@ class TaskReport:
     report_json: Path
     seconds: float
 
+    @property
+    def failed(self) -> tuple[RecordingReport, ...]:
+        """The recordings whose plan is not a success (see :mod:`mjcost.verdict`)."""
+        return tuple(r for r in self.recordings if not r.optimized.get("success"))
+
 
 def task_recordings(task: Task) -> list[Path]:
     """The recording files of a task, sorted: ``task.recordings`` or ``data_dir`` by action."""
@@ -291,11 +296,17 @@ def run_task(
             placement=task.human.placement,
             human_xy=task.human.human_xy,
             base_height=task.human.base_height,
+            velocity_limit=task.robot.velocity_limit,
+            acceleration_limit=task.robot.acceleration_limit,
+            jerk_limit=task.robot.jerk_limit,
         )
         world = scenario.build(recording=rec)
         problem = world.problem()
         outcome = problem.plan(
-            config=chomp, rng=np.random.default_rng(task.planner.seed), **_plan_kwargs(task)
+            config=chomp,
+            rng=np.random.default_rng(task.planner.seed),
+            goal_tolerance=task.planner.goal_tolerance,
+            **_plan_kwargs(task),
         )
         plan_dir = out / "plans" / path.stem
         write_plan_dir(plan_dir, scenario, outcome)
@@ -303,11 +314,14 @@ def run_task(
         validation, plots, video, sheet = _validate_and_render(
             task, problem, trajs, plan_dir, do_render
         )
+        validation["executed"] = _validate_executed(problem, outcome, plan_dir)
         m0, m1 = outcome.metrics["initial"], outcome.metrics["optimized"]
+        why = "" if outcome.success else f" ({outcome.verdict.reason})"
         say(
             f"  {path.name}: penetration {m0['max_penetration_m'] * 1000:.0f} -> "
-            f"{m1['max_penetration_m'] * 1000:.1f} mm, {m1['status']} in "
-            f"{m1['plan_time_s'] * 1000:.0f} ms" + (f", video {video}" if video else "")
+            f"{m1['max_penetration_m'] * 1000:.1f} mm, {m1['status']}{why} in "
+            f"{m1['plan_time_s'] * 1000:.0f} ms, executed in {m1['executed_duration_s']:.2f} s "
+            f"(stretch {m1['stretch']:.2f})" + (f", video {video}" if video else "")
         )
         reports.append(
             RecordingReport(
@@ -362,6 +376,27 @@ def _validate_and_render(
     return validation, plots, video, sheet
 
 
+def _validate_executed(problem: Any, outcome: Any, plan_dir: Path) -> dict[str, Any]:
+    """Simulate the executed timing (the person on the recording's clock); writes
+    ``validation_executed.json`` and returns its summary."""
+    from mjcost.validate import validate_trajectory, validation_report
+
+    executed, q = problem.executed_problem(outcome.timing)
+    result = validate_trajectory(executed, q, label="executed")
+    atomic_write_json(
+        plan_dir / "validation_executed.json", validation_report(executed, {"executed": result})
+    )
+    return dict(result.summary)
+
+
+def _status_cell(optimized: dict[str, Any]) -> str:
+    """The report's status: plain on success, red with the reason otherwise."""
+    if optimized.get("success"):
+        return str(optimized["status"])
+    why = str(optimized.get("status_message", "")).replace("|", "/")
+    return f'<span style="color:red">**{optimized["status"]}**: {why}</span>'
+
+
 def _rel(path: Path | None, base: Path) -> str | None:
     if path is None:
         return None
@@ -400,6 +435,14 @@ def report_json(report: TaskReport, task: Task, summary: dict[str, Any]) -> dict
             for r in report.recordings
         ],
         "skipped": list(report.skipped),
+        "failed_plans": [
+            {
+                "recording": str(r.recording),
+                "status": r.optimized["status"],
+                "reason": r.optimized.get("status_message"),
+            }
+            for r in report.failed
+        ],
         "seconds": report.seconds,
         "task_settings": task.to_dict(),
     }
@@ -432,8 +475,8 @@ def report_markdown(report: TaskReport, out: Path) -> str:
         lines += [f"Costmap radius **{report.radius_m:.2f} m** (fixed in the task file).", ""]
     if report.recordings:
         lines += [
-            "| recording | penetration initial → optimized [mm] | min clearance [m] | mean sq. jerk | plan time [ms] | status | video |",
-            "|---|---|---|---|---|---|---|",
+            "| recording | penetration initial → optimized [mm] | min clearance [m] | mean sq. jerk | plan time [ms] | time stretch | status | video |",
+            "|---|---|---|---|---|---|---|---|",
         ]
         for r in report.recordings:
             i, o = r.initial, r.optimized
@@ -442,7 +485,8 @@ def report_markdown(report: TaskReport, out: Path) -> str:
                 f"| {r.recording.name} | {i['max_penetration_m'] * 1000:.1f} → "
                 f"{o['max_penetration_m'] * 1000:.1f} | {i['min_clearance_m']:.3f} → "
                 f"{o['min_clearance_m']:.3f} | {i['mean_sq_jerk']:.3g} → {o['mean_sq_jerk']:.3g} | "
-                f"{o['plan_time_s'] * 1000:.0f} | {o['status']} | {video} |"
+                f"{o['plan_time_s'] * 1000:.0f} | {o.get('stretch', 1.0):.2f} | "
+                f"{_status_cell(o)} | {video} |"
             )
         lines.append("")
         for r in report.recordings:

@@ -21,7 +21,17 @@ from mjcost.errors import InvalidParameterError
 from mjcost.replay import HumanReplay, Placement
 from mjcost.scene import ArmConfig, Scene, build_scene
 
-__all__ = ["Scenario", "World", "load_recording", "DEFAULT_BASE_HEIGHT_OFFSET", "PLACEMENTS"]
+__all__ = [
+    "Scenario",
+    "World",
+    "load_recording",
+    "DEFAULT_BASE_HEIGHT_OFFSET",
+    "MIN_FRAMES",
+    "PLACEMENTS",
+]
+
+#: Fewest frames with both people that a recording needs to be planned around.
+MIN_FRAMES = 3
 
 #: Values of ``Scenario.placement``.
 PLACEMENTS = ("demonstrator", "facing")
@@ -64,6 +74,9 @@ class Scenario:
             ``base_height`` pedestal).
         human_xy: (2,) [m] where h stands with ``placement="facing"``.
         base_height: [m] pedestal height with ``placement="facing"``.
+        velocity_limit, acceleration_limit, jerk_limit: Overrides of the arm model's joint
+            limits (:mod:`mjcost.limits`): one value for every joint or one per joint; None
+            keeps the model's.
     """
 
     recording: str
@@ -80,6 +93,9 @@ class Scenario:
     placement: str = "demonstrator"
     human_xy: tuple[float, float] = (1.2, 0.0)
     base_height: float = 0.8
+    velocity_limit: tuple[float, ...] | None = None
+    acceleration_limit: tuple[float, ...] | None = None
+    jerk_limit: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
         radii = self.radii
@@ -103,6 +119,22 @@ class Scenario:
                 f"unknown placement {self.placement!r}; valid choices: {', '.join(PLACEMENTS)}"
             )
         object.__setattr__(self, "human_xy", tuple(float(v) for v in self.human_xy))
+        for name in ("base_height_offset", "base_height"):
+            if not np.isfinite(getattr(self, name)):
+                raise InvalidParameterError(f"{name} must be finite [m], got {getattr(self, name)}")
+        if not np.all(np.isfinite(self.human_xy)):
+            raise InvalidParameterError(f"human_xy must be finite [m], got {self.human_xy}")
+        for name in ("velocity_limit", "acceleration_limit", "jerk_limit"):
+            v = getattr(self, name)
+            if v is None:
+                continue
+            v = tuple(float(x) for x in np.atleast_1d(np.asarray(v, dtype=float)))
+            if not v or not all(np.isfinite(x) and x > 0 for x in v):
+                raise InvalidParameterError(
+                    f"{name} (--{name.replace('_', '-')} / robot.{name}) must be finite values > 0, "
+                    f"got {list(v)}"
+                )
+            object.__setattr__(self, name, v)
         if self.n_waypoints < 3:
             raise InvalidParameterError(f"n_waypoints must be >= 3, got {self.n_waypoints}")
         if self.arm_path is not None and (self.ee_site is None or not self.arm_joints):
@@ -149,8 +181,9 @@ class Scenario:
         kw = dict(d)
         if isinstance(kw.get("radii"), Mapping):
             kw["radii"] = tuple(kw["radii"].items())
-        if kw.get("arm_joints") is not None:
-            kw["arm_joints"] = tuple(kw["arm_joints"])
+        for key in ("arm_joints", "velocity_limit", "acceleration_limit", "jerk_limit"):
+            if kw.get(key) is not None:
+                kw[key] = tuple(kw[key])
         return cls(**kw)
 
     def save(self, path: str | Path) -> Path:
@@ -179,6 +212,12 @@ class Scenario:
         demo = two_person_demo(rec, ee_joint=self.ee_joint, robot=self.robot_body)
         human = demo.human_body if self.human_body is None else int(self.human_body)
         robot = demo.robot_body
+        both = int(np.count_nonzero(rec.present[:, [human, robot]].all(axis=1)))
+        if both < MIN_FRAMES:
+            raise InvalidParameterError(
+                f"recording {self.recording} has {both} frame(s) with both people; planning "
+                f"needs at least {MIN_FRAMES} (use a longer clip)"
+            )
         if self.placement == "facing":
             placement = Placement.facing_robot(
                 rec, human, human_xy=self.human_xy, base_pos=(0.0, 0.0, self.base_height)
@@ -191,8 +230,25 @@ class Scenario:
         scene = build_scene(
             dict(self.radii), active=self.active_task, arm=self.arm_config(), placement=placement
         )
+        _check_radii_fit(scene, self.radii)
         times = replay.time_grid(self.n_waypoints)
         return World(scenario=self, recording=rec, replay=replay, scene=scene, times=times)
+
+
+def _check_radii_fit(scene: Scene, radii: tuple[tuple[str, float], ...]) -> None:
+    """A costmap sphere larger than the room (the floor's half extent) is an input error."""
+    m = scene.model
+    floors = [g for g in range(m.ngeom) if m.geom(g).name == "floor"]
+    if not floors:
+        return
+    half = float(min(m.geom_size[floors[0], :2]))
+    for task, r in radii:
+        if r > half:
+            raise InvalidParameterError(
+                f"costmap radius {r:g} m of task {task!r} (--radius / costmap.radius) is larger "
+                f"than the scene (its floor is {2 * half:g} x {2 * half:g} m): give a radius in "
+                f"(0, {half:g}] m"
+            )
 
 
 @dataclasses.dataclass(eq=False)
@@ -213,8 +269,19 @@ class World:
     scene: Scene
     times: np.ndarray
 
+    def limits(self):
+        """The arm's :class:`mjcost.limits.JointLimits` with the scenario's overrides."""
+        from mjcost.limits import arm_joint_limits
+
+        sc = self.scenario
+        return arm_joint_limits(self.scene.arm).override(
+            velocity=sc.velocity_limit, acceleration=sc.acceleration_limit, jerk=sc.jerk_limit
+        )
+
     def problem(self, **kwargs: Any):
-        """A :class:`mjcost.planner.PlanningProblem` on this world (keywords passed on)."""
+        """A :class:`mjcost.planner.PlanningProblem` on this world (keywords passed on; the
+        joint limits are the scenario's unless ``limits`` is given)."""
         from mjcost.planner import PlanningProblem
 
+        kwargs.setdefault("limits", self.limits())
         return PlanningProblem(self.scene, self.replay, self.times, **kwargs)

@@ -29,6 +29,9 @@ dataclasses below, and ``mjcost run --show-defaults`` prints them::
     joints = []                   # arm joint names (your arm: required)
     start = "home"                # or a list of joint values [rad]
     goal = "demonstrator"         # r's terminal hand; or {xyz = [x, y, z]} / {q = [...]}
+    velocity_limit = 2.0          # optional: override the arm model's joint limits, one value
+    acceleration_limit = [15, 7.5, 10, 12.5, 15, 20, 20]   # for all joints or one per joint
+    jerk_limit = 5000.0           # [rad/s, rad/s^2, rad/s^3] (see mjcost.limits)
 
     [human]
     placement = "demonstrator"    # the robot takes the demonstrator's place; or "facing"
@@ -46,6 +49,7 @@ dataclasses below, and ``mjcost run --show-defaults`` prints them::
     static_weight = 100.0
     clearance = 0.03              # CHOMP epsilon [m]
     max_iter = 200
+    goal_tolerance = 0.01         # [m] end-effector error a successful plan may have
 
     [render]
     enabled = true
@@ -58,6 +62,7 @@ dataclasses below, and ``mjcost run --show-defaults`` prints them::
 from __future__ import annotations
 
 import dataclasses
+import math
 import sys
 import types
 import typing
@@ -66,6 +71,7 @@ from pathlib import Path
 from typing import Any
 
 from mjcost.errors import TaskFileError
+from mjcost.verdict import DEFAULT_GOAL_TOLERANCE
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -132,6 +138,9 @@ class RobotSection:
     joints: tuple[str, ...] = ()
     start: str | tuple[float, ...] = "home"
     goal: str | dict[str, tuple[float, ...]] = "demonstrator"
+    velocity_limit: float | tuple[float, ...] | None = None
+    acceleration_limit: float | tuple[float, ...] | None = None
+    jerk_limit: float | tuple[float, ...] | None = None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -158,6 +167,7 @@ class PlannerSection:
     clearance: float = 0.03
     max_iter: int = 200
     seed: int = 0
+    goal_tolerance: float = DEFAULT_GOAL_TOLERANCE
 
 
 @dataclasses.dataclass(frozen=True)
@@ -333,9 +343,12 @@ def _type_name(tp: Any) -> str:
         return f"a list of {inner}s"
     if origin is dict:
         return "a table"
-    return {str: "a string", int: "an integer", float: "a number", bool: "true or false"}.get(
-        tp, "None" if tp is type(None) else str(tp)
-    )
+    return {
+        str: "a string",
+        int: "an integer",
+        float: "a finite number",
+        bool: "true or false",
+    }.get(tp, "None" if tp is type(None) else str(tp))
 
 
 def _coerce(value: Any, tp: Any) -> Any:
@@ -375,6 +388,8 @@ def _coerce(value: Any, tp: Any) -> Any:
         return value
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise TypeError
+        if not math.isfinite(value):  # TOML allows inf and nan; no parameter does
             raise TypeError
         return float(value)
     if tp is str:
@@ -454,9 +469,18 @@ def _validate(task: Task, where: str) -> None:
         v = getattr(getattr(task, sec), key)
         if v < low:
             raise TaskFileError(f"{where}: {sec}.{key} must be >= {low}, got {v}")
-    for key in ("smoothness_weight", "costmap_weight", "static_weight"):
-        if getattr(task.planner, key) < 0:
-            raise TaskFileError(f"{where}: planner.{key} must be >= 0")
+    for key in ("smoothness_weight", "costmap_weight", "static_weight", "goal_tolerance"):
+        v = getattr(task.planner, key)
+        if not v > 0:  # a zero smoothness weight leaves CHOMP's metric singular
+            raise TaskFileError(f"{where}: planner.{key} must be > 0, got {v}")
+    for key in ("velocity_limit", "acceleration_limit", "jerk_limit"):
+        v = getattr(task.robot, key)
+        values = (v,) if isinstance(v, float) else (() if v is None else v)
+        if v is not None and (not values or min(values) <= 0):
+            raise TaskFileError(
+                f"{where}: robot.{key} must be a number > 0 or a list of them (one per joint), "
+                f"got {v!r}"
+            )
     if min(task.render.size) < 16:
         raise TaskFileError(f"{where}: render.size must be [width, height] >= 16 pixels")
     r = task.robot

@@ -14,6 +14,10 @@
 
   Actuators: position servos with the Menagerie gains (kp, kv) plus gravity compensation on every
   link, so commanded joint positions are tracked closely.
+  Joint limits (mjcost.limits): positions are the joints' ranges; velocity [rad/s], acceleration
+  [rad/s^2] and jerk [rad/s^3] limits are the Panda's published values (Franka Control Interface
+  specification), one per joint in file order, in the <custom> numerics mjcost_velocity_limit,
+  mjcost_acceleration_limit and mjcost_jerk_limit. Your own arm file can carry the same fields.
   Standalone: python -m mujoco.viewer with this file as the mjcf argument (own floor and light).
 -->
 <mujoco model="arm7">
@@ -102,6 +106,12 @@
     <position class="wrist" name="actuator6" joint="joint6" ctrlrange="-0.0175 3.7525"/>
     <position class="wrist" name="actuator7" joint="joint7"/>
   </actuator>
+
+  <custom>
+    <numeric name="mjcost_velocity_limit" data="2.175 2.175 2.175 2.175 2.61 2.61 2.61"/>
+    <numeric name="mjcost_acceleration_limit" data="15 7.5 10 12.5 15 20 20"/>
+    <numeric name="mjcost_jerk_limit" data="7500 3750 5000 6250 7500 10000 10000"/>
+  </custom>
 
   <keyframe>
     <key name="home" qpos="0 0 0 -1.5708 0 1.5708 -0.7853" ctrl="0 0 0 -1.5708 0 1.5708 -0.7853"/>

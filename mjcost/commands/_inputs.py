@@ -13,7 +13,39 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
-__all__ = ["Inputs", "add_input_arguments", "add_robot_arguments", "load_inputs"]
+__all__ = [
+    "Inputs",
+    "add_input_arguments",
+    "add_limit_arguments",
+    "add_robot_arguments",
+    "finite_float",
+    "load_inputs",
+]
+
+
+def finite_float(text: str) -> float:
+    """argparse type: a finite number (``nan`` and ``inf`` are refused with a one-line error)."""
+    import math
+
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
+    return value
+
+
+def add_limit_arguments(p: argparse.ArgumentParser) -> None:
+    """Add the joint-limit overrides (one value for all joints or one per joint)."""
+    for name, unit in (("velocity", "rad/s"), ("acceleration", "rad/s^2"), ("jerk", "rad/s^3")):
+        p.add_argument(
+            f"--{name}-limit",
+            type=finite_float,
+            nargs="+",
+            metavar="L",
+            help=f"override the arm's joint {name} limits [{unit}]: one value or one per joint",
+        )
 
 
 def add_robot_arguments(p: argparse.ArgumentParser) -> None:
@@ -34,7 +66,7 @@ def add_input_arguments(p: argparse.ArgumentParser) -> None:
         help="trajectory .npz: q (n, d) [rad], optional t (n,) [s] and q_init (n, d)",
     )
     p.add_argument("--recording", type=Path, help="recording (.skeleton) of --trajectory")
-    p.add_argument("--radius", type=float, help="costmap sphere radius [m] of --trajectory")
+    p.add_argument("--radius", type=finite_float, help="costmap sphere radius [m] of --trajectory")
     add_robot_arguments(p)
 
 
@@ -98,7 +130,7 @@ def load_inputs(args: argparse.Namespace) -> Inputs:
             files.scenario, recording=_recording_path(files.scenario.recording, args.plan_dir)
         )
         world = scenario.build()
-        problem = PlanningProblem(world.scene, world.replay, files.times)
+        problem = PlanningProblem(world.scene, world.replay, files.times, limits=world.limits())
         return Inputs(
             problem=problem,
             trajectories={"initial": files.initial, "optimized": files.optimized},
@@ -148,7 +180,7 @@ def load_inputs(args: argparse.Namespace) -> Inputs:
             )
         trajectories["initial"] = data["q_init"]
     trajectories["trajectory"] = q
-    problem = PlanningProblem(world.scene, world.replay, times)
+    problem = PlanningProblem(world.scene, world.replay, times, limits=world.limits())
     return Inputs(
         problem=problem,
         trajectories=trajectories,

@@ -42,5 +42,12 @@ def run(args: argparse.Namespace) -> int:
         cfg = dataclasses.replace(cfg, render=False)
     if args.recordings is not None:
         cfg = dataclasses.replace(cfg, recordings=args.recordings)
-    run_demo(args.out, cfg)
+    result = run_demo(args.out, cfg)
+    failed = [r for report in result.reports.values() for r in report.failed]
+    if failed:
+        print(
+            f"{len(failed)} plan(s) fall short: "
+            + "; ".join(f"{r.recording.name} {r.optimized['status']}" for r in failed)
+        )
+        return 3
     return 0

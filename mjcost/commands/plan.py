@@ -5,12 +5,14 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from mjcost.verdict import DEFAULT_GOAL_TOLERANCE
+
 __all__ = ["register", "run"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``plan`` subcommand."""
-    from mjcost.commands._inputs import add_robot_arguments
+    from mjcost.commands._inputs import add_limit_arguments, add_robot_arguments, finite_float
 
     p = sub.add_parser(
         "plan",
@@ -19,22 +21,42 @@ def register(sub: argparse._SubParsersAction) -> None:
             "Replay a recording's partner h with a costmap sphere on the hand, put the arm where "
             "the demonstrator r stood, and optimize a trajectory that stays smooth and out of the "
             "costmap. Without --start/--goal-* the paper's scenario: start at the arm's home, "
-            "goal = r's terminal hand position, initial trajectory retargeted from r's hand path."
+            "goal = r's terminal hand position, initial trajectory retargeted from r's hand path. "
+            "The path is then timed under the arm's joint limits (slower than the recording where "
+            "the limits ask for it) and checked at that timing. Exit codes: 0 the plan succeeded "
+            "(goal reached within --goal-tolerance, clear of the costmap and obstacles at the "
+            "executed timing, every joint limit held); 2 bad input (nothing written); 3 the "
+            "outputs were written but the plan falls short: its status (INFEASIBLE, "
+            "GOAL_UNREACHABLE, IN_COLLISION, IN_COSTMAP, LIMITS_EXCEEDED, FAILED) says why."
         ),
     )
     p.add_argument("--recording", type=Path, required=True, help="recording file (.skeleton)")
     r = p.add_mutually_exclusive_group(required=True)
-    r.add_argument("--radius", type=float, help="costmap radius [m]")
+    r.add_argument("--radius", type=finite_float, help="costmap radius [m]")
     r.add_argument("--radii", type=Path, help="radii.json written by `mjcost learn`")
     p.add_argument("--action", type=str, help="task in --radii, e.g. 107 or A107")
     add_robot_arguments(p)
-    p.add_argument("--start", type=float, nargs="+", metavar="Q", help="start configuration [rad]")
+    p.add_argument(
+        "--start", type=finite_float, nargs="+", metavar="Q", help="start configuration [rad]"
+    )
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--goal-xyz", type=float, nargs=3, metavar=("X", "Y", "Z"), help="goal [m]")
-    g.add_argument("--goal-q", type=float, nargs="+", metavar="Q", help="goal configuration [rad]")
+    g.add_argument(
+        "--goal-xyz", type=finite_float, nargs=3, metavar=("X", "Y", "Z"), help="goal [m]"
+    )
+    g.add_argument(
+        "--goal-q", type=finite_float, nargs="+", metavar="Q", help="goal configuration [rad]"
+    )
     p.add_argument("--init", choices=("retarget", "line"), default="retarget")
     p.add_argument("--goal-policy", choices=("project", "keep"), default="project")
     p.add_argument("--waypoints", type=int, default=64)
+    add_limit_arguments(p)
+    p.add_argument(
+        "--goal-tolerance",
+        type=finite_float,
+        default=DEFAULT_GOAL_TOLERANCE,
+        metavar="M",
+        help="end-effector goal tolerance of a successful plan [m] (default %(default)s)",
+    )
     p.add_argument("--out", type=Path, default=Path("plan_out"), help="output directory")
     p.set_defaults(run=run)
 
@@ -93,16 +115,26 @@ def run(args: argparse.Namespace) -> int:
         ee_site=args.ee_site,
         arm_joints=None if args.joints is None else tuple(args.joints),
         n_waypoints=args.waypoints,
+        velocity_limit=args.velocity_limit,
+        acceleration_limit=args.acceleration_limit,
+        jerk_limit=args.jerk_limit,
     )
+    if not args.goal_tolerance > 0:
+        raise InvalidParameterError(f"--goal-tolerance must be > 0 [m], got {args.goal_tolerance}")
     world = scenario.build()
     problem = world.problem()
-    outcome = problem.plan(
-        q_start=args.start,
-        goal_q=args.goal_q,
-        goal_xyz=args.goal_xyz,
-        init=args.init,
-        goal_policy=args.goal_policy,
-    )
+    try:
+        outcome = problem.plan(
+            q_start=args.start,
+            goal_q=args.goal_q,
+            goal_xyz=args.goal_xyz,
+            init=args.init,
+            goal_policy=args.goal_policy,
+            goal_tolerance=args.goal_tolerance,
+        )
+    except InvalidParameterError as exc:  # name the options, not the library's arguments
+        msg = str(exc).replace("q_start", "--start").replace("goal_q", "--goal-q")
+        raise InvalidParameterError(msg.replace("goal_xyz", "--goal-xyz")) from None
     files = write_plan_dir(args.out, scenario, outcome)
     m0, m1 = outcome.metrics["initial"], outcome.metrics["optimized"]
     goal = outcome.goal
@@ -121,7 +153,16 @@ def run(args: argparse.Namespace) -> int:
         f"{m1['mean_sq_jerk']:10.3g} {m1['path_length_m']:5.2f} m"
     )
     print(
+        f"executed in {m1['executed_duration_s']:.2f} s for a {m1['recording_duration_s']:.2f} s "
+        f"clip (stretch {m1['stretch']:.2f}); peak joint speed {m1['max_velocity_ratio']:.2f}x, "
+        f"acceleration {m1['max_acceleration_ratio']:.2f}x, jerk {m1['max_jerk_ratio']:.2f}x "
+        "the limits"
+    )
+    print(
         f"status {m1['status']} after {m1['iterations']} iterations in "
         f"{m1['plan_time_s'] * 1000:.0f} ms; wrote {files['trajectory']} and {files['metrics']}"
     )
+    if not outcome.success:
+        print(f"the plan falls short: {m1['status']}: {m1['status_message']}")
+        return 3
     return 0

@@ -17,7 +17,9 @@ def register(sub: argparse._SubParsersAction) -> None:
             "Read a TOML task file (see `mjcost run --show-defaults` for every key and its "
             "default), learn the task's costmap radius from its recordings (or reuse a cached "
             "result, or use a fixed radius), plan around the first recordings, validate the "
-            "plans in simulation, render videos, and write report.md and report.json."
+            "plans in simulation, render videos, and write report.md and report.json. "
+            "Exit codes: 0 every plan succeeded; 2 bad input (nothing planned); 3 the outputs "
+            "were written but at least one plan falls short (its status in the report says why)."
         ),
     )
     p.add_argument("task", type=Path, nargs="?", metavar="TASK.toml", help="the task file")
@@ -54,4 +56,10 @@ def run(args: argparse.Namespace) -> int:
         task, out, recordings=args.recordings, render=False if args.no_render else None
     )
     print(f"wrote {report.report_md} and {report.report_json} in {report.seconds:.1f} s")
+    if report.failed:
+        print(
+            f"{len(report.failed)} of {len(report.recordings)} plans fall short: "
+            + "; ".join(f"{r.recording.name} {r.optimized['status']}" for r in report.failed)
+        )
+        return 3
     return 0

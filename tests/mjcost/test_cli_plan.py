@@ -85,4 +85,4 @@ def test_plan_errors_name_the_problem(recording_file, tmp_path, capsys) -> None:
         main(["plan", "--recording", str(recording_file), "--radius", "0.5", "--start", "0", "0"])
         == 2
     )
-    assert "q_start must be 7 finite joint values" in capsys.readouterr().err
+    assert "--start must be 7 finite joint values" in capsys.readouterr().err

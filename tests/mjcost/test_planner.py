@@ -119,7 +119,9 @@ def test_start_inside_the_costmap_gives_a_status_and_finite_output() -> None:
     start = p.ee_positions(p.scene.home_q)[0]
     _hold_hand(p, start)
     out = p.plan(init="line", goal_q=p.scene.home_q + np.array([0.8, 0.3, 0, 0.3, 0, 0, 0]))
-    assert out.metrics["optimized"]["status"] == Status.START_IN_COSTMAP.name
+    assert out.metrics["optimized"]["chomp_status"] == Status.START_IN_COSTMAP.name
+    assert out.metrics["optimized"]["status"] == "INFEASIBLE" and not out.success
+    assert "start" in out.verdict.reason
     assert np.all(np.isfinite(out.optimized))
     assert np.isfinite(out.metrics["optimized"]["min_clearance_m"])
 
@@ -133,7 +135,9 @@ def test_goal_inside_the_costmap_is_projected_to_the_boundary() -> None:
     assert p.costmap_clearance(out.optimized[-1], p.n - 1) >= 0
     kept = p.plan(goal_policy="keep")
     assert kept.goal.in_costmap and not kept.goal.projected
-    assert kept.metrics["optimized"]["status"] == Status.GOAL_IN_COSTMAP.name
+    assert kept.metrics["optimized"]["chomp_status"] == Status.GOAL_IN_COSTMAP.name
+    assert kept.metrics["optimized"]["status"] == "INFEASIBLE" and "goal" in kept.verdict.reason
+    assert out.success, out.verdict.reason
 
 
 def test_paper_scenario_clears_the_costmap_and_lowers_jerk() -> None:

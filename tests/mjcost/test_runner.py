@@ -37,9 +37,12 @@ def test_small_task_runs_end_to_end_and_reuses_the_learned_radius(
     assert rec["optimized"]["max_penetration_m"] <= 1e-3
     assert (out / rec["video"]).stat().st_size > 1000
     assert (out / rec["contact_sheet"]).exists() and (out / rec["plots"]["clearance"]).exists()
-    assert set(rec["validation"]) == {"initial", "optimized"}
+    assert set(rec["validation"]) == {"initial", "optimized", "executed"}
+    assert rec["validation"]["executed"]["within_tolerance"]
+    assert rec["optimized"]["status"] == "SUCCESS" and report["failed_plans"] == []
     md = (out / "report.md").read_text()
     assert "hand over scissors" in md and "0.30 m" in md and "video" in md
+    assert "SUCCESS" in md and "color:red" not in md
 
     # Same inputs again: the radius comes from the cache, learning is not repeated.
     import irl.learn
@@ -49,6 +52,24 @@ def test_small_task_runs_end_to_end_and_reuses_the_learned_radius(
 
     again = run_task(load_task(task_file), tmp_path / "run2", recordings=0, log=lambda m: None)
     assert again.cached and again.radius_m == pytest.approx(report["radius_m"])
+
+
+def test_a_plan_that_falls_short_is_exit_3_and_red_in_the_report(tmp_path, cache, capsys) -> None:
+    write_synthetic_corpus(tmp_path / "data", {56: 0.3}, n_demos=2, rng=np.random.default_rng(4))
+    task_file = tmp_path / "far.toml"
+    task_file.write_text(
+        '[task]\nname = "far"\nactions = [56]\ndata_dir = "data"\n[costmap]\nradius = 0.3\n'
+        "[robot]\ngoal = {xyz = [100.0, 100.0, 100.0]}\n"
+        "[planner]\nrecordings = 1\nwaypoints = 24\n[render]\nenabled = false\n"
+    )
+    out = tmp_path / "run"
+    assert main(["run", str(task_file), "--out", str(out)]) == 3
+    assert "GOAL_UNREACHABLE" in capsys.readouterr().out
+    report = json.loads((out / "report.json").read_text())
+    (failed,) = report["failed_plans"]
+    assert failed["status"] == "GOAL_UNREACHABLE" and "cm from the goal" in failed["reason"]
+    md = (out / "report.md").read_text()
+    assert 'color:red">**GOAL_UNREACHABLE**' in md
 
 
 def test_demo_in_reduced_mode(tmp_path, cache, capsys) -> None:
