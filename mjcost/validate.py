@@ -19,11 +19,13 @@ Recorded per frame (:class:`ValidationResult`):
   human's head, spine, and end effector"), which is not simulated as a contact;
 * the normal contact force between the arm and the costmap sphere (``mj_contactForce``);
 * the tracking error ``max_j |q_sim - q_ref|``;
-* the cost of one costmap query per frame, sphere vs cylinder, timed on the simulated arm:
-  (a) on the planner's body points (the sphere is centred on the hand joint; the cylinder is
-  rebuilt from SpineBase, Head, SpineMid and the hand, as the paper's baseline must be every
-  frame) and (b) with MuJoCo's ``mj_geomDistance`` between every arm collision geom and the
-  sphere or cylinder geom. The shared point kinematics is timed separately.
+* the cost of one costmap query per frame, sphere vs cylinder, timed on the simulated arm with
+  equal work (both from prepared geometry, as ``benchmarks/bench_costmap_query.py`` times them):
+  (a) on the planner's body points (the sphere centred on the hand joint, the cylinder of the
+  replay) and (b) with MuJoCo's ``mj_geomDistance`` between every arm collision geom and the
+  sphere or cylinder geom. The shared point kinematics and the cylinder's rebuild from
+  SpineBase, Head, SpineMid and the hand (which the paper's baseline needs every frame) are
+  timed separately.
 
 :func:`write_validation` writes ``validation.json`` (atomically) and the plots
 ``clearance.png``, ``contact_force.png`` and ``query_cost.png``.
@@ -75,8 +77,9 @@ _log = logging.getLogger(__name__)
 MODES = ("auto", "dynamic", "kinematic")
 
 #: Per-frame query timings of :attr:`ValidationResult.query_us`: ``sphere_points`` (sphere
-#: centred on the hand, distance of every body point), ``cylinder_points`` (cylinder rebuilt from
-#: the skeleton, distance of every body point), ``cylinder_fit`` (the rebuilding part of it),
+#: centred on the hand, distance of every body point), ``cylinder_points`` (the same for the
+#: cylinder; both from prepared geometry), ``cylinder_fit`` (rebuilding the cylinder from the
+#: skeleton, which the paper's baseline needs every frame, timed separately),
 #: ``sphere_geoms`` / ``cylinder_geoms`` (``mj_geomDistance`` from every arm collision geom) and
 #: ``kinematics`` (body-point positions, shared by the point queries).
 QUERY_NAMES = (
@@ -312,6 +315,8 @@ def validate_trajectory(
     ns = {k: np.empty(n_frames, dtype=np.int64) for k in QUERY_NAMES}
     f6 = np.zeros(6)
     frames_of = problem.distance.frames
+    hand = human.hand  # (T, 3) [m] sphere centres
+    no_jac = np.empty((1, len(radii), 3, 0))  # distances only: an empty Jacobian
     clock = time.perf_counter_ns
     geom_distance = mujoco.mj_geomDistance
     dynamic = mode == "dynamic"
@@ -345,16 +350,19 @@ def validate_trajectory(
                     mujoco.mj_contactForce(m, d, int(i), f6)
                     force[k] += abs(f6[0])
 
-            # per-frame costmap queries on the simulated arm (timed)
+            # per-frame costmap queries on the simulated arm (timed); equal work: both from
+            # prepared geometry (benchmarks/bench_costmap_query.py), the cylinder's per-frame
+            # rebuild from the skeleton timed on its own
+            hand_k, cyl_k = hand[k : k + 1], human.cylinder[k : k + 1]
             t0 = clock()
             pos = frames_of(q_sim[k : k + 1]).positions  # (1, P, 3), shared by both queries
             t1 = clock()
-            ds = sphere_distance_only(pos, radii, human.hand[k : k + 1], radius).distance
+            ds = sphere_distance_only(pos, radii, hand_k, radius).distance
             t2 = clock()
-            cyl = spine_cylinder(human.joints[k : k + 1])  # rebuilt from the skeleton per frame
-            t_fit = clock()
-            dc = cylinder_distance(pos, np.empty(pos.shape + (0,)), radii, cyl).distance
+            dc = cylinder_distance(pos, no_jac, radii, cyl_k).distance
             t3 = clock()
+            spine_cylinder(human.joints[k : k + 1])  # the paper's rebuild, every frame
+            t_fit = clock()
             gs = min(geom_distance(m, d, g, sphere_geom, _GEOM_DISTMAX, None) for g in arm_geoms)
             t4 = clock()
             for g in arm_geoms:
@@ -364,8 +372,8 @@ def validate_trajectory(
             ns["kinematics"][k] = t1 - t0
             ns["sphere_points"][k] = t2 - t1
             ns["cylinder_points"][k] = t3 - t2
-            ns["cylinder_fit"][k] = t_fit - t2
-            ns["sphere_geoms"][k] = t4 - t3
+            ns["cylinder_fit"][k] = t_fit - t3
+            ns["sphere_geoms"][k] = t4 - t_fit
             ns["cylinder_geoms"][k] = t5 - t4
     finally:
         m.opt.timestep = saved_step

@@ -101,8 +101,6 @@ def test_cylinder_baseline_and_query_costs_are_recorded_every_frame(planned) -> 
     for name, us in r.query_us.items():
         assert us.shape == (n_frames,) and np.all(us > 0), name
         assert r.summary["query_us_per_frame"][name]["median"] == pytest.approx(np.median(us))
-    # the part of the cylinder query that rebuilds the cylinder cannot exceed the whole
-    assert np.all(r.query_us["cylinder_fit"] <= r.query_us["cylinder_points"])
     # the simulated cylinder clearance of the kinematic copy equals the batch computation
     kin = validate_trajectory(
         problem, r.waypoints, label="k", config=ValidationConfig(mode="kinematic")
