@@ -43,6 +43,7 @@ from typing import Any
 
 import numpy as np
 
+from irl import _ntu_kernel
 from irl.errors import InvalidParameterError, SkeletonFormatError
 from irl.io import atomic_path, atomic_write_text
 from irl.io import cache_dir as _cache_root
@@ -112,6 +113,9 @@ _HUGE = 2**1000  # larger integers do not convert to float
 _JOINT_LINE_STARTS = 11 + _N_JOINT * np.arange(N_JOINTS)  # first token of each joint line
 _BODY_LINE_STARTS = np.concatenate([[0, 10], _JOINT_LINE_STARTS])  # first token of each line
 _BODY_INT_OFFSETS = np.concatenate([[0, 1, 2, 3, 4, 5, 6, 9, 10], _JOINT_LINE_STARTS + 11])
+
+#: Scan with the numba kernel (tests and benchmarks switch it off to run the numpy version).
+_USE_KERNEL = _ntu_kernel.AVAILABLE
 
 _INT_RE = re.compile(rb"[+-]?[0-9]+")
 _FLOAT_RE = re.compile(rb"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
@@ -300,7 +304,47 @@ def _convert(
 
 
 def _scan(data: bytes) -> _Tokens:
-    """Split ``data`` into whitespace-separated tokens and convert all of them to numbers."""
+    """Split ``data`` into whitespace-separated tokens and convert all of them to numbers.
+
+    The numba kernel (:mod:`irl._ntu_kernel`) when available, else :func:`_scan_numpy`; both
+    convert the same tokens to the same doubles and leave the rest to the reference's rules.
+    """
+    if _USE_KERNEL:
+        starts, ends, values, ok, is_int, exact, exact_ok = _ntu_kernel.scan_tokens(data)
+    else:
+        starts, ends, values, ok, is_int, exact, exact_ok = _scan_numpy(data)
+    # The rest (exponents, huge integers, garbage): the reference's rules, token by token.
+    slow = np.flatnonzero(~ok)
+    slow_values: list[float] = []
+    slow_int: list[bool] = []
+    for k, s, e in zip(slow.tolist(), starts[slow].tolist(), ends[slow].tolist(), strict=True):
+        tok = data[s:e]
+        if _INT_RE.fullmatch(tok):
+            value = int(tok)
+            slow_values.append(float(value) if -_HUGE < value < _HUGE else np.inf)
+            slow_int.append(True)
+            if _INT64_MIN <= value <= _INT64_MAX:
+                exact[k] = value
+                exact_ok[k] = True
+        elif _FLOAT_RE.fullmatch(tok):
+            slow_values.append(float(tok))
+            slow_int.append(False)
+        else:
+            raise _Reject
+    values[slow] = slow_values
+    is_int[slow] = slow_int
+    if not np.isfinite(values).all():
+        raise _Reject
+    return _Tokens(starts=starts, values=values, is_int=is_int, exact=exact, exact_ok=exact_ok)
+
+
+def _scan_numpy(data: bytes) -> tuple[np.ndarray, ...]:
+    """Token boundaries and SWAR conversion with array operations (see the module docstring).
+
+    Returns:
+        (starts, ends, values, ok, is_int, exact, exact_ok), each (N,): values and is_int are
+        valid where ``ok``; exact holds the int64 value of long integers (where exact_ok).
+    """
     raw = np.frombuffer(data, dtype=np.uint8)
     # Separators are the 6 ASCII spaces; any other control byte stays inside a token and
     # fails the digit test.
@@ -338,29 +382,7 @@ def _scan(data: bytes) -> _Tokens:
         values[li] = value.astype(np.float64)
         is_int[li] = ok[li] = exact_ok[li] = True
         exact[li] = value
-    # The rest (exponents, huge integers, garbage): the reference's rules, token by token.
-    slow = np.flatnonzero(~ok)
-    slow_values: list[float] = []
-    slow_int: list[bool] = []
-    for k, s, e in zip(slow.tolist(), starts[slow].tolist(), ends[slow].tolist(), strict=True):
-        tok = data[s:e]
-        if _INT_RE.fullmatch(tok):
-            value = int(tok)
-            slow_values.append(float(value) if -_HUGE < value < _HUGE else np.inf)
-            slow_int.append(True)
-            if _INT64_MIN <= value <= _INT64_MAX:
-                exact[k] = value
-                exact_ok[k] = True
-        elif _FLOAT_RE.fullmatch(tok):
-            slow_values.append(float(tok))
-            slow_int.append(False)
-        else:
-            raise _Reject
-    values[slow] = slow_values
-    is_int[slow] = slow_int
-    if not np.isfinite(values).all():
-        raise _Reject
-    return _Tokens(starts=starts, values=values, is_int=is_int, exact=exact, exact_ok=exact_ok)
+    return starts, ends, values, ok, is_int, exact, exact_ok
 
 
 def _parse_fast(data: bytes) -> _Parsed:

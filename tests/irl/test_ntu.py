@@ -11,7 +11,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from irl import ntu
+from irl import _ntu_kernel, ntu
 from irl.actions import TWO_PERSON_ACTIONS, action_name, is_two_person, parse_action_id
 from irl.errors import InvalidParameterError, SkeletonFormatError
 from irl.ntu import (
@@ -181,7 +181,17 @@ def test_synth_round_trip_equals_to_printed_precision(tmp_path, rng):
     assert again.read_bytes() == path.read_bytes()
 
 
-def test_fast_path_agrees_with_reference_parser(rng, tmp_path):
+# Both token scanners: the numba kernel (the default when numba is installed) and numpy's.
+_SCANNERS = [False] + ([True] if _ntu_kernel.AVAILABLE else [])
+
+
+@pytest.fixture(params=_SCANNERS, ids=lambda k: "kernel" if k else "numpy")
+def scanner(request, monkeypatch):
+    monkeypatch.setattr(ntu, "_USE_KERNEL", request.param)
+    return request.param
+
+
+def test_fast_path_agrees_with_reference_parser(rng, tmp_path, scanner):
     """The vectorised parser and the line-by-line reference give identical arrays."""
     rec = synth_recording(0.3, rng, n_frames=35, p_spurious=1.0)
     data = write_skeleton(tmp_path / "a.skeleton", rec).read_bytes()
@@ -192,7 +202,7 @@ def test_fast_path_agrees_with_reference_parser(rng, tmp_path):
         assert fast.n_frames == ref.n_frames
 
 
-def test_numbers_convert_exactly_like_float():
+def test_numbers_convert_exactly_like_float(scanner):
     """The SWAR number conversion equals float() (and int()) on every kind of token."""
     gen = np.random.default_rng(1)
     tokens = []
@@ -358,6 +368,37 @@ def test_fuzz_reader_raises_only_its_own_error(data):
         return
     for field in ("frame", "slot", "ids", "body", "joints"):
         np.testing.assert_array_equal(getattr(fast, field), getattr(ref, field))
+
+
+_TOKEN_BYTES = b"0123456789" * 3 + b"..--++eE \t\r\n\x00\xff9"
+
+
+@pytest.mark.skipif(not _ntu_kernel.AVAILABLE, reason="numba is not installed")
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    st.one_of(
+        _mutated(),
+        st.lists(st.sampled_from(list(_TOKEN_BYTES)), max_size=120).map(bytes),
+        st.lists(
+            st.one_of(
+                st.floats(allow_nan=False, allow_infinity=False).map(lambda x: f"{x:.7g}"),
+                st.integers(-(2**65), 2**65).map(str),
+                st.sampled_from([g.decode("latin-1") for g in _GARBAGE]),
+            ),
+            max_size=30,
+        ).map(lambda toks: " ".join(toks).encode("latin-1")),
+    )
+)
+def test_kernel_scan_equals_numpy_scan(data):
+    """The numba scanner finds the same tokens as the numpy one and converts the same ones to
+    the same doubles (bit for bit), leaving the same ones to the per-token rules."""
+    got = _ntu_kernel.scan_tokens(data)
+    want = ntu._scan_numpy(data)
+    starts, ends, values, ok, is_int, exact, exact_ok = got
+    for name, a, b in zip(("starts", "ends", "ok", "exact", "exact_ok"), (starts, ends, ok, exact, exact_ok), (want[0], want[1], want[3], want[5], want[6]), strict=True):  # fmt: skip
+        np.testing.assert_array_equal(a, b, err_msg=name)
+    np.testing.assert_array_equal(values[ok].view(np.uint64), want[2][ok].view(np.uint64))
+    np.testing.assert_array_equal(is_int[ok], want[4][ok])
 
 
 # ---------------------------------------------------------------------------------------------
