@@ -2,11 +2,15 @@
 
 The baseline is a straightforward reader in the style of st-gcn's
 ``tools/utils/ntu_read_skeleton.py`` (Python loops, ``float()`` per value, a dict per body and
-per joint), timed in the same run on the same synthetic corpus. Also times
-:func:`irl.ntu.load_corpus` with two worker processes (cold cache) and from a warm cache.
+per joint), timed in the same run on the same synthetic files, with the same repeats. Two
+corpora: the synthetic corpus of ``mjcost synth`` (2-3 bodies, 40-120 frames, ~440 KB per file)
+and files of real NTU size (../shared/reference/mocap-data.md §8: 2 bodies, 52-70 frames,
+~300 KB), where per-file costs weigh more. irl.ntu is timed with its numba token scanner (the
+default) and with the numpy one. Also times :func:`irl.ntu.load_corpus` with two worker
+processes (cold cache) and from a warm cache.
 
-Run: ``.venv/bin/python benchmarks/bench_ingest.py [--files 40] [--repeat 3]``. Target: the
-vectorised parser is at least 5x faster than the baseline.
+Run: ``.venv/bin/python benchmarks/bench_ingest.py [--files 40] [--repeat 5]``. Target: the
+parser is at least 5x faster than the baseline on both corpora.
 """
 
 from __future__ import annotations
@@ -18,8 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from irl.ntu import load_corpus, read_skeleton
-from irl.synth import write_synthetic_corpus
+from irl import ntu
+from irl.ntu import load_corpus, read_skeleton, write_skeleton
+from irl.synth import synth_recording, write_synthetic_corpus
 
 
 def baseline_read_skeleton(file: str | Path) -> dict:
@@ -79,6 +84,25 @@ def _best_interleaved(fns: list, files: list[Path], repeat: int) -> list[float]:
     return best
 
 
+def _ntu_size_corpus(out: Path, n_files: int, rng: np.random.Generator) -> list[Path]:
+    """Files of real NTU size: 2 bodies in every frame, 52-70 frames (~300 KB each)."""
+    out.mkdir(parents=True)
+    files = []
+    for i in range(n_files):
+        rec = synth_recording(0.3, rng, action=58, n_frames=int(rng.integers(52, 71)), p_spurious=0.0)  # fmt: skip
+        files.append(write_skeleton(out / f"S001C001P{i + 1:03d}R001A058.skeleton", rec))
+    return files
+
+
+def _read_numpy_scan(file: Path):
+    """read_skeleton with the numpy token scanner instead of the numba kernel."""
+    use, ntu._USE_KERNEL = ntu._USE_KERNEL, False
+    try:
+        return read_skeleton(file)
+    finally:
+        ntu._USE_KERNEL = use
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--files", type=int, default=40)
@@ -103,14 +127,24 @@ def main() -> None:
             if b is not None:
                 assert np.allclose(rec.xyz[n, b], ref[:, n, :, 0].T), "readers disagree"
 
-        t_fast, t_base, t_base_xyz = _best_interleaved(
-            [read_skeleton, baseline_read_skeleton, baseline_read_xyz], files, args.repeat
-        )
-        print(f"corpus: {len(files)} files, {mb:.1f} MB (synthetic, 2-3 bodies, CRLF)")
-        print(f"irl.ntu.read_skeleton          {mb / t_fast:7.1f} MB/s  ({t_fast * 1e3 / len(files):6.2f} ms/file)")  # fmt: skip
-        print(f"baseline read_skeleton (dicts) {mb / t_base:7.1f} MB/s  ({t_base * 1e3 / len(files):6.2f} ms/file)")  # fmt: skip
-        print(f"baseline read_xyz (+ array)    {mb / t_base_xyz:7.1f} MB/s")
-        print(f"speed-up vs read_skeleton: {t_base / t_fast:.1f}x   vs read_xyz: {t_base_xyz / t_fast:.1f}x   (target >= 5x)")  # fmt: skip
+        small = _ntu_size_corpus(tmp_path / "ntu_size", args.files, np.random.default_rng(1))
+        for f in small:
+            f.read_bytes()
+        read_skeleton(small[0])  # compile (or load) the numba scanner outside the timing
+        readers = [read_skeleton, _read_numpy_scan, baseline_read_skeleton, baseline_read_xyz]
+        for label, group in (
+            ("synthetic corpus, 2-3 bodies, 40-120 frames, CRLF", files),
+            ("real NTU size, 2 bodies, 52-70 frames, CRLF", small),
+        ):
+            size = sum(f.stat().st_size for f in group) / 1e6
+            t_fast, t_np, t_base, t_base_xyz = _best_interleaved(readers, group, args.repeat)
+            n = len(group)
+            print(f"{label}: {n} files, {size:.1f} MB ({size * 1e3 / n:.0f} KB/file), best of {args.repeat}")  # fmt: skip
+            print(f"  irl.ntu.read_skeleton          {size / t_fast:7.1f} MB/s  ({t_fast * 1e3 / n:6.2f} ms/file)")  # fmt: skip
+            print(f"  irl.ntu, numpy token scan      {size / t_np:7.1f} MB/s  ({t_np * 1e3 / n:6.2f} ms/file)")  # fmt: skip
+            print(f"  baseline read_skeleton (dicts) {size / t_base:7.1f} MB/s  ({t_base * 1e3 / n:6.2f} ms/file)")  # fmt: skip
+            print(f"  baseline read_xyz (+ array)    {size / t_base_xyz:7.1f} MB/s")
+            print(f"  speed-up vs read_skeleton: {t_base / t_fast:.1f}x   vs read_xyz: {t_base_xyz / t_fast:.1f}x   (target >= 5x); numpy scan: {t_base / t_np:.1f}x")  # fmt: skip
 
         cache = tmp_path / "cache"
         t0 = time.perf_counter()

@@ -19,7 +19,10 @@ Two parsers implement the same grammar:
   arrays that gather every field; the layout (values per line, no blank lines, integer
   fields, ranges) is verified, not assumed. 17-19 digit integers (bodyIDs) get their leading
   digits added in bulk; the rare rest (exponents, garbage) is converted one token at a time
-  with the reference rules. About 5x the speed of a line-by-line Python reader (benchmarks/bench_ingest.py);
+  with the reference rules. The token scan runs as one numba pass over the bytes when numba is
+  installed (:mod:`irl._ntu_kernel`, the same tokens and doubles), which keeps files of real
+  NTU size (~300 KB) fast; see benchmarks/bench_ingest.py for the speed against a
+  line-by-line Python reader;
 * a line-by-line reference parser, run only when the fast path finds anything it does not
   accept. It is the single source of error messages, so a malformed file always gets the
   exact 1-based line and what was expected there (and a valid file the fast path declines,
