@@ -16,15 +16,14 @@ once per operation; this kernel reads each byte once.
 
 from __future__ import annotations
 
+import functools
+import importlib.util
+
 import numpy as np
 
-try:  # numba is a declared dependency, but the numpy path must keep working without it.
-    import numba
-
-    AVAILABLE = True
-except ImportError:  # pragma: no cover - exercised only where numba cannot be installed
-    numba = None
-    AVAILABLE = False
+#: numba is a declared dependency, but the numpy path must keep working without it. It is
+#: imported at the first scan, so reading or writing a file does not pay for it otherwise.
+AVAILABLE = importlib.util.find_spec("numba") is not None
 
 __all__ = ["AVAILABLE", "scan_tokens"]
 
@@ -32,10 +31,6 @@ __all__ = ["AVAILABLE", "scan_tokens"]
 SCALE = np.array([10.0**r for r in range(17)])
 _LIMIT_53 = 2**53
 _INT64_MAX = 2**63 - 1
-
-
-def _is_space(c):  # pragma: no cover - compiled
-    return c == 32 or (c >= 9 and c <= 13)
 
 
 def _scan_tokens(raw, scale):  # pragma: no cover - compiled
@@ -54,11 +49,15 @@ def _scan_tokens(raw, scale):  # pragma: no cover - compiled
     k = 0
     i = 0
     while i < n:
-        if _is_space(raw[i]):
+        c = raw[i]
+        if c == 32 or (c >= 9 and c <= 13):  # the 6 ASCII spaces separate tokens
             i += 1
             continue
         s = i
-        while i < n and not _is_space(raw[i]):
+        while i < n:
+            c = raw[i]
+            if c == 32 or (c >= 9 and c <= 13):
+                break
             i += 1
         e = i
         starts[k] = s
@@ -122,16 +121,16 @@ def _scan_tokens(raw, scale):  # pragma: no cover - compiled
     return starts[:k], ends[:k], values[:k], ok[:k], is_int[:k], exact[:k], exact_ok[:k]
 
 
-if AVAILABLE:
-    _is_space = numba.njit(cache=True, nogil=True, inline="always")(_is_space)
-    _scan_kernel = numba.njit(cache=True, nogil=True)(_scan_tokens)
+@functools.cache
+def _compiled():  # the kernel, compiled (or loaded from numba's cache) once per process
+    import numba
 
-    def scan_tokens(data: bytes) -> tuple[np.ndarray, ...]:
-        """Tokens of ``data``: (starts, ends, values, ok, is_int, exact, exact_ok), each (N,)."""
-        return _scan_kernel(np.frombuffer(data, dtype=np.uint8), SCALE)
+    return numba.njit(cache=True, nogil=True)(_scan_tokens)
 
-else:  # pragma: no cover
 
-    def scan_tokens(data: bytes) -> tuple[np.ndarray, ...]:
-        """Unavailable without numba (callers check :data:`AVAILABLE`)."""
-        raise RuntimeError("numba is not installed")
+def scan_tokens(data: bytes) -> tuple[np.ndarray, ...]:
+    """Tokens of ``data``: (starts, ends, values, ok, is_int, exact, exact_ok), each (N,).
+
+    Needs numba (callers check :data:`AVAILABLE`).
+    """
+    return _compiled()(np.frombuffer(data, dtype=np.uint8), SCALE)
