@@ -8,10 +8,10 @@ normal of every arm body point, or the distance from every arm collision geom th
 every frame; the sphere only reads the hand joint) is timed on its own, not inside the query.
 
 The frames are those :func:`mjcost.validate.validate_trajectory` simulates for a planned
-trajectory of the toy recording; per frame, as validation does (one frame per call), and for
-all frames at once (one call). Same repeat policy for every contender: ``--repeat`` rounds, the
-contenders interleaved frame by frame within each round; best and median over the rounds of the
-mean time per frame. Also prints what validation itself reports for the same trajectory.
+trajectory of the toy recording; per frame, as validation does (one frame per call: the median
+over the frames, robust to preemption on a shared machine), and for all frames at once (one
+call: its time / frames). Same repeat policy for every contender: ``--repeat`` rounds, the
+contenders interleaved frame by frame within each round; best and median over the rounds. Also prints what validation itself reports for the same trajectory.
 
 Run by hand: ``.venv/bin/python benchmarks/bench_costmap_query.py [--repeat N]``.
 """
@@ -86,8 +86,9 @@ def main() -> None:
         "cylinder_fit": lambda: spine_cylinder(human.joints),
     }
     clock = time.perf_counter_ns
-    rounds = {k: np.zeros(args.repeat) for k in per_frame}  # mean ns per frame, per round
+    rounds = {k: np.zeros(args.repeat) for k in per_frame}  # median ns per frame, per round
     rounds_all = {k: np.zeros(args.repeat) for k in batched}
+    ns = {k: np.zeros(T) for k in per_frame}
     for i in range(args.repeat):
         for k in range(T):
             scene.set_human_frame(human, k)  # the geoms of both costmaps at frame k
@@ -96,7 +97,9 @@ def main() -> None:
             for name, fn in per_frame.items():
                 t0 = clock()
                 fn(k)
-                rounds[name][i] += (clock() - t0) / T
+                ns[name][k] = clock() - t0
+        for name, v in ns.items():  # the median over frames, as validation reports it
+            rounds[name][i] = np.median(v)
         for name, fn in batched.items():
             t0 = clock()
             fn()
@@ -107,7 +110,7 @@ def main() -> None:
         return f"  {label:32s} {v.min() / 1e3:8.2f} {np.median(v) / 1e3:8.2f}"
 
     print(f"{T} frames, {len(radii)} body points, {len(arm_geoms)} arm geoms; {args.repeat} rounds")
-    print(f"  {'per frame (one call per frame)':32s} {'best':>8s} {'median':>8s}  [us/frame]")
+    print(f"  {'per frame (median over frames)':32s} {'best':>8s} {'median':>8s}  [us/frame]")
     for name, v in rounds.items():
         print(row(name, v))
     print(f"  {'all frames in one call':32s} {'best':>8s} {'median':>8s}  [us/frame]")
