@@ -21,7 +21,8 @@ from irl.demos import TwoPersonDemo, feature_trajectory, two_person_demo
 from irl.errors import InvalidParameterError, IrlError
 from irl.io import atomic_write_json
 from irl.learn import LearnConfig, TaskRadius, learn_radius
-from irl.ntu import SkippedFile, load_corpus
+from irl.formats import DataFormat, load_recordings
+from irl.ntu import SkippedFile
 from irl.recording import Recording
 
 __all__ = [
@@ -90,8 +91,12 @@ def learn_corpus(
     strict: bool = False,
     cache_dir: str | os.PathLike[str] | None | bool = None,
     progress: bool = True,
+    data_format: DataFormat | None = None,
 ) -> LearnedCorpus:
     """Learn one radius per task from a directory (or list) of NTU recordings.
+
+    ``data_format`` reads C3D or BVH recordings instead (:mod:`irl.formats`); every recording
+    is brought to its ``feature_rate`` (30 Hz by default) before its features are taken.
 
     Args:
         data: Directory searched recursively for ``*.skeleton``, or files.
@@ -113,8 +118,16 @@ def learn_corpus(
         for a in wanted:
             if not 1 <= a <= 120:
                 raise InvalidParameterError(f"NTU action ids run from 1 to 120, got {a}")
-    loaded = load_corpus(
-        data, actions=wanted, strict=strict, jobs=jobs, cache_dir=cache_dir, progress=progress
+    fmt = DataFormat() if data_format is None else data_format
+    loaded = load_recordings(
+        data,
+        fmt,
+        actions=wanted,
+        strict=strict,
+        jobs=jobs,
+        cache_dir=cache_dir,
+        progress=progress,
+        rate=fmt.feature_rate,
     )
     by_action: dict[int, list[Recording]] = {}
     skipped = list(loaded.skipped)

@@ -2,20 +2,34 @@
 
 The NTU RGB+D reader (:mod:`irl.ntu`), the synthetic generator (:mod:`irl.synth`) and the MuJoCo
 replay (:mod:`mjcost.replay`) all exchange these objects. Coordinates are Kinect v2 camera space:
-metres, +Y up, +Z away from the sensor, sampled at 30 Hz.
+metres, +Y up, +Z away from the sensor, sampled at 30 Hz. The C3D and BVH readers
+(:mod:`irl.c3d_format`, :mod:`irl.bvh_format`) and :meth:`Recording.from_arrays` convert their
+units and up axis into this frame and keep their own frame rate.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import re
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 
 from irl.errors import InvalidParameterError
 
-__all__ = ["JOINT_NAMES", "N_JOINTS", "NtuName", "Recording", "joint_index"]
+__all__ = [
+    "JOINT_NAMES",
+    "N_JOINTS",
+    "UNITS",
+    "UP_AXES",
+    "NtuName",
+    "Recording",
+    "from_camera_frame",
+    "joint_index",
+    "to_camera_frame",
+]
 
 #: Kinect v2 joint names in file order (0-based index = NTU joint number - 1).
 JOINT_NAMES: tuple[str, ...] = (
@@ -46,6 +60,42 @@ JOINT_NAMES: tuple[str, ...] = (
     "ThumbRight",
 )
 N_JOINTS = len(JOINT_NAMES)
+
+#: Length units a recording can come in -> metres per unit.
+UNITS: dict[str, float] = {"m": 1.0, "cm": 0.01, "mm": 0.001}
+#: Up axes a recording can come in: ``"y"`` (Kinect camera space, BVH) or ``"z"`` (C3D labs).
+UP_AXES: tuple[str, ...] = ("y", "z")
+
+
+def to_camera_frame(xyz: npt.ArrayLike, *, units: str, up: str) -> np.ndarray:
+    """(..., 3) points in ``units`` with ``up`` as the up axis -> (..., 3) [m], +Y up.
+
+    A z-up frame is turned by the proper rotation (x, y, z) -> (x, z, -y) (the inverse of the
+    replay's camera-to-z-up turn), so nothing is mirrored.
+
+    Raises:
+        InvalidParameterError: Unknown units or up axis (the message lists the valid ones).
+    """
+    if units not in UNITS:
+        raise InvalidParameterError(
+            f"unknown units {units!r}; valid choices: {', '.join(UNITS)}"
+        )
+    if up not in UP_AXES:
+        raise InvalidParameterError(f"unknown up axis {up!r}; valid choices: {', '.join(UP_AXES)}")
+    p = np.asarray(xyz, dtype=np.float64) * UNITS[units]
+    if up == "z":
+        p = np.stack([p[..., 0], p[..., 2], -p[..., 1]], axis=-1)
+    return p
+
+
+def from_camera_frame(xyz: npt.ArrayLike, *, units: str, up: str) -> np.ndarray:
+    """Inverse of :func:`to_camera_frame`: (..., 3) [m] +Y up -> (..., 3) in ``units``, ``up``."""
+    to_camera_frame(np.zeros(3), units=units, up=up)  # validates both names
+    p = np.asarray(xyz, dtype=np.float64) / UNITS[units]
+    if up == "z":
+        p = np.stack([p[..., 0], -p[..., 2], p[..., 1]], axis=-1)
+    return p
+
 
 _NAME_RE = re.compile(r"S(\d{3})C(\d{3})P(\d{3})R(\d{3})A(\d{3})")
 
@@ -148,6 +198,80 @@ class Recording:
         if not self.fps > 0:
             raise InvalidParameterError(f"Recording.fps must be > 0, got {self.fps}")
         object.__setattr__(self, "xyz", xyz)
+
+    @classmethod
+    def from_arrays(
+        cls,
+        xyz: npt.ArrayLike,
+        fps: float,
+        *,
+        valid: npt.ArrayLike | None = None,
+        joints: Sequence[str | int] | None = None,
+        units: str = "m",
+        up: str = "y",
+        path: str | Path | None = None,
+    ) -> Recording:
+        """A recording from plain arrays (AMASS, a live tracker, a CSV, ...).
+
+        Args:
+            xyz: (F, B, J, 3) positions of J joints of B people over F frames, in ``units``;
+                NaN marks a missing sample.
+            fps: Sampling rate [Hz].
+            valid: (F, B, J) or (F, B) bool, which samples are real (default: the finite ones).
+                Invalid samples are dropped by every consumer, never interpolated.
+            joints: Kinect joint name (or index) of each of the J columns; default: the 25
+                Kinect joints in :data:`JOINT_NAMES` order. Joints not listed are invalid.
+                Learning needs ``HandRight`` (the end effector); planning also needs
+                ``SpineBase``, ``ShoulderRight`` and a foot or ankle.
+            units: ``"m"``, ``"cm"`` or ``"mm"``.
+            up: ``"y"`` (y up, as the Kinect) or ``"z"`` (z up, as most optical systems).
+            path: Where the data came from (labels error messages; an NTU-style name in it
+                gives the action).
+
+        Raises:
+            InvalidParameterError: Bad shapes, units, up axis, fps or joint names.
+        """
+        arr = np.asarray(xyz, dtype=np.float64)
+        if arr.ndim != 4 or arr.shape[-1] != 3:
+            raise InvalidParameterError(
+                f"xyz must have shape (frames, bodies, joints, 3), got {arr.shape}"
+            )
+        n_f, n_b, n_j = arr.shape[:3]
+        cols = list(range(N_JOINTS)) if joints is None else [joint_index(j) for j in joints]
+        if len(cols) != n_j:
+            raise InvalidParameterError(
+                f"xyz has {n_j} joint columns but {len(cols)} joint names were given"
+            )
+        if len(set(cols)) != len(cols):
+            raise InvalidParameterError(f"joints lists a joint twice: {list(joints or [])}")
+        ok = np.all(np.isfinite(arr), axis=-1)  # (F, B, J)
+        if valid is not None:
+            v = np.asarray(valid, dtype=bool)
+            if v.shape == (n_f, n_b):
+                v = np.broadcast_to(v[:, :, None], (n_f, n_b, n_j))
+            if v.shape != (n_f, n_b, n_j):
+                raise InvalidParameterError(
+                    f"valid must have shape {(n_f, n_b, n_j)} or {(n_f, n_b)}, got {v.shape}"
+                )
+            ok = ok & v
+        out = np.full((n_f, n_b, N_JOINTS, 3), np.nan)
+        out[:, :, cols] = to_camera_frame(arr, units=units, up=up)
+        good = np.zeros((n_f, n_b, N_JOINTS), dtype=bool)
+        good[:, :, cols] = ok
+        out[~good] = np.nan
+        present = good.any(axis=2)
+        tracking = np.where(good, 2, 0).astype(np.int8)
+        tracking[~present] = -1
+        p = None if path is None else Path(path)
+        return cls(
+            xyz=out,
+            tracking=tracking,
+            present=present,
+            body_ids=np.arange(n_b, dtype=np.int64),
+            fps=float(fps),
+            path=p,
+            name=None if p is None else NtuName.parse(str(p)),
+        )
 
     @property
     def n_frames(self) -> int:

@@ -21,8 +21,8 @@ import numpy as np
 
 from irl.actions import TWO_PERSON_ACTIONS, action_name
 from irl.errors import InvalidParameterError
-from irl.ntu import write_skeleton
 from irl.recording import N_JOINTS, NtuName, Recording
+from irl.synth_formats import write_synthetic
 
 __all__ = ["synth_recording", "synth_name", "write_synthetic_corpus", "ROLE_DEMONSTRATOR",
            "ROLE_PARTNER", "ROLE_SPURIOUS"]  # fmt: skip
@@ -514,8 +514,12 @@ def write_synthetic_corpus(
     *,
     n_demos: int = 50,
     rng: np.random.Generator,
+    format: str = "ntu",
 ) -> list[Path]:
     """Write ``n_demos`` synthetic recordings per action as NTU ``.skeleton`` files.
+
+    ``format="c3d"`` or ``"bvh"`` records the same demonstrations as C3D files or BVH pairs
+    instead (:func:`irl.synth_formats.write_synthetic`).
 
     Args:
         out_dir: Output directory (created if missing).
@@ -537,7 +541,7 @@ def write_synthetic_corpus(
             raise InvalidParameterError(f"radius of action {aid} must be in (0, 1] m, got {radius}")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    used = {p.stem for p in out.glob("*.skeleton")}
+    used = {p.stem.split("_")[0] for p in out.glob("*") if p.suffix in (".skeleton", ".c3d", ".bvh")}
     written: list[Path] = []
     for aid, radius in radii.items():
         for _ in range(n_demos):
@@ -549,5 +553,5 @@ def write_synthetic_corpus(
                 raise InvalidParameterError(f"ran out of unique file names for action {aid}")
             used.add(str(name))
             rec = synth_recording(radius, rng, action=aid, name=name)
-            written.append(write_skeleton(out / f"{name}.skeleton", rec))
+            written += write_synthetic(out, str(name), rec, format, rng)
     return written

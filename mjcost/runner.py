@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from irl.formats import DataFormat
 from irl.io import atomic_write_json, atomic_write_text, cache_dir
 from irl.learn import LearnConfig
 from irl.recording import NtuName, Recording
@@ -32,7 +33,14 @@ from mjcost.chomp import ChompConfig
 from mjcost.errors import InvalidParameterError
 from mjcost.tasks import Task
 
-__all__ = ["RecordingReport", "TaskReport", "task_recordings", "run_task", "learn_cache_dir"]
+__all__ = [
+    "RecordingReport",
+    "TaskReport",
+    "task_format",
+    "task_recordings",
+    "run_task",
+    "learn_cache_dir",
+]
 
 _CACHE_VERSION = 1
 
@@ -104,23 +112,44 @@ class TaskReport:
     seconds: float
 
 
+def task_format(task: Task) -> DataFormat:
+    """The task's ``[data]`` with its paths absolute and, for BVH, the pairs found."""
+    from irl.formats import collect_files, pair_files
+
+    data = task.data
+    pairs = tuple((str(task.path(a)), str(task.path(b))) for a, b in data.pairs)
+    if data.format == "bvh" and not pairs and task.task.data_dir is not None:
+        found, _ = pair_files(collect_files(task.path(task.task.data_dir), data), data)
+        pairs = tuple((str(a), str(b)) for a, b in found)
+    return dataclasses.replace(data, pairs=pairs)
+
+
 def task_recordings(task: Task) -> list[Path]:
-    """The recording files of a task, sorted: ``task.recordings`` or ``data_dir`` by action."""
+    """The recording files of a task, sorted: ``task.recordings`` or ``data_dir`` by action
+    (a BVH demonstration is named by its first file)."""
+    from irl.formats import collect_files
+
     t = task.task
     if t.recordings:
         return sorted(task.path(r) for r in t.recordings)
+    data = task_format(task)
     root = task.path(t.data_dir) if t.data_dir is not None else None
-    if root is None:
+    if data.format == "bvh":
+        candidates = sorted(Path(a) for a, _ in data.pairs)
+    elif root is None:
         raise InvalidParameterError(f"{task.source or 'task'}: no recordings and no data_dir")
+    else:
+        candidates = [f for f in collect_files(root, data) if f.suffix.lower() != ".bvh"]
     files = []
-    for f in sorted(root.rglob("*.skeleton")):
+    for f in candidates:
         name = NtuName.parse(f.name)
-        if name is not None and name.action in t.actions:
+        if not t.actions or (name is not None and name.action in t.actions):
             files.append(f)
     if not files:
         raise InvalidParameterError(
             f"{task.source or 'task'}: no recording of action(s) "
-            f"{', '.join(f'A{a:03d}' for a in t.actions)} under {root} (task.data_dir)"
+            f"{', '.join(f'A{a:03d}' for a in t.actions) or '(any)'} under {root} "
+            f"(task.data_dir, format {data.format})"
         )
     return files
 
@@ -142,8 +171,14 @@ def _learn_config(task: Task) -> LearnConfig:
 def _cache_key(files: list[Path], task: Task, config: LearnConfig) -> str:
     h = hashlib.sha256()
     h.update(f"v{_CACHE_VERSION}|{config!r}|{task.features.ee_joint}|{task.irl.seed}".encode())
+    data = task_format(task)
+    if data != DataFormat():
+        h.update(json.dumps(data.to_dict(), sort_keys=True).encode())
+    partners = {Path(a): Path(b) for a, b in data.pairs}
     for f in files:
         h.update(hashlib.sha256(f.read_bytes()).digest())
+        if f in partners:
+            h.update(hashlib.sha256(partners[f].read_bytes()).digest())
     return h.hexdigest()[:32]
 
 
@@ -158,10 +193,12 @@ def _learn(
     from irl.corpus import demonstrations
     from irl.demos import feature_trajectory
     from irl.learn import learn_radius
-    from irl.ntu import load_corpus
+    from irl.formats import load_recordings
     from irl.plots import save_task_figures
+    from irl.resample import resample_recording
 
-    loaded = load_corpus(files, progress=False)
+    data = task_format(task)
+    loaded = load_recordings(files, data, progress=False)
     recordings = loaded.recordings
     skipped = [{"file": str(s.file), "reason": s.reason} for s in loaded.skipped]
     config = _learn_config(task)
@@ -185,7 +222,8 @@ def _learn(
             return summary, recordings, skipped, True
         except (OSError, json.JSONDecodeError):
             pass  # a broken cache entry is recomputed
-    demos, bad = demonstrations(recordings, ee_joint=task.features.ee_joint)
+    at_rate = [resample_recording(r, data.feature_rate) for r in recordings]
+    demos, bad = demonstrations(at_rate, ee_joint=task.features.ee_joint)
     skipped += [{"file": str(s.file), "reason": s.reason} for s in bad]
     if not demos:
         raise InvalidParameterError(
@@ -275,12 +313,16 @@ def run_task(
     reports = []
     chomp = _chomp_config(task)
     arm = task.robot
+    data = task_format(task)
+    partners = {Path(a).resolve(): b for a, b in data.pairs}
     for path in files[:n_rec]:
         rec = by_path.get(path.resolve())
         if rec is None:
             continue  # it was skipped while parsing (listed in the report)
         scenario = Scenario(
             recording=str(path),
+            data=None if data == DataFormat() else {**data.to_dict(), "pairs": []},
+            partner=partners.get(path.resolve()),
             radii=((key, radius),),
             ee_joint=task.features.ee_joint,
             arm_path=None if arm.model == "builtin" else str(task.path(arm.model)),

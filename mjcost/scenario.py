@@ -31,14 +31,24 @@ PLACEMENTS = ("demonstrator", "facing")
 DEFAULT_BASE_HEIGHT_OFFSET = -0.333
 
 
-def load_recording(path: str | Path) -> Recording:
-    """Read a motion-capture recording by file type (NTU ``.skeleton`` files)."""
-    from irl.ntu import read_skeleton
+def load_recording(
+    path: str | Path,
+    data: Mapping[str, Any] | None = None,
+    partner: str | Path | None = None,
+) -> Recording:
+    """Read a motion-capture recording by file type (``.skeleton``, ``.c3d``, ``.bvh``).
+
+    Args:
+        path: The recording (a BVH demonstration: its first file).
+        data: :class:`irl.formats.DataFormat` fields (format, mapping, units, up axis).
+        partner: A BVH demonstration's second file (default: by the pair rule).
+    """
+    from irl.formats import DataFormat, read_recording
 
     p = Path(path)
     if not p.exists():
         raise InvalidParameterError(f"recording {p} does not exist")
-    return read_skeleton(p)
+    return read_recording(p, DataFormat(**(data or {})), partner=partner)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -64,6 +74,9 @@ class Scenario:
             ``base_height`` pedestal).
         human_xy: (2,) [m] where h stands with ``placement="facing"``.
         base_height: [m] pedestal height with ``placement="facing"``.
+        data: Recording format and mapping (:class:`irl.formats.DataFormat` fields) for C3D
+            and BVH recordings; None: by extension, the presets.
+        partner: A BVH demonstration's second file (None: by the pair rule).
     """
 
     recording: str
@@ -80,6 +93,8 @@ class Scenario:
     placement: str = "demonstrator"
     human_xy: tuple[float, float] = (1.2, 0.0)
     base_height: float = 0.8
+    data: dict[str, Any] | None = None
+    partner: str | None = None
 
     def __post_init__(self) -> None:
         radii = self.radii
@@ -175,7 +190,11 @@ class Scenario:
         """Read the recording (unless given), assign roles, place it, build the scene."""
         from irl.demos import two_person_demo
 
-        rec = load_recording(self.recording) if recording is None else recording
+        rec = (
+            load_recording(self.recording, self.data, self.partner)
+            if recording is None
+            else recording
+        )
         demo = two_person_demo(rec, ee_joint=self.ee_joint, robot=self.robot_body)
         human = demo.human_body if self.human_body is None else int(self.human_body)
         robot = demo.robot_body

@@ -11,6 +11,18 @@ dataclasses below, and ``mjcost run --show-defaults`` prints them::
     data_dir = "data"             # where the .skeleton files are (searched recursively)
     recordings = []               # or: explicit recording files (used for learning and planning)
 
+    [data]
+    format = "auto"               # ntu, c3d or bvh; auto: by file extension
+    preset = "auto"               # plug-in-gait (C3D) or mixamo (BVH); auto: the format's
+    end_effector = "RFIN"         # marker/joint that is both people's end effector (HandRight)
+    joints = {}                   # per Kinect joint: markers (mean) / BVH joint candidates
+    units = "auto"                # m, cm, mm; auto: C3D POINT:UNITS, BVH cm
+    up = "auto"                   # y or z; auto: C3D z, BVH y
+    subjects = []                 # C3D subjects (label prefixes) to use; default all
+    pair_rule = "{demo}_{person}.bvh"  # BVH: the two files of one demonstration
+    pairs = []                    # BVH: or explicit [["a.bvh", "b.bvh"], ...]
+    feature_rate = 30.0           # IRL features at this rate [Hz]; faster data is decimated
+
     [features]
     z = 0.05                      # discretization of phi0, phi1 [m]
     ee_joint = "HandRight"        # end-effector joint of both people
@@ -65,6 +77,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from irl.errors import IrlError
+from irl.formats import FORMATS, DataFormat
 from mjcost.errors import TaskFileError
 
 if sys.version_info >= (3, 11):
@@ -173,6 +187,7 @@ class RenderSection:
 
 _SECTIONS: dict[str, type] = {
     "task": TaskSection,
+    "data": DataFormat,
     "features": FeaturesSection,
     "irl": IrlSection,
     "costmap": CostmapSection,
@@ -198,11 +213,13 @@ class Task:
     ``Task(task=TaskSection(name="handover", actions=(56,), data_dir="data"))``.
 
     Attributes:
-        task, features, irl, costmap, robot, human, planner, render: The sections.
+        task, data, features, irl, costmap, robot, human, planner, render: The sections
+            (``data`` is :class:`irl.formats.DataFormat`: the recording format and mapping).
         source: The task file (relative paths resolve against its folder), if any.
     """
 
     task: TaskSection = TaskSection()
+    data: DataFormat = DataFormat()
     features: FeaturesSection = FeaturesSection()
     irl: IrlSection = IrlSection()
     costmap: CostmapSection = CostmapSection()
@@ -401,7 +418,10 @@ def _build_section(klass: type, name: str, raw: Mapping[str, Any], where: str) -
             raise TaskFileError(
                 f"{where}: {name}.{key} must be {_type_name(hints[key])}, got {value!r}"
             ) from None
-    return klass(**kw)
+    try:
+        return klass(**kw)
+    except IrlError as exc:
+        raise TaskFileError(f"{where}: [{name}] {exc}") from None
 
 
 def _validate(task: Task, where: str) -> None:
@@ -418,11 +438,17 @@ def _validate(task: Task, where: str) -> None:
     for a in t.actions:
         if not 1 <= a <= 120:
             raise TaskFileError(f"{where}: task.actions has {a}; NTU action ids are 1..120")
-    if not t.recordings and not t.actions:
+    own_data = task.data.format in FORMATS[1:] and (t.data_dir is not None or task.data.pairs)
+    if not t.recordings and not t.actions and not own_data:
         raise TaskFileError(
             f"{where}: the task needs demonstrations: task.actions with task.data_dir, or "
-            "task.recordings"
+            "task.recordings (or, with [data] format = \"c3d\" or \"bvh\", task.data_dir "
+            "alone: every recording in it, or data.pairs)"
         )
+    for pair in task.data.pairs:
+        for f in pair:
+            if not task.path(f).is_file():
+                raise TaskFileError(f"{where}: data.pairs lists {task.path(f)}, which does not exist")
     if t.actions and not t.recordings and t.data_dir is None:
         raise TaskFileError(f"{where}: task.actions needs task.data_dir (where the files are)")
     if t.data_dir is not None and not task.path(t.data_dir).is_dir():

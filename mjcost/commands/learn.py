@@ -1,9 +1,11 @@
-"""``mjcost learn DATA_DIR``: learn one costmap radius per task from NTU recordings."""
+"""``mjcost learn DATA_DIR``: learn one costmap radius per task from NTU, C3D or BVH recordings."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
+
+from mjcost.commands._formats import add_format_arguments, format_from_args
 
 __all__ = ["register", "run"]
 
@@ -24,7 +26,12 @@ def register(sub: argparse._SubParsersAction) -> None:
             "paper's figures per task."
         ),
     )
-    p.add_argument("data_dir", type=Path, metavar="DATA_DIR", help="directory of .skeleton files")
+    p.add_argument(
+        "data_dir",
+        type=Path,
+        metavar="DATA_DIR",
+        help="directory of recordings (.skeleton, .c3d, or .bvh pairs)",
+    )
     p.add_argument(
         "--action",
         type=str,
@@ -53,6 +60,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-cache", action="store_true", help="do not read or write the parse cache")
     p.add_argument("--seed", type=int, default=0, help="bootstrap seed")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_format_arguments(p)
     p.set_defaults(run=run)
 
 
@@ -82,6 +90,7 @@ def run(args: argparse.Namespace) -> int:
         strict=args.strict,
         cache_dir=False if args.no_cache else None,
         progress=not args.quiet,
+        data_format=format_from_args(args),
     )
     write_radii(args.out, result)
     from irl.actions import action_name

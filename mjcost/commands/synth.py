@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import argparse
 
+from irl.formats import FORMATS
+
 __all__ = ["register", "run", "parse_action_radius"]
 
 
@@ -70,6 +72,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--demos", type=int, default=50, help="files per action (default: 50)")
     parser.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
+    parser.add_argument(
+        "--format",
+        choices=FORMATS,
+        default=FORMATS[0],
+        help="ntu: .skeleton files; c3d: Plug-in Gait markers at 120 Hz, mm, z up; bvh: a "
+        "pair of files NAME_p1.bvh / NAME_p2.bvh per demonstration, 120 Hz, cm, y up "
+        "(default: ntu)",
+    )
     parser.set_defaults(run=run)
 
 
@@ -91,10 +101,14 @@ def run(args: argparse.Namespace) -> int:
             )
         radii[aid] = radius
     paths = write_synthetic_corpus(
-        args.out_dir, radii, n_demos=args.demos, rng=np.random.default_rng(args.seed)
+        args.out_dir,
+        radii,
+        n_demos=args.demos,
+        rng=np.random.default_rng(args.seed),
+        format=args.format,
     )
     for aid, radius in radii.items():
-        n = sum(1 for p in paths if p.stem.endswith(f"A{aid:03d}"))
+        n = sum(1 for p in paths if p.stem.split("_")[0].endswith(f"A{aid:03d}"))
         print(f"A{aid:03d} ({action_name(aid)}): {n} files, kept distance {radius:.3f} m")
     size = sum(p.stat().st_size for p in paths) / 1e6
     print(f"wrote {len(paths)} files ({size:.1f} MB) to {args.out_dir}")

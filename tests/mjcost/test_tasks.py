@@ -110,6 +110,7 @@ def test_toml_round_trip_and_defaults(task_dir) -> None:
     assert defaults["planner"]["waypoints"] == 64 and defaults["features"]["z"] == 0.05
     assert set(defaults) == {
         "task",
+        "data",
         "features",
         "irl",
         "costmap",
