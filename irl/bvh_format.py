@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import logging
 import os
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -68,7 +69,9 @@ def read_bvh(path: str | os.PathLike[str]) -> tuple[dict[str, np.ndarray], float
     Raises:
         SkeletonFormatError: Not a BVH file, truncated motion, or no frames.
     """
-    import bvhio
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PendingDeprecationWarning)  # bvhio's "import glm"
+        import bvhio
 
     p = Path(path)
     text = p.read_text(encoding="utf-8", errors="replace")
@@ -104,7 +107,10 @@ def read_bvh(path: str | os.PathLike[str]) -> tuple[dict[str, np.ndarray], float
             glob = np.einsum("fij,fjk->fik", r_par, rot)
         out[_strip(joint.Name)] = pos
         stack.extend((c, pos, glob) for c in reversed(joint.Children))
-    return out, 1.0 / frame_time
+    rate = 1.0 / frame_time
+    if abs(rate - round(rate)) < 1e-4 * rate:  # Frame Time is written rounded (0.0083333)
+        rate = float(round(rate))
+    return out, rate
 
 
 def _declared_frames(path: Path, text: str) -> int | None:

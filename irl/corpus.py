@@ -19,9 +19,9 @@ import numpy as np
 from irl.actions import TWO_PERSON_ACTIONS, action_name, is_two_person
 from irl.demos import TwoPersonDemo, feature_trajectory, two_person_demo
 from irl.errors import InvalidParameterError, IrlError
+from irl.formats import DataFormat, load_recordings
 from irl.io import atomic_write_json
 from irl.learn import LearnConfig, TaskRadius, learn_radius
-from irl.formats import DataFormat, load_recordings
 from irl.ntu import SkippedFile
 from irl.recording import Recording
 

@@ -446,4 +446,3 @@ def load_recordings(
     if rate is not None:
         recordings = [resample_recording(r, rate) for r in recordings]
     return CorpusResult(recordings=recordings, skipped=skipped)
-

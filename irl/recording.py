@@ -77,9 +77,7 @@ def to_camera_frame(xyz: npt.ArrayLike, *, units: str, up: str) -> np.ndarray:
         InvalidParameterError: Unknown units or up axis (the message lists the valid ones).
     """
     if units not in UNITS:
-        raise InvalidParameterError(
-            f"unknown units {units!r}; valid choices: {', '.join(UNITS)}"
-        )
+        raise InvalidParameterError(f"unknown units {units!r}; valid choices: {', '.join(UNITS)}")
     if up not in UP_AXES:
         raise InvalidParameterError(f"unknown up axis {up!r}; valid choices: {', '.join(UP_AXES)}")
     p = np.asarray(xyz, dtype=np.float64) * UNITS[units]

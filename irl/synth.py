@@ -541,7 +541,9 @@ def write_synthetic_corpus(
             raise InvalidParameterError(f"radius of action {aid} must be in (0, 1] m, got {radius}")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    used = {p.stem.split("_")[0] for p in out.glob("*") if p.suffix in (".skeleton", ".c3d", ".bvh")}
+    used = {
+        p.stem.split("_")[0] for p in out.glob("*") if p.suffix in (".skeleton", ".c3d", ".bvh")
+    }
     written: list[Path] = []
     for aid, radius in radii.items():
         for _ in range(n_demos):

@@ -268,7 +268,9 @@ def _fit_skeleton(joints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         elif len(kids) == 1:
             c = kids[0]
             a = np.einsum("fij,j->fi", par, offsets[c])
-            glob[:, j] = np.einsum("fij,fjk->fik", _swing(a, joints[:, kin[c]] - joints[:, kin[j]]), par)
+            glob[:, j] = np.einsum(
+                "fij,fjk->fik", _swing(a, joints[:, kin[c]] - joints[:, kin[j]]), par
+            )
         else:
             glob[:, j] = par
     local = glob.copy()

@@ -192,8 +192,8 @@ def _learn(
     recordings, skipped files and whether the cache was used."""
     from irl.corpus import demonstrations
     from irl.demos import feature_trajectory
-    from irl.learn import learn_radius
     from irl.formats import load_recordings
+    from irl.learn import learn_radius
     from irl.plots import save_task_figures
     from irl.resample import resample_recording
 

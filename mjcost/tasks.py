@@ -442,13 +442,15 @@ def _validate(task: Task, where: str) -> None:
     if not t.recordings and not t.actions and not own_data:
         raise TaskFileError(
             f"{where}: the task needs demonstrations: task.actions with task.data_dir, or "
-            "task.recordings (or, with [data] format = \"c3d\" or \"bvh\", task.data_dir "
+            'task.recordings (or, with [data] format = "c3d" or "bvh", task.data_dir '
             "alone: every recording in it, or data.pairs)"
         )
     for pair in task.data.pairs:
         for f in pair:
             if not task.path(f).is_file():
-                raise TaskFileError(f"{where}: data.pairs lists {task.path(f)}, which does not exist")
+                raise TaskFileError(
+                    f"{where}: data.pairs lists {task.path(f)}, which does not exist"
+                )
     if t.actions and not t.recordings and t.data_dir is None:
         raise TaskFileError(f"{where}: task.actions needs task.data_dir (where the files are)")
     if t.data_dir is not None and not task.path(t.data_dir).is_dir():

@@ -9,7 +9,7 @@ __all__ = ["add_format_arguments", "format_from_args"]
 
 def add_format_arguments(p: argparse.ArgumentParser) -> None:
     """Add --format and the marker/joint mapping options (defaults: :class:`DataFormat`)."""
-    from irl.formats import AUTO, BVH_PRESETS, C3D_PRESETS, DataFormat, FORMATS
+    from irl.formats import AUTO, BVH_PRESETS, C3D_PRESETS, FORMATS, DataFormat
     from irl.recording import UNITS, UP_AXES
 
     d = DataFormat()

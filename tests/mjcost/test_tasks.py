@@ -33,12 +33,40 @@ def test_every_example_task_file_validates(task_dir, name) -> None:
     assert task.path(task.task.data_dir) == task_dir / "data"
 
 
+@pytest.mark.parametrize(
+    ("name", "fmt", "data_dir"),
+    [("hand_over_c3d.toml", "c3d", "data_c3d"), ("hand_over_bvh.toml", "bvh", "data_bvh")],
+)
+def test_format_example_task_files_validate(tmp_path, name, fmt, data_dir) -> None:
+    (tmp_path / data_dir).mkdir()
+    shutil.copy(EXAMPLES / name, tmp_path / name)
+    task = load_task(tmp_path / name)
+    assert task.data.format == fmt and task.data.feature_rate == 30.0
+    assert task.path(task.task.data_dir) == tmp_path / data_dir
+
+
 def test_examples_are_all_tested() -> None:
     assert {p.name for p in EXAMPLES.glob("*.toml")} == {
         "wield_knife.toml",
         "cheers_and_drink.toml",
         "handshake.toml",
+        "hand_over_c3d.toml",
+        "hand_over_bvh.toml",
     }
+
+
+def test_data_section_errors_name_the_file_and_list_choices(task_dir) -> None:
+    base = '[task]\nname = "x"\ndata_dir = "data"\n'
+    with pytest.raises(TaskFileError, match=r"t.toml: \[data\] unknown format 'fbx'.*c3d, bvh"):
+        load_task(_write(task_dir, base + '[data]\nformat = "fbx"\n'))
+    with pytest.raises(TaskFileError, match="unknown up axis 'x'.*y, z"):
+        load_task(_write(task_dir, base + '[data]\nformat = "c3d"\nup = "x"\n'))
+    with pytest.raises(TaskFileError, match="needs demonstrations"):
+        load_task(_write(task_dir, base))  # NTU data needs actions
+    task = load_task(_write(task_dir, base + '[data]\nformat = "c3d"\n'))
+    assert task.data.format == "c3d" and not task.task.actions  # every file in data_dir
+    again = Task.from_dict(__import__("tomllib").loads(task.to_toml()), source=task.source)
+    assert again == task
 
 
 @pytest.mark.parametrize(
