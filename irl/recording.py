@@ -286,13 +286,15 @@ class Recording:
         """(F,) [s] frame time stamps."""
         return np.arange(self.n_frames) / self.fps
 
+    def valid_joints(self, *, min_tracking: int = 1) -> np.ndarray:
+        """(F, B, 25) bool: joint present, finite, not all-zero and tracked at least this well."""
+        return (
+            self.present[:, :, None]
+            & np.all(np.isfinite(self.xyz), axis=-1)
+            & np.any(self.xyz != 0.0, axis=-1)
+            & (self.tracking >= min_tracking)
+        )
+
     def valid_joint(self, joint: int, *, min_tracking: int = 1) -> np.ndarray:
         """(F, B) bool: the joint is present, finite, not all-zero and tracked at least this well."""
-        p = self.xyz[:, :, joint, :]
-        nonzero = np.any(p != 0.0, axis=-1)
-        return (
-            self.present
-            & np.all(np.isfinite(p), axis=-1)
-            & nonzero
-            & (self.tracking[:, :, joint] >= min_tracking)
-        )
+        return self.valid_joints(min_tracking=min_tracking)[:, :, joint]

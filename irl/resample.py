@@ -43,12 +43,7 @@ def resample_recording(recording: Recording, rate: float) -> Recording:
     duration = (n_src - 1) / fps
     n_out = int(np.floor(duration * rate + 1e-3)) + 1  # 1e-3: rates written rounded
     t_out = np.arange(n_out) / rate  # (K,) [s]
-    valid = (
-        rec.present[:, :, None]
-        & np.all(np.isfinite(rec.xyz), axis=-1)
-        & np.any(rec.xyz != 0.0, axis=-1)
-        & (rec.tracking >= 1)
-    )  # (F, B, 25)
+    valid = rec.valid_joints()  # (F, B, 25)
     nearest = np.clip(np.rint(t_out * fps).astype(np.int64), 0, n_src - 1)  # (K,)
     half = 0.5 / rate
     reach = int(np.ceil(half * fps)) + 1

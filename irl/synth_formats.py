@@ -78,16 +78,6 @@ def _pig() -> dict[str, tuple[int, tuple[float, float, float]]]:
 PIG_MARKERS = _pig()
 
 
-def _valid(rec: Recording) -> np.ndarray:
-    xyz = rec.xyz
-    return (
-        rec.present[:, :, None]
-        & np.all(np.isfinite(xyz), axis=-1)
-        & np.any(xyz != 0.0, axis=-1)
-        & (rec.tracking >= 1)
-    )
-
-
 def upsample_joints(rec: Recording, rate: float) -> tuple[np.ndarray, np.ndarray]:
     """The generator's joints at ``rate`` [Hz]: linear between adjacent valid samples.
 
@@ -97,7 +87,7 @@ def upsample_joints(rec: Recording, rate: float) -> tuple[np.ndarray, np.ndarray
     """
     if not rate >= rec.fps:
         raise InvalidParameterError(f"rate must be >= the recording's {rec.fps} Hz, got {rate}")
-    valid = _valid(rec)
+    valid = rec.valid_joints()
     n_src = rec.n_frames
     n_out = int(np.floor((n_src - 1) / rec.fps * rate + 1e-9)) + 1
     s = np.arange(n_out) * rec.fps / rate  # source frame coordinate

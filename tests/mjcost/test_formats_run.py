@@ -61,3 +61,25 @@ def test_synth_then_learn_without_a_task_file(tmp_path, cache, fmt, capsys) -> N
     assert code == 2
     err = capsys.readouterr().err
     assert "NOSE" in err and ("RFIN" in err if fmt == "c3d" else "RightHandMiddle1" in err)
+
+
+def test_a_240_hz_recording_goes_onto_the_planner_grid_without_invented_samples() -> None:
+    from irl.demos import two_person_demo
+    from irl.recording import Recording
+    from irl.synth import synth_recording
+    from irl.synth_formats import upsample_joints
+    from mjcost.replay import HumanReplay, Placement, Sample
+
+    src = synth_recording(0.3, np.random.default_rng(4), p_untracked=0, p_dropped=0, p_spurious=0)
+    xyz, ok = upsample_joints(src, 240.0)
+    gap = slice(100, 160)  # 0.25 s without h's right hand
+    demo = two_person_demo(src)
+    ok[gap, demo.human_body, 11] = False
+    rec = Recording.from_arrays(xyz, 240.0, valid=ok)
+    placement = Placement.default(rec, demo.human_body, demo.robot_body)
+    replay = HumanReplay(rec, demo.human_body, demo.robot_body, placement)
+    times = replay.time_grid(64)
+    track = replay.track(demo.human_body, "HandRight", times)
+    inside = (times > 99 / 240) & (times < 160 / 240)  # between the valid neighbours
+    assert inside.any() and np.all(track.status[inside] == Sample.GAP)
+    assert np.all(track.status[~inside & (times > 0)] == Sample.OBSERVED)
