@@ -14,7 +14,7 @@ dataclasses below, and ``mjcost run --show-defaults`` prints them::
     [data]
     format = "auto"               # ntu, c3d or bvh; auto: by file extension
     preset = "auto"               # plug-in-gait (C3D) or mixamo (BVH); auto: the format's
-    end_effector = "RFIN"         # marker/joint that is both people's end effector (HandRight)
+    end_effector = "RFIN"         # end-effector marker/joint of both people (default: the preset's)
     joints = {}                   # per Kinect joint: markers (mean) / BVH joint candidates
     units = "auto"                # m, cm, mm; auto: C3D POINT:UNITS, BVH cm
     up = "auto"                   # y or z; auto: C3D z, BVH y

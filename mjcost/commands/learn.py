@@ -17,9 +17,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     d = LearnConfig()
     p = sub.add_parser(
         "learn",
-        help="learn per-task costmap radii from two-person NTU RGB+D recordings",
+        help="learn per-task costmap radii from two-person recordings (NTU, C3D, BVH)",
         description=(
-            "Parse the .skeleton files under DATA_DIR (in parallel, cached), turn each "
+            "Parse the recordings under DATA_DIR (NTU .skeleton files in parallel, cached; C3D "
+            "files; BVH pairs), turn each "
             "recording into a demonstration (demonstrator r, partner h, right hands), learn a "
             "reward per task with maximum-entropy IRL and extract its costmap radius with a "
             "bootstrap interval. Writes radii.json (atomically) and, with --plots, the "
