@@ -1,9 +1,11 @@
-"""``mjcost learn DATA_DIR``: learn one costmap radius per task from NTU recordings."""
+"""``mjcost learn DATA_DIR``: learn one costmap radius per task from NTU, C3D or BVH recordings."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
+
+from mjcost.commands._formats import add_format_arguments, format_from_args
 
 __all__ = ["register", "run"]
 
@@ -15,16 +17,22 @@ def register(sub: argparse._SubParsersAction) -> None:
     d = LearnConfig()
     p = sub.add_parser(
         "learn",
-        help="learn per-task costmap radii from two-person NTU RGB+D recordings",
+        help="learn per-task costmap radii from two-person recordings (NTU, C3D, BVH)",
         description=(
-            "Parse the .skeleton files under DATA_DIR (in parallel, cached), turn each "
+            "Parse the recordings under DATA_DIR (NTU .skeleton files in parallel, cached; C3D "
+            "files; BVH pairs), turn each "
             "recording into a demonstration (demonstrator r, partner h, right hands), learn a "
             "reward per task with maximum-entropy IRL and extract its costmap radius with a "
             "bootstrap interval. Writes radii.json (atomically) and, with --plots, the "
             "paper's figures per task."
         ),
     )
-    p.add_argument("data_dir", type=Path, metavar="DATA_DIR", help="directory of .skeleton files")
+    p.add_argument(
+        "data_dir",
+        type=Path,
+        metavar="DATA_DIR",
+        help="directory of recordings (.skeleton, .c3d, or .bvh pairs)",
+    )
     p.add_argument(
         "--action",
         type=str,
@@ -65,6 +73,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-cache", action="store_true", help="do not read or write the parse cache")
     p.add_argument("--seed", type=int, default=0, help="bootstrap seed")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_format_arguments(p)
     p.set_defaults(run=run)
 
 
@@ -96,6 +105,7 @@ def run(args: argparse.Namespace) -> int:
         strict=args.strict,
         cache_dir=False if args.no_cache else None,
         progress=not args.quiet,
+        data_format=format_from_args(args),
     )
     write_radii(args.out, result)
     from irl.actions import action_name

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import argparse
 
+from irl.formats import FORMATS
+
 __all__ = ["register", "run", "parse_action_radius"]
 
 
@@ -113,6 +115,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help=f"camera pitch range [deg] (default {d.tilt_deg[0]:g} {d.tilt_deg[1]:g}; --messy: "
         f"{m.tilt_deg[0]:g} {m.tilt_deg[1]:g})",
     )
+    parser.add_argument(
+        "--format",
+        choices=FORMATS,
+        default=FORMATS[0],
+        help="ntu: .skeleton files; c3d: Plug-in Gait markers at 120 Hz, mm, z up; bvh: a "
+        "pair of files NAME_p1.bvh / NAME_p2.bvh per demonstration, 120 Hz, cm, y up "
+        "(default: ntu)",
+    )
     parser.set_defaults(run=run)
 
 
@@ -152,10 +162,15 @@ def run(args: argparse.Namespace) -> int:
         radii[aid] = radius
     opts = synth_options(args)
     paths = write_synthetic_corpus(
-        args.out_dir, radii, n_demos=args.demos, rng=np.random.default_rng(args.seed), options=opts
+        args.out_dir,
+        radii,
+        n_demos=args.demos,
+        rng=np.random.default_rng(args.seed),
+        options=opts,
+        format=args.format,
     )
     for aid, radius in radii.items():
-        n = sum(1 for p in paths if p.stem.endswith(f"A{aid:03d}"))
+        n = sum(1 for p in paths if p.stem.split("_")[0].endswith(f"A{aid:03d}"))
         print(f"A{aid:03d} ({action_name(aid)}): {n} files, kept distance {radius:.3f} m")
     if opts != SynthOptions():
         print(f"with {opts}")
