@@ -9,9 +9,11 @@ not make a demonstration, are skipped and reported (or, with ``strict``, raise).
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import os
 from collections.abc import Iterable, Sequence
+from concurrent.futures import Executor
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +21,7 @@ import numpy as np
 from irl.actions import TWO_PERSON_ACTIONS, action_name, is_two_person
 from irl.demos import TwoPersonDemo, feature_trajectory, two_person_demo
 from irl.errors import InvalidParameterError, IrlError
+from irl.executors import fan_out, open_executor, task_seed
 from irl.io import atomic_write_json
 from irl.learn import LearnConfig, TaskRadius, learn_radius
 from irl.ntu import SkippedFile, load_corpus
@@ -90,6 +93,7 @@ def learn_corpus(
     strict: bool = False,
     cache_dir: str | os.PathLike[str] | None | bool = None,
     progress: bool = True,
+    executor: Executor | None = None,
 ) -> LearnedCorpus:
     """Learn one radius per task from a directory (or list) of NTU recordings.
 
@@ -97,12 +101,16 @@ def learn_corpus(
         data: Directory searched recursively for ``*.skeleton``, or files.
         actions: NTU action ids to learn; default every two-person action found.
         config: Learning parameters (default :class:`LearnConfig`).
-        rng: Source of the bootstrap resampling (tasks use it in sorted order).
+        rng: Source of the bootstrap resampling: one seed is drawn from it and each task's
+            stream derived from that seed and its action id (:func:`irl.executors.task_seed`),
+            so the result does not depend on the executor or the order tasks finish.
         ee_joint: End-effector joint.
-        jobs: Parser processes.
+        jobs: Worker processes for parsing and learning (ignored when ``executor`` is given).
         strict: Fail on the first bad file or recording instead of skipping it.
         cache_dir: Parsed-recording cache (None: default, False: off).
         progress: Show progress bars.
+        executor: Where files are parsed and tasks learned (:mod:`irl.executors`); default:
+            one made from ``jobs``.
 
     Raises:
         InvalidParameterError: No recording of the requested actions was found.
@@ -113,8 +121,38 @@ def learn_corpus(
         for a in wanted:
             if not 1 <= a <= 120:
                 raise InvalidParameterError(f"NTU action ids run from 1 to 120, got {a}")
+    with contextlib.ExitStack() as stack:
+        if executor is None:
+            executor = stack.enter_context(open_executor(jobs=jobs))
+        return _learn_corpus(
+            data, wanted, config, rng, ee_joint, strict, cache_dir, progress, executor
+        )
+
+
+def _learn_task(job: tuple[list[np.ndarray], LearnConfig, np.random.SeedSequence]) -> TaskRadius:
+    """Learn one task (the worker function of :func:`learn_corpus`)."""
+    feats, config, seed = job
+    return learn_radius(feats, config, np.random.default_rng(seed))
+
+
+def _learn_corpus(
+    data: str | os.PathLike[str] | Iterable[str | os.PathLike[str]],
+    wanted: list[int] | None,
+    config: LearnConfig,
+    rng: np.random.Generator,
+    ee_joint: str | int,
+    strict: bool,
+    cache_dir: str | os.PathLike[str] | None | bool,
+    progress: bool,
+    executor: Executor,
+) -> LearnedCorpus:
     loaded = load_corpus(
-        data, actions=wanted, strict=strict, jobs=jobs, cache_dir=cache_dir, progress=progress
+        data,
+        actions=wanted,
+        strict=strict,
+        cache_dir=cache_dir,
+        progress=progress,
+        executor=executor,
     )
     by_action: dict[int, list[Recording]] = {}
     skipped = list(loaded.skipped)
@@ -136,8 +174,10 @@ def learn_corpus(
             else ", ".join(task_key(a) for a in wanted)
         )
         raise InvalidParameterError(f"no usable recording of {what} found in {data}")
-    tasks: dict[str, TaskRadius] = {}
-    demos_by_task: dict[str, list[TwoPersonDemo]] = {}
+    root = int(rng.integers(0, 2**63))
+    keys: list[str] = []
+    jobs_: list[tuple[list[np.ndarray], LearnConfig, np.random.SeedSequence]] = []
+    demos_of: dict[str, list[TwoPersonDemo]] = {}
     for action in sorted(by_action):
         key = task_key(action)
         demos, bad = demonstrations(by_action[action], ee_joint=ee_joint, strict=strict)
@@ -145,14 +185,22 @@ def learn_corpus(
         if not demos:
             continue
         feats = [feature_trajectory(d.r_hand, d.h_hand, d.goal) for d in demos]
-        try:
-            tasks[key] = learn_radius(feats, config, rng)
-        except IrlError as exc:
-            if strict:
-                raise
-            skipped.append(SkippedFile(Path(key), f"task {key} not learned: {exc}"))
+        keys.append(key)
+        demos_of[key] = demos
+        jobs_.append((feats, config, task_seed(root, action)))
+    tasks: dict[str, TaskRadius] = {}
+    demos_by_task: dict[str, list[TwoPersonDemo]] = {}
+    for key, outcome in zip(keys, fan_out(executor, _learn_task, jobs_), strict=True):
+        if not outcome.ok or outcome.value is None:
+            if strict and outcome.exception is not None:
+                raise outcome.exception
+            reason = outcome.error
+            if isinstance(outcome.exception, IrlError):
+                reason = str(outcome.exception)
+            skipped.append(SkippedFile(Path(key), f"task {key} not learned: {reason}"))
             continue
-        demos_by_task[key] = demos
+        tasks[key] = outcome.value
+        demos_by_task[key] = demos_of[key]
     return LearnedCorpus(tasks=tasks, demos=demos_by_task, skipped=skipped, config=config)
 
 

@@ -14,6 +14,7 @@ __all__ = [
     "DemonstrationError",
     "SkeletonFormatError",
     "NoBoundaryError",
+    "MissingDependencyError",
 ]
 
 
@@ -54,3 +55,7 @@ class NoBoundaryError(IrlError):
     Raised instead of returning a meaningless radius. The message gives the largest gradient
     found so the caller can choose a lower threshold.
     """
+
+
+class MissingDependencyError(IrlError, ImportError):
+    """An optional dependency a feature needs is not installed; the message says how to install it."""

@@ -31,19 +31,22 @@ around 2**56). Bodies are indexed by bodyID in order of first appearance.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import functools
 import hashlib
 import logging
 import os
 import re
 from collections.abc import Iterable
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from irl.errors import InvalidParameterError, SkeletonFormatError
+from irl.executors import fan_out, open_executor
 from irl.io import atomic_path, atomic_write_text
 from irl.io import cache_dir as _cache_root
 from irl.recording import N_JOINTS, NtuName, Recording
@@ -855,6 +858,7 @@ def load_corpus(
     jobs: int = 1,
     cache_dir: str | os.PathLike[str] | None | bool = None,
     progress: bool = True,
+    executor: Executor | None = None,
 ) -> CorpusResult:
     """Parse many ``.skeleton`` files, in parallel, skipping (or raising on) bad ones.
 
@@ -868,10 +872,12 @@ def load_corpus(
         actions: Keep only files whose NTU name ``SsssCcccPpppRrrrAaaa`` has one of these
             action ids (files without an NTU name are then left out). ``None`` keeps all.
         strict: Raise the first file's error (in file order) instead of skipping it.
-        jobs: Worker processes; 1 parses in this process.
+        jobs: Worker processes; 1 parses in this process (ignored when ``executor`` is given).
         cache_dir: Cache directory; ``None`` uses :func:`default_cache_dir`, ``False``
             disables the cache.
         progress: Show a tqdm progress bar.
+        executor: Where the files are parsed (:mod:`irl.executors`); default: one made from
+            ``jobs``. Workers read the files by path, so they must see the same storage.
 
     Returns:
         The loaded recordings and the skipped files with the reason.
@@ -900,32 +906,28 @@ def load_corpus(
     if cache is not None:
         cache.mkdir(parents=True, exist_ok=True)
 
-    results: list[tuple[str, Any] | None] = [None] * len(files)
     bar = tqdm(total=len(files), desc="NTU skeletons", unit="file", disable=not progress)
-
-    def first_error_raise(i: int, res: tuple[str, Any]) -> None:
-        line, expected = res[1]
-        raise SkeletonFormatError(files[i], line, expected)
-
     try:
-        if jobs == 1 or len(files) <= 1:
-            for i, f in enumerate(files):
-                results[i] = _load_one(f, cache)
-                bar.update()
-                if strict and results[i][0] == "error":
-                    first_error_raise(i, results[i])
-        else:
-            with ProcessPoolExecutor(max_workers=min(jobs, len(files))) as pool:
-                futures = {pool.submit(_load_one, f, cache): i for i, f in enumerate(files)}
-                for fut in as_completed(futures):
-                    results[futures[fut]] = fut.result()
-                    bar.update()
-            if strict:
-                for i, res in enumerate(results):
-                    if res is not None and res[0] == "error":
-                        first_error_raise(i, res)
+        with contextlib.ExitStack() as stack:
+            if executor is None:
+                executor = stack.enter_context(open_executor(jobs=min(jobs, max(len(files), 1))))
+            outcomes = fan_out(
+                executor,
+                functools.partial(_load_one, cache_dir=cache),
+                files,
+                on_done=lambda i, o: bar.update(),
+            )
     finally:
         bar.close()
+    results: list[tuple[str, Any]] = [
+        o.value if o.ok and o.value is not None else ("error", (None, f"not loaded: {o.error}"))
+        for o in outcomes
+    ]
+    if strict:
+        for i, res in enumerate(results):
+            if res[0] == "error":
+                line, expected = res[1]
+                raise SkeletonFormatError(files[i], line, expected)
 
     recordings: list[Recording] = []
     skipped: list[SkippedFile] = []

@@ -5,7 +5,12 @@
     OUT/report.md, OUT/report.json     the summary a person reads, and the same as data
     OUT/learn/                         the learned reward figures (paper Figs. 3-4)
     OUT/plans/<recording>/             scenario.json, trajectory.npz, metrics.json,
-                                       validation.json and plots, video.mp4, contact sheet
+                                       validation.json and plots, video.mp4, contact sheet,
+                                       done.json (written last: the recording is complete)
+    OUT/summary.png                    clearance and plan-time distributions
+
+Each recording is its own job (:mod:`mjcost.batch`) on the executor of ``[run]`` / ``--jobs`` /
+``--dask`` (:mod:`irl.executors`); a rerun skips the recordings that are complete.
 
 A learned radius is cached by the content of the recordings and the learning parameters, so
 running a task again with the same inputs skips learning.
@@ -20,6 +25,7 @@ import os
 import shutil
 import time
 from collections.abc import Callable
+from concurrent.futures import Executor
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +34,7 @@ import numpy as np
 from irl.io import atomic_write_json, atomic_write_text, cache_dir
 from irl.learn import LearnConfig
 from irl.recording import NtuName, Recording
+from mjcost.aggregate import aggregate, aggregate_markdown
 from mjcost.chomp import ChompConfig
 from mjcost.errors import InvalidParameterError
 from mjcost.tasks import Task
@@ -87,6 +94,8 @@ class TaskReport:
         report_md: The Markdown report.
         report_json: The JSON report.
         seconds: Total time [s].
+        failed: Recordings whose job failed, with the reason (``recording``, ``reason``).
+        reused: How many recording reports came from an earlier run (resume).
     """
 
     name: str
@@ -102,6 +111,8 @@ class TaskReport:
     report_md: Path
     report_json: Path
     seconds: float
+    failed: tuple[dict[str, str], ...] = ()
+    reused: int = 0
 
 
 def task_recordings(task: Task) -> list[Path]:
@@ -152,6 +163,7 @@ def _learn(
     files: list[Path],
     out: Path,
     log: Callable[[str], None],
+    executor: Executor | None = None,
 ) -> tuple[dict[str, Any], list[Recording], list[dict[str, str]], bool]:
     """Learn (or load from the cache) the task's radius; returns its summary, the parsed
     recordings, skipped files and whether the cache was used."""
@@ -161,7 +173,7 @@ def _learn(
     from irl.ntu import load_corpus
     from irl.plots import save_task_figures
 
-    loaded = load_corpus(files, progress=False)
+    loaded = load_corpus(files, progress=False, executor=executor)
     recordings = loaded.recordings
     skipped = [{"file": str(s.file), "reason": s.reason} for s in loaded.skipped]
     config = _learn_config(task)
@@ -229,33 +241,53 @@ def run_task(
     task: Task,
     out: str | os.PathLike[str],
     *,
-    recordings: int | None = None,
+    recordings: int | str | None = None,
     render: bool | None = None,
     log: Callable[[str], None] | None = None,
+    executor: Executor | None = None,
 ) -> TaskReport:
     """Learn the task's radius, then plan, validate and render around its recordings.
 
     Args:
         task: The task (see :mod:`mjcost.tasks`).
         out: Output directory.
-        recordings: How many recordings to plan around (default ``task.planner.recordings``).
+        recordings: How many recordings to plan around, or ``"all"`` (default
+            ``task.planner.recordings``).
         render: Override ``task.render.enabled``.
         log: Progress messages (default: print).
+        executor: Where files are parsed and recordings planned (default: the one of
+            ``task.run``, opened and closed here).
 
     Returns:
         The :class:`TaskReport`; ``report.md`` and ``report.json`` are in ``out``.
     """
-    from mjcost.plan_io import write_plan_dir
-    from mjcost.scenario import Scenario
+    from irl.executors import open_executor
 
     say = print if log is None else log
+    if executor is not None:
+        return _run_task(task, out, recordings, render, say, executor)
+    with open_executor(task.run.jobs, task.run.dask, log=say) as ex:
+        return _run_task(task, out, recordings, render, say, ex)
+
+
+def _run_task(
+    task: Task,
+    out: str | os.PathLike[str],
+    recordings: int | str | None,
+    render: bool | None,
+    say: Callable[[str], None],
+    executor: Executor,
+) -> TaskReport:
+    from mjcost.aggregate import plot_aggregate
+    from mjcost.batch import recording_jobs, run_recordings
+
     t0 = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     files = task_recordings(task)
     key = _task_key(task)
     t_learn = time.perf_counter()
-    summary, parsed, skipped, cached = _learn(task, files, out, say)
+    summary, parsed, skipped, cached = _learn(task, files, out, say, executor)
     learn_seconds = (
         0.0 if cached or task.costmap.radius is not None else time.perf_counter() - t_learn
     )
@@ -267,61 +299,18 @@ def run_task(
         say(
             f"{task.task.name}: radius {radius:.2f} m{shown} from {summary.get('n_demos', 0)} demonstrations"
         )
-    n_rec = task.planner.recordings if recordings is None else int(recordings)
-    if n_rec < 0:
-        raise InvalidParameterError(f"recordings must be >= 0, got {n_rec}")
-    by_path = {Path(r.path).resolve(): r for r in parsed if r.path is not None}
+    n_rec = task.planner.recordings if recordings is None else recordings
+    if n_rec == "all":
+        n_rec = len(files)
+    if isinstance(n_rec, bool) or not isinstance(n_rec, int) or n_rec < 0:
+        raise InvalidParameterError(f'recordings must be an integer >= 0 or "all", got {n_rec!r}')
+    parsed_paths = {Path(r.path).resolve() for r in parsed if r.path is not None}
     do_render = task.render.enabled if render is None else bool(render)
-    reports = []
-    chomp = _chomp_config(task)
-    arm = task.robot
-    for path in files[:n_rec]:
-        rec = by_path.get(path.resolve())
-        if rec is None:
-            continue  # it was skipped while parsing (listed in the report)
-        scenario = Scenario(
-            recording=str(path),
-            radii=((key, radius),),
-            ee_joint=task.features.ee_joint,
-            arm_path=None if arm.model == "builtin" else str(task.path(arm.model)),
-            ee_site=None if arm.model == "builtin" else arm.ee_site,
-            arm_joints=None if arm.model == "builtin" else arm.joints,
-            n_waypoints=task.planner.waypoints,
-            base_height_offset=task.human.base_height_offset,
-            placement=task.human.placement,
-            human_xy=task.human.human_xy,
-            base_height=task.human.base_height,
-        )
-        world = scenario.build(recording=rec)
-        problem = world.problem()
-        outcome = problem.plan(
-            config=chomp, rng=np.random.default_rng(task.planner.seed), **_plan_kwargs(task)
-        )
-        plan_dir = out / "plans" / path.stem
-        write_plan_dir(plan_dir, scenario, outcome)
-        trajs = {"initial": outcome.initial, "optimized": outcome.optimized}
-        validation, plots, video, sheet = _validate_and_render(
-            task, problem, trajs, plan_dir, do_render
-        )
-        m0, m1 = outcome.metrics["initial"], outcome.metrics["optimized"]
-        say(
-            f"  {path.name}: penetration {m0['max_penetration_m'] * 1000:.0f} -> "
-            f"{m1['max_penetration_m'] * 1000:.1f} mm, {m1['status']} in "
-            f"{m1['plan_time_s'] * 1000:.0f} ms" + (f", video {video}" if video else "")
-        )
-        reports.append(
-            RecordingReport(
-                recording=path,
-                plan_dir=plan_dir,
-                initial=m0,
-                optimized=m1,
-                goal=outcome.goal.summary(),
-                validation=validation,
-                video=video,
-                contact_sheet=sheet,
-                plots=plots,
-            )
-        )
+    # Files that were skipped while parsing are listed in the report, not planned.
+    chosen = [p for p in files[:n_rec] if p.resolve() in parsed_paths]
+    jobs = recording_jobs(task, chosen, key, radius, out, do_render)
+    reports, failures, reused = run_recordings(executor, jobs, log=say)
+    plot_aggregate(reports, out / "summary.png")
     report = TaskReport(
         name=task.task.name,
         key=key,
@@ -336,6 +325,8 @@ def run_task(
         report_md=out / "report.md",
         report_json=out / "report.json",
         seconds=time.perf_counter() - t0,
+        failed=tuple(f.summary() for f in failures),
+        reused=reused,
     )
     atomic_write_json(report.report_json, report_json(report, task, summary))
     atomic_write_text(report.report_md, report_markdown(report, out))
@@ -400,6 +391,9 @@ def report_json(report: TaskReport, task: Task, summary: dict[str, Any]) -> dict
             for r in report.recordings
         ],
         "skipped": list(report.skipped),
+        "failed": list(report.failed),
+        "reused": report.reused,
+        "aggregate": aggregate(report.recordings, len(report.failed)),
         "seconds": report.seconds,
         "task_settings": task.to_dict(),
     }
@@ -458,6 +452,15 @@ def report_markdown(report: TaskReport, out: Path) -> str:
                 )
             lines.append(f"- {r.recording.name}: " + ", ".join(links) + "." + extra)
         lines.append("")
+    if report.recordings or report.failed:
+        plot = "summary.png" if (out / "summary.png").exists() else None
+        lines += aggregate_markdown(aggregate(report.recordings, len(report.failed)), plot)
+    if report.failed:
+        lines += (
+            ["Failed recordings (rerun the task to retry them):", ""]
+            + [f"- {f['recording']}: {f['reason']}" for f in report.failed]
+            + [""]
+        )
     if report.skipped:
         lines += (
             ["Skipped files:", ""]

@@ -40,7 +40,7 @@ dataclasses below, and ``mjcost run --show-defaults`` prints them::
     waypoints = 64
     init = "retarget"             # or "line"
     goal_policy = "project"       # or "keep"
-    recordings = 2                # how many recordings to plan around (sorted by name)
+    recordings = 2                # how many recordings to plan around (sorted by name), or "all"
     smoothness_weight = 1.0
     costmap_weight = 100.0
     static_weight = 100.0
@@ -53,6 +53,10 @@ dataclasses below, and ``mjcost run --show-defaults`` prints them::
     size = [640, 480]
     fps = 30
     side_by_side = true           # initial and optimized in one frame
+
+    [run]
+    jobs = 1                      # worker processes on this machine (1: in this process)
+    dask = "local:4"              # optional: run on Dask ("local", "local:N", "tcp://host:8786")
 """
 
 from __future__ import annotations
@@ -81,6 +85,7 @@ __all__ = [
     "HumanSection",
     "PlannerSection",
     "RenderSection",
+    "RunSection",
     "Task",
     "load_task",
     "default_task_dict",
@@ -151,7 +156,7 @@ class PlannerSection:
     waypoints: int = 64
     init: str = "retarget"
     goal_policy: str = "project"
-    recordings: int = 2
+    recordings: int | str = 2
     smoothness_weight: float = 1.0
     costmap_weight: float = 100.0
     static_weight: float = 100.0
@@ -171,6 +176,14 @@ class RenderSection:
     side_by_side: bool = True
 
 
+@dataclasses.dataclass(frozen=True)
+class RunSection:
+    """``[run]``: where the per-recording jobs run (:func:`irl.executors.open_executor`)."""
+
+    jobs: int = 1
+    dask: str | None = None
+
+
 _SECTIONS: dict[str, type] = {
     "task": TaskSection,
     "features": FeaturesSection,
@@ -180,6 +193,7 @@ _SECTIONS: dict[str, type] = {
     "human": HumanSection,
     "planner": PlannerSection,
     "render": RenderSection,
+    "run": RunSection,
 }
 
 _CHOICES: dict[tuple[str, str], tuple[str, ...]] = {
@@ -198,7 +212,7 @@ class Task:
     ``Task(task=TaskSection(name="handover", actions=(56,), data_dir="data"))``.
 
     Attributes:
-        task, features, irl, costmap, robot, human, planner, render: The sections.
+        task, features, irl, costmap, robot, human, planner, render, run: The sections.
         source: The task file (relative paths resolve against its folder), if any.
     """
 
@@ -210,6 +224,7 @@ class Task:
     human: HumanSection = HumanSection()
     planner: PlannerSection = PlannerSection()
     render: RenderSection = RenderSection()
+    run: RunSection = RunSection()
     source: Path | None = None
 
     def __post_init__(self) -> None:
@@ -447,13 +462,26 @@ def _validate(task: Task, where: str) -> None:
         ("irl", "max_iter", 1),
         ("irl", "bootstrap", 0),
         ("planner", "waypoints", 3),
-        ("planner", "recordings", 0),
         ("planner", "max_iter", 1),
         ("render", "fps", 1),
+        ("run", "jobs", 1),
     ):
         v = getattr(getattr(task, sec), key)
         if v < low:
             raise TaskFileError(f"{where}: {sec}.{key} must be >= {low}, got {v}")
+    n_rec = task.planner.recordings
+    if (isinstance(n_rec, str) and n_rec != "all") or (isinstance(n_rec, int) and n_rec < 0):
+        raise TaskFileError(
+            f'{where}: planner.recordings must be an integer >= 0 or "all", got {n_rec!r}'
+        )
+    if task.run.dask is not None:
+        from irl.errors import InvalidParameterError
+        from irl.executors import parse_dask
+
+        try:
+            parse_dask(task.run.dask)
+        except InvalidParameterError as exc:
+            raise TaskFileError(f"{where}: run.dask: {exc}") from None
     for key in ("smoothness_weight", "costmap_weight", "static_weight"):
         if getattr(task.planner, key) < 0:
             raise TaskFileError(f"{where}: planner.{key} must be >= 0")

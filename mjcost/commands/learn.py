@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from mjcost.commands._executor import add_executor_arguments
+
 __all__ = ["register", "run"]
 
 
@@ -48,7 +50,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--out", type=Path, default=Path("radii.json"), help="output radii.json")
     p.add_argument("--plots", type=Path, help="directory for per-task figures")
-    p.add_argument("--jobs", type=int, default=1, help="parser processes")
+    add_executor_arguments(p, jobs_help="worker processes for parsing and tasks (default 1)")
     p.add_argument("--strict", action="store_true", help="fail on the first bad file")
     p.add_argument("--no-cache", action="store_true", help="do not read or write the parse cache")
     p.add_argument("--seed", type=int, default=0, help="bootstrap seed")
@@ -67,22 +69,24 @@ def run(args: argparse.Namespace) -> int:
     from irl.errors import InvalidParameterError
     from irl.learn import LearnConfig
     from irl.plots import save_task_figures
+    from mjcost.commands._executor import executor_from_args
 
     if not args.data_dir.is_dir():
         raise InvalidParameterError(f"DATA_DIR {args.data_dir} is not a directory")
     actions = None if not args.action else [parse_action_id(a) for a in args.action]
     config = LearnConfig(z=args.z, threshold=args.threshold, n_boot=args.bootstrap)
     t0 = time.perf_counter()
-    result = learn_corpus(
-        args.data_dir,
-        actions=actions,
-        config=config,
-        rng=np.random.default_rng(args.seed),
-        jobs=args.jobs,
-        strict=args.strict,
-        cache_dir=False if args.no_cache else None,
-        progress=not args.quiet,
-    )
+    with executor_from_args(args) as executor:
+        result = learn_corpus(
+            args.data_dir,
+            actions=actions,
+            config=config,
+            rng=np.random.default_rng(args.seed),
+            strict=args.strict,
+            cache_dir=False if args.no_cache else None,
+            progress=not args.quiet,
+            executor=executor,
+        )
     write_radii(args.out, result)
     from irl.actions import action_name
 

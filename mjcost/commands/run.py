@@ -5,7 +5,23 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from mjcost.commands._executor import add_executor_arguments
+
 __all__ = ["register", "run"]
+
+
+def _recordings(value: str) -> int | str:
+    if value == "all":
+        return value
+    try:
+        n = int(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected an integer >= 0 or all, got {value!r}"
+        ) from None
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0 or all, got {value!r}")
+    return n
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -22,10 +38,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("task", type=Path, nargs="?", metavar="TASK.toml", help="the task file")
     p.add_argument("--out", type=Path, help="output directory (default: runs/<task name>)")
-    p.add_argument("--recordings", type=int, help="how many recordings to plan around")
+    p.add_argument(
+        "--recordings",
+        type=_recordings,
+        metavar="N|all",
+        help="how many recordings to plan around, or all",
+    )
     p.add_argument("--no-render", action="store_true", help="skip the videos")
     p.add_argument("--check", action="store_true", help="only validate the task file")
     p.add_argument("--show-defaults", action="store_true", help="print every key's default")
+    add_executor_arguments(p, jobs_help="worker processes for the recordings (default: [run] jobs)")
     p.set_defaults(run=run)
 
 
@@ -47,11 +69,22 @@ def run(args: argparse.Namespace) -> int:
     if args.check:
         print(f"{args.task}: valid task {task.task.name!r}")
         return 0
+    from mjcost.commands._executor import executor_from_args
     from mjcost.runner import run_task
 
     out = args.out if args.out is not None else Path("runs") / task.slug
-    report = run_task(
-        task, out, recordings=args.recordings, render=False if args.no_render else None
-    )
+    with executor_from_args(args, jobs=task.run.jobs, dask=task.run.dask) as executor:
+        report = run_task(
+            task,
+            out,
+            recordings=args.recordings,
+            render=False if args.no_render else None,
+            executor=executor,
+        )
     print(f"wrote {report.report_md} and {report.report_json} in {report.seconds:.1f} s")
+    if report.failed:
+        print(
+            f"{len(report.failed)} recording(s) failed (listed in {report.report_md}); rerun to retry them"
+        )
+        return 1
     return 0

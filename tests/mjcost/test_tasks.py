@@ -117,4 +117,18 @@ def test_toml_round_trip_and_defaults(task_dir) -> None:
         "human",
         "planner",
         "render",
+        "run",
     }
+
+
+def test_run_section_and_all_recordings(task_dir) -> None:
+    base = '[task]\nname = "x"\nactions = [107]\ndata_dir = "data"\n'
+    task = load_task(
+        _write(task_dir, base + '[planner]\nrecordings = "all"\n[run]\ndask = "local:2"\n')
+    )
+    assert task.planner.recordings == "all" and task.run.dask == "local:2"
+    assert task.run.jobs == 1
+    with pytest.raises(TaskFileError, match='planner.recordings must be an integer >= 0 or "all"'):
+        load_task(_write(task_dir, base + '[planner]\nrecordings = "some"\n'))
+    with pytest.raises(TaskFileError, match="run.dask.*valid forms"):
+        load_task(_write(task_dir, base + '[run]\ndask = "cluster"\n'))
