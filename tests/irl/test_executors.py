@@ -90,18 +90,7 @@ def test_dask_without_dask_installed_says_how_to_install_it(monkeypatch, tmp_pat
     assert DASK_INSTALL_HINT in capsys.readouterr().err
 
 
-# ------------------------------------------------------------------ Dask (LocalCluster, 2 procs)
-@pytest.fixture(scope="module")
-def dask_executor():
-    pytest.importorskip("distributed")
-    import dask
-
-    # One retry after a worker dies (Dask's default is 3): enough to show it, quick to exhaust.
-    with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
-        with open_executor(dask="local:2", dashboard=False) as ex:
-            yield ex
-
-
+# --------------------------------------- Dask (LocalCluster, 2 procs: tests/conftest.py)
 def test_dask_gives_the_serial_outcomes(dask_executor) -> None:
     items = [0, 1, 2, 3, 4]
     with open_executor() as ex:
