@@ -13,7 +13,7 @@ import contextlib
 import dataclasses
 import os
 from collections.abc import Iterable, Sequence
-from concurrent.futures import Executor, ProcessPoolExecutor
+from concurrent.futures import Executor
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +21,7 @@ import numpy as np
 from irl.actions import TWO_PERSON_ACTIONS, action_name, is_two_person
 from irl.demos import TwoPersonDemo, feature_trajectory, two_person_demo
 from irl.errors import InvalidParameterError, IrlError
+from irl.executors import open_executor, task_seed
 from irl.formats import DataFormat, load_recordings
 from irl.io import atomic_write_json
 from irl.learn import LearnConfig, TaskRadius, learn_radius
@@ -105,15 +106,19 @@ def learn_corpus(
         data: Directory searched recursively for ``*.skeleton``, or files.
         actions: NTU action ids to learn; default every two-person action found.
         config: Learning parameters (default :class:`LearnConfig`).
-        rng: Source of the bootstrap resampling (tasks use it in sorted order).
+        rng: Source of the bootstrap resampling: one seed is drawn from it and each task's
+            stream derived from that seed and its action id (:func:`irl.executors.task_seed`),
+            so the result does not depend on the executor or the order tasks finish.
         ee_joint: End-effector joint.
-        jobs: Parser processes, and bootstrap processes when no ``executor`` is given (one
-            :class:`~concurrent.futures.ProcessPoolExecutor` shared by all tasks).
+        jobs: Worker processes for parsing and the bootstrap refits (ignored when
+            ``executor`` is given).
         strict: Fail on the first bad file or recording instead of skipping it.
         cache_dir: Parsed-recording cache (None: default, False: off).
         progress: Show progress bars.
-        executor: Runs the bootstrap refits of every task (any
-            :class:`concurrent.futures.Executor`).
+        executor: Where files are parsed and the bootstrap refits of every task run
+            (:mod:`irl.executors`; any :class:`concurrent.futures.Executor`); default: one
+            made from ``jobs``.
+        data_format: Recording format and mapping (default NTU ``.skeleton``).
 
     Raises:
         InvalidParameterError: No recording of the requested actions was found.
@@ -125,15 +130,36 @@ def learn_corpus(
             if not 1 <= a <= 120:
                 raise InvalidParameterError(f"NTU action ids run from 1 to 120, got {a}")
     fmt = DataFormat() if data_format is None else data_format
+    with contextlib.ExitStack() as stack:
+        if executor is None:
+            executor = stack.enter_context(open_executor(jobs=jobs))
+        return _learn_corpus(
+            data, wanted, config, rng, ee_joint, strict, cache_dir, progress, executor, fmt, jobs
+        )
+
+
+def _learn_corpus(
+    data: str | os.PathLike[str] | Iterable[str | os.PathLike[str]],
+    wanted: list[int] | None,
+    config: LearnConfig,
+    rng: np.random.Generator,
+    ee_joint: str | int,
+    strict: bool,
+    cache_dir: str | os.PathLike[str] | None | bool,
+    progress: bool,
+    executor: Executor,
+    fmt: DataFormat,
+    jobs: int,
+) -> LearnedCorpus:
     loaded = load_recordings(
         data,
         fmt,
         actions=wanted,
         strict=strict,
-        jobs=jobs,
         cache_dir=cache_dir,
         progress=progress,
         rate=fmt.feature_rate,
+        executor=executor,
     )
     by_action: dict[int, list[Recording]] = {}
     skipped = list(loaded.skipped)
@@ -155,35 +181,37 @@ def learn_corpus(
             else ", ".join(task_key(a) for a in wanted)
         )
         raise InvalidParameterError(f"no usable recording of {what} found in {data}")
+    # Tasks run one after the other here; the executor runs each task's bootstrap refits (many
+    # more pieces than there are tasks). Each task's stream comes from one seed and its action
+    # id, so results do not depend on the executor or on which tasks are in the corpus.
+    root = int(rng.integers(0, 2**63))
     tasks: dict[str, TaskRadius] = {}
     demos_by_task: dict[str, list[TwoPersonDemo]] = {}
-    with contextlib.ExitStack() as stack:
-        if executor is None and jobs > 1:
-            executor = stack.enter_context(ProcessPoolExecutor(max_workers=jobs))
-        for action in sorted(by_action):
-            key = task_key(action)
-            demos, bad = demonstrations(by_action[action], ee_joint=ee_joint, strict=strict)
-            skipped.extend(bad)
-            if not demos:
-                reasons = "; ".join(f"{s.file.name}: {s.reason}" for s in bad[:3])
-                more = f" (and {len(bad) - 3} more)" if len(bad) > 3 else ""
-                skipped.append(
-                    SkippedFile(
-                        Path(key),
-                        f"task {key} not learned: all {len(bad)} recordings were rejected: "
-                        f"{reasons}{more}",
-                    )
+    for action in sorted(by_action):
+        key = task_key(action)
+        demos, bad = demonstrations(by_action[action], ee_joint=ee_joint, strict=strict)
+        skipped.extend(bad)
+        if not demos:
+            reasons = "; ".join(f"{s.file.name}: {s.reason}" for s in bad[:3])
+            more = f" (and {len(bad) - 3} more)" if len(bad) > 3 else ""
+            skipped.append(
+                SkippedFile(
+                    Path(key),
+                    f"task {key} not learned: all {len(bad)} recordings were rejected: "
+                    f"{reasons}{more}",
                 )
-                continue
-            feats = [feature_trajectory(d.r_hand, d.h_hand, d.goal) for d in demos]
-            try:
-                tasks[key] = learn_radius(feats, config, rng, jobs=jobs, executor=executor)
-            except IrlError as exc:
-                if strict:
-                    raise
-                skipped.append(SkippedFile(Path(key), f"task {key} not learned: {exc}"))
-                continue
-            demos_by_task[key] = demos
+            )
+            continue
+        feats = [feature_trajectory(d.r_hand, d.h_hand, d.goal) for d in demos]
+        task_rng = np.random.default_rng(task_seed(root, action))
+        try:
+            tasks[key] = learn_radius(feats, config, task_rng, jobs=jobs, executor=executor)
+        except IrlError as exc:
+            if strict:
+                raise
+            skipped.append(SkippedFile(Path(key), f"task {key} not learned: {exc}"))
+            continue
+        demos_by_task[key] = demos
     return LearnedCorpus(tasks=tasks, demos=demos_by_task, skipped=skipped, config=config)
 
 

@@ -27,10 +27,15 @@ import dataclasses
 import os
 import re
 from collections.abc import Iterable, Mapping, Sequence
+from concurrent.futures import Executor
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from irl.errors import InvalidParameterError, IrlError
 from irl.recording import JOINT_NAMES, UNITS, UP_AXES, NtuName, Recording, joint_index
+
+if TYPE_CHECKING:
+    from irl.ntu import CorpusResult
 
 __all__ = [
     "AUTO",
@@ -376,7 +381,8 @@ def load_recordings(
     cache_dir: str | os.PathLike[str] | None | bool = None,
     progress: bool = True,
     rate: float | None = None,
-):
+    executor: Executor | None = None,
+) -> CorpusResult:
     """Load a corpus in any format: the format dispatch in front of :func:`irl.ntu.load_corpus`.
 
     NTU files go through :func:`irl.ntu.load_corpus` (parallel, cached); C3D files and BVH
@@ -388,7 +394,7 @@ def load_recordings(
         data: Format and mapping (default: by extension, the presets).
         actions: Keep only recordings whose file name has one of these NTU action ids.
         strict: Raise on the first bad file.
-        jobs, cache_dir, progress: As :func:`irl.ntu.load_corpus` (NTU files).
+        jobs, cache_dir, progress, executor: As :func:`irl.ntu.load_corpus` (NTU files).
         rate: [Hz] decimate recordings faster than this to it (:func:`resample_recording`);
             None keeps every recording at its own rate.
 
@@ -425,6 +431,7 @@ def load_recordings(
             jobs=jobs,
             cache_dir=cache_dir,
             progress=progress,
+            executor=executor,
         )
         recordings += res.recordings
         skipped += res.skipped

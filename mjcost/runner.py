@@ -5,7 +5,12 @@
     OUT/report.md, OUT/report.json     the summary a person reads, and the same as data
     OUT/learn/                         the learned reward figures (paper Figs. 3-4)
     OUT/plans/<recording>/             scenario.json, trajectory.npz, metrics.json,
-                                       validation.json and plots, video.mp4, contact sheet
+                                       validation.json and plots, video.mp4, contact sheet,
+                                       done.json (written last: the recording is complete)
+    OUT/summary.png                    clearance and plan-time distributions
+
+Each recording is its own job (:mod:`mjcost.batch`) on the executor of ``[run]`` / ``--jobs`` /
+``--dask`` (:mod:`irl.executors`); a rerun skips the recordings that are complete.
 
 A learned radius is cached by the content of the recordings and the learning parameters, so
 running a task again with the same inputs skips learning.
@@ -20,6 +25,7 @@ import os
 import shutil
 import time
 from collections.abc import Callable
+from concurrent.futures import Executor
 from pathlib import Path
 from typing import Any
 
@@ -29,6 +35,7 @@ from irl.formats import DataFormat
 from irl.io import atomic_write_json, atomic_write_text, cache_dir
 from irl.learn import LearnConfig
 from irl.recording import NtuName, Recording
+from mjcost.aggregate import aggregate, aggregate_markdown
 from mjcost.chomp import ChompConfig
 from mjcost.errors import InvalidParameterError
 from mjcost.tasks import Task
@@ -95,6 +102,8 @@ class TaskReport:
         report_md: The Markdown report.
         report_json: The JSON report.
         seconds: Total time [s].
+        failed: Recordings whose job failed, with the reason (``recording``, ``reason``).
+        reused: How many recording reports came from an earlier run (resume).
     """
 
     name: str
@@ -110,9 +119,11 @@ class TaskReport:
     report_md: Path
     report_json: Path
     seconds: float
+    failed: tuple[dict[str, str], ...] = ()
+    reused: int = 0
 
     @property
-    def failed(self) -> tuple[RecordingReport, ...]:
+    def failed_plans(self) -> tuple[RecordingReport, ...]:
         """The recordings whose plan is not a success (see :mod:`mjcost.verdict`)."""
         return tuple(r for r in self.recordings if not r.optimized.get("success"))
 
@@ -193,6 +204,7 @@ def _learn(
     files: list[Path],
     out: Path,
     log: Callable[[str], None],
+    executor: Executor | None = None,
 ) -> tuple[dict[str, Any], list[Recording], list[dict[str, str]], bool]:
     """Learn (or load from the cache) the task's radius; returns its summary, the parsed
     recordings, skipped files and whether the cache was used."""
@@ -204,7 +216,7 @@ def _learn(
     from irl.resample import resample_recording
 
     data = task_format(task)
-    loaded = load_recordings(files, data, progress=False)
+    loaded = load_recordings(files, data, progress=False, executor=executor)
     recordings = loaded.recordings
     skipped = [{"file": str(s.file), "reason": s.reason} for s in loaded.skipped]
     config = _learn_config(task)
@@ -236,7 +248,7 @@ def _learn(
             f"{task.source or 'task'}: none of the {len(files)} recordings gave a demonstration"
         )
     feats = [feature_trajectory(d.r_hand, d.h_hand, d.goal) for d in demos]
-    result = learn_radius(feats, config, np.random.default_rng(task.irl.seed))
+    result = learn_radius(feats, config, np.random.default_rng(task.irl.seed), executor=executor)
     summary = result.summary()
     save_task_figures(learn_dir, _task_key(task), task.task.name, result)
     cache.mkdir(parents=True, exist_ok=True)
@@ -273,33 +285,53 @@ def run_task(
     task: Task,
     out: str | os.PathLike[str],
     *,
-    recordings: int | None = None,
+    recordings: int | str | None = None,
     render: bool | None = None,
     log: Callable[[str], None] | None = None,
+    executor: Executor | None = None,
 ) -> TaskReport:
     """Learn the task's radius, then plan, validate and render around its recordings.
 
     Args:
         task: The task (see :mod:`mjcost.tasks`).
         out: Output directory.
-        recordings: How many recordings to plan around (default ``task.planner.recordings``).
+        recordings: How many recordings to plan around, or ``"all"`` (default
+            ``task.planner.recordings``).
         render: Override ``task.render.enabled``.
         log: Progress messages (default: print).
+        executor: Where files are parsed and recordings planned (default: the one of
+            ``task.run``, opened and closed here).
 
     Returns:
         The :class:`TaskReport`; ``report.md`` and ``report.json`` are in ``out``.
     """
-    from mjcost.plan_io import write_plan_dir
-    from mjcost.scenario import Scenario
+    from irl.executors import open_executor
 
     say = print if log is None else log
+    if executor is not None:
+        return _run_task(task, out, recordings, render, say, executor)
+    with open_executor(task.run.jobs, task.run.dask, log=say) as ex:
+        return _run_task(task, out, recordings, render, say, ex)
+
+
+def _run_task(
+    task: Task,
+    out: str | os.PathLike[str],
+    recordings: int | str | None,
+    render: bool | None,
+    say: Callable[[str], None],
+    executor: Executor,
+) -> TaskReport:
+    from mjcost.aggregate import plot_aggregate
+    from mjcost.batch import recording_jobs, run_recordings
+
     t0 = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     files = task_recordings(task)
     key = _task_key(task)
     t_learn = time.perf_counter()
-    summary, parsed, skipped, cached = _learn(task, files, out, say)
+    summary, parsed, skipped, cached = _learn(task, files, out, say, executor)
     learn_seconds = (
         0.0 if cached or task.costmap.radius is not None else time.perf_counter() - t_learn
     )
@@ -311,74 +343,18 @@ def run_task(
         say(
             f"{task.task.name}: radius {radius:.2f} m{shown} from {summary.get('n_demos', 0)} demonstrations"
         )
-    n_rec = task.planner.recordings if recordings is None else int(recordings)
-    if n_rec < 0:
-        raise InvalidParameterError(f"recordings must be >= 0, got {n_rec}")
-    by_path = {Path(r.path).resolve(): r for r in parsed if r.path is not None}
+    n_rec = task.planner.recordings if recordings is None else recordings
+    if n_rec == "all":
+        n_rec = len(files)
+    if isinstance(n_rec, bool) or not isinstance(n_rec, int) or n_rec < 0:
+        raise InvalidParameterError(f'recordings must be an integer >= 0 or "all", got {n_rec!r}')
+    parsed_paths = {Path(r.path).resolve() for r in parsed if r.path is not None}
     do_render = task.render.enabled if render is None else bool(render)
-    reports = []
-    chomp = _chomp_config(task)
-    arm = task.robot
-    data = task_format(task)
-    partners = {Path(a).resolve(): b for a, b in data.pairs}
-    for path in files[:n_rec]:
-        rec = by_path.get(path.resolve())
-        if rec is None:
-            continue  # it was skipped while parsing (listed in the report)
-        scenario = Scenario(
-            recording=str(path),
-            data=None if data == DataFormat() else {**data.to_dict(), "pairs": []},
-            partner=partners.get(path.resolve()),
-            radii=((key, radius),),
-            ee_joint=task.features.ee_joint,
-            arm_path=None if arm.model == "builtin" else str(task.path(arm.model)),
-            ee_site=None if arm.model == "builtin" else arm.ee_site,
-            arm_joints=None if arm.model == "builtin" else arm.joints,
-            n_waypoints=task.planner.waypoints,
-            base_height_offset=task.human.base_height_offset,
-            placement=task.human.placement,
-            human_xy=task.human.human_xy,
-            base_height=task.human.base_height,
-            velocity_limit=task.robot.velocity_limit,
-            acceleration_limit=task.robot.acceleration_limit,
-            jerk_limit=task.robot.jerk_limit,
-        )
-        world = scenario.build(recording=rec)
-        problem = world.problem()
-        outcome = problem.plan(
-            config=chomp,
-            rng=np.random.default_rng(task.planner.seed),
-            goal_tolerance=task.planner.goal_tolerance,
-            **_plan_kwargs(task),
-        )
-        plan_dir = out / "plans" / path.stem
-        write_plan_dir(plan_dir, scenario, outcome)
-        trajs = {"initial": outcome.initial, "optimized": outcome.optimized}
-        validation, plots, video, sheet = _validate_and_render(
-            task, problem, trajs, plan_dir, do_render
-        )
-        validation["executed"] = _validate_executed(problem, outcome, plan_dir)
-        m0, m1 = outcome.metrics["initial"], outcome.metrics["optimized"]
-        why = "" if outcome.success else f" ({outcome.verdict.reason})"
-        say(
-            f"  {path.name}: penetration {m0['max_penetration_m'] * 1000:.0f} -> "
-            f"{m1['max_penetration_m'] * 1000:.1f} mm, {m1['status']}{why} in "
-            f"{m1['plan_time_s'] * 1000:.0f} ms, executed in {m1['executed_duration_s']:.2f} s "
-            f"(stretch {m1['stretch']:.2f})" + (f", video {video}" if video else "")
-        )
-        reports.append(
-            RecordingReport(
-                recording=path,
-                plan_dir=plan_dir,
-                initial=m0,
-                optimized=m1,
-                goal=outcome.goal.summary(),
-                validation=validation,
-                video=video,
-                contact_sheet=sheet,
-                plots=plots,
-            )
-        )
+    # Files that were skipped while parsing are listed in the report, not planned.
+    chosen = [p for p in files[:n_rec] if p.resolve() in parsed_paths]
+    jobs = recording_jobs(task, chosen, key, radius, out, do_render)
+    reports, failures, reused = run_recordings(executor, jobs, log=say)
+    plot_aggregate(reports, out / "summary.png")
     report = TaskReport(
         name=task.task.name,
         key=key,
@@ -393,6 +369,8 @@ def run_task(
         report_md=out / "report.md",
         report_json=out / "report.json",
         seconds=time.perf_counter() - t0,
+        failed=tuple(f.summary() for f in failures),
+        reused=reused,
     )
     atomic_write_json(report.report_json, report_json(report, task, summary))
     atomic_write_text(report.report_md, report_markdown(report, out))
@@ -484,8 +462,11 @@ def report_json(report: TaskReport, task: Task, summary: dict[str, Any]) -> dict
                 "status": r.optimized["status"],
                 "reason": r.optimized.get("status_message"),
             }
-            for r in report.failed
+            for r in report.failed_plans
         ],
+        "failed": list(report.failed),
+        "reused": report.reused,
+        "aggregate": aggregate(report.recordings, len(report.failed)),
         "seconds": report.seconds,
         "task_settings": task.to_dict(),
     }
@@ -545,6 +526,15 @@ def report_markdown(report: TaskReport, out: Path) -> str:
                 )
             lines.append(f"- {r.recording.name}: " + ", ".join(links) + "." + extra)
         lines.append("")
+    if report.recordings or report.failed:
+        plot = "summary.png" if (out / "summary.png").exists() else None
+        lines += aggregate_markdown(aggregate(report.recordings, len(report.failed)), plot)
+    if report.failed:
+        lines += (
+            ["Failed recordings (rerun the task to retry them):", ""]
+            + [f"- {f['recording']}: {f['reason']}" for f in report.failed]
+            + [""]
+        )
     if report.skipped:
         lines += (
             ["Skipped files:", ""]

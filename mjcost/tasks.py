@@ -56,7 +56,7 @@ dataclasses below, and ``mjcost run --show-defaults`` prints them::
     waypoints = 64
     init = "retarget"             # or "line"
     goal_policy = "project"       # or "keep"
-    recordings = 2                # how many recordings to plan around (sorted by name)
+    recordings = 2                # how many recordings to plan around (sorted by name), or "all"
     smoothness_weight = 1.0
     costmap_weight = 100.0
     static_weight = 100.0
@@ -70,6 +70,10 @@ dataclasses below, and ``mjcost run --show-defaults`` prints them::
     size = [640, 480]
     fps = 30
     side_by_side = true           # initial and optimized in one frame
+
+    [run]
+    jobs = 1                      # worker processes on this machine (1: in this process)
+    dask = "local:4"              # optional: run on Dask ("local", "local:N", "tcp://host:8786")
 """
 
 from __future__ import annotations
@@ -83,10 +87,10 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from irl.learn import LearnConfig
-from irl.radius import PSI_METHODS
 from irl.errors import IrlError
 from irl.formats import FORMATS, DataFormat
+from irl.learn import LearnConfig
+from irl.radius import PSI_METHODS
 from mjcost.errors import TaskFileError
 from mjcost.verdict import DEFAULT_GOAL_TOLERANCE
 
@@ -104,6 +108,7 @@ __all__ = [
     "HumanSection",
     "PlannerSection",
     "RenderSection",
+    "RunSection",
     "Task",
     "load_task",
     "default_task_dict",
@@ -178,7 +183,7 @@ class PlannerSection:
     waypoints: int = 64
     init: str = "retarget"
     goal_policy: str = "project"
-    recordings: int = 2
+    recordings: int | str = 2
     smoothness_weight: float = 1.0
     costmap_weight: float = 100.0
     static_weight: float = 100.0
@@ -199,6 +204,14 @@ class RenderSection:
     side_by_side: bool = True
 
 
+@dataclasses.dataclass(frozen=True)
+class RunSection:
+    """``[run]``: where the per-recording jobs run (:func:`irl.executors.open_executor`)."""
+
+    jobs: int = 1
+    dask: str | None = None
+
+
 _SECTIONS: dict[str, type] = {
     "task": TaskSection,
     "data": DataFormat,
@@ -209,6 +222,7 @@ _SECTIONS: dict[str, type] = {
     "human": HumanSection,
     "planner": PlannerSection,
     "render": RenderSection,
+    "run": RunSection,
 }
 
 _CHOICES: dict[tuple[str, str], tuple[str, ...]] = {
@@ -228,7 +242,7 @@ class Task:
     ``Task(task=TaskSection(name="handover", actions=(56,), data_dir="data"))``.
 
     Attributes:
-        task, data, features, irl, costmap, robot, human, planner, render: The sections
+        task, data, features, irl, costmap, robot, human, planner, render, run: The sections
             (``data`` is :class:`irl.formats.DataFormat`: the recording format and mapping).
         source: The task file (relative paths resolve against its folder), if any.
     """
@@ -242,6 +256,7 @@ class Task:
     human: HumanSection = HumanSection()
     planner: PlannerSection = PlannerSection()
     render: RenderSection = RenderSection()
+    run: RunSection = RunSection()
     source: Path | None = None
 
     def __post_init__(self) -> None:
@@ -495,9 +510,9 @@ def _validate(task: Task, where: str) -> None:
         ("irl", "max_iter", 1),
         ("irl", "bootstrap", 0),
         ("planner", "waypoints", 3),
-        ("planner", "recordings", 0),
         ("planner", "max_iter", 1),
         ("render", "fps", 1),
+        ("run", "jobs", 1),
     ):
         v = getattr(getattr(task, sec), key)
         if v < low:
@@ -514,6 +529,19 @@ def _validate(task: Task, where: str) -> None:
                 f"{where}: robot.{key} must be a number > 0 or a list of them (one per joint), "
                 f"got {v!r}"
             )
+    n_rec = task.planner.recordings
+    if (isinstance(n_rec, str) and n_rec != "all") or (isinstance(n_rec, int) and n_rec < 0):
+        raise TaskFileError(
+            f'{where}: planner.recordings must be an integer >= 0 or "all", got {n_rec!r}'
+        )
+    if task.run.dask is not None:
+        from irl.errors import InvalidParameterError
+        from irl.executors import parse_dask
+
+        try:
+            parse_dask(task.run.dask)
+        except InvalidParameterError as exc:
+            raise TaskFileError(f"{where}: run.dask: {exc}") from None
     if min(task.render.size) < 16:
         raise TaskFileError(f"{where}: render.size must be [width, height] >= 16 pixels")
     r = task.robot

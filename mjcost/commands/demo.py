@@ -43,7 +43,7 @@ def run(args: argparse.Namespace) -> int:
     if args.recordings is not None:
         cfg = dataclasses.replace(cfg, recordings=args.recordings)
     result = run_demo(args.out, cfg)
-    failed = [r for report in result.reports.values() for r in report.failed]
+    failed = [r for report in result.reports.values() for r in report.failed_plans]
     if failed:
         print(
             f"{len(failed)} plan(s) fall short: "
