@@ -119,9 +119,15 @@ def bench_bootstrap(root: Path, n_boot: int, workers: int) -> dict[str, float]:
     for label, dask in (("serial", None), (f"--dask local:{workers}", f"local:{workers}")):
         t0 = time.perf_counter()
         with open_executor(1, dask, dashboard=False) as ex:
+            fan_out(ex, _noop, list(range(workers)))  # workers up (start-up shown separately)
+            t_up = time.perf_counter() - t0
             radii[label] = [o.value for o in fan_out(ex, _refit, jobs)]
+            t_run = time.perf_counter() - t0 - t_up
         times[label] = time.perf_counter() - t0
-        print(f"  {label:16s} {times[label]:8.2f} s for {n_boot} refits")
+        print(
+            f"  {label:16s} {times[label]:8.2f} s for {n_boot} refits (start-up {t_up:.1f} s, "
+            f"refits {t_run:.2f} s)"
+        )
     print(f"  same radii: {radii['serial'] == radii[f'--dask local:{workers}']}")
     return times
 
