@@ -94,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
     if not args.data_dir.is_dir():
         raise InvalidParameterError(f"DATA_DIR {args.data_dir} is not a directory")
     actions = None if not args.action else [parse_action_id(a) for a in args.action]
-    if args.jobs < 1:
+    if args.jobs is not None and args.jobs < 1:
         raise InvalidParameterError(f"--jobs must be >= 1, got {args.jobs}")
     config = LearnConfig(z=args.z, threshold=args.threshold, n_boot=args.bootstrap, psi=args.psi)
     t0 = time.perf_counter()
@@ -104,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
             actions=actions,
             config=config,
             rng=np.random.default_rng(args.seed),
-            jobs=args.jobs,
+            jobs=args.jobs or 1,
             strict=args.strict,
             cache_dir=False if args.no_cache else None,
             progress=not args.quiet,
