@@ -40,7 +40,12 @@ def _results(out: Path) -> dict[str, tuple]:
     rep = json.loads((out / "report.json").read_text())
     res = {}
     for r in rep["recordings"]:
-        m = {k: v for k, v in r["optimized"].items() if k != "plan_time_s"}
+        # Wall-clock durations differ between runs; everything computed must not.
+        m = {
+            k: v
+            for k, v in r["optimized"].items()
+            if not (k.endswith("_time_s") or k.endswith("_seconds"))
+        }
         q = np.load(out / r["plan_dir"] / "trajectory.npz")["q"]
         res[Path(r["recording"]).name] = (json.dumps(m, sort_keys=True), q.tobytes())
     return res
