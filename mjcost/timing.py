@@ -41,6 +41,8 @@ from mjcost.limits import JointLimits
 __all__ = ["Timing", "time_parameterize", "DEFAULT_MARGIN", "CHECK_SAMPLES_PER_INTERVAL"]
 
 _log = logging.getLogger(__name__)
+# toppra logs every solve at INFO ("Select solver seidel"); the CLI runs at INFO.
+logging.getLogger("toppra").setLevel(logging.WARNING)
 
 #: toppra plans with the limits times this factor; the check uses the limits themselves.
 DEFAULT_MARGIN = 0.95
