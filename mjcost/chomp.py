@@ -57,6 +57,7 @@ class Status(enum.Enum):
     COLLISION_FREE = "no penetration, stopped after the extra iterations"
     CONVERGED = "cost converged"
     MAX_ITER = "reached max_iter"
+    TIME_LIMIT = "stopped before an iteration that would have exceeded time_limit"
     START_IN_COSTMAP = "the fixed start configuration penetrates a costmap"
     GOAL_IN_COSTMAP = "the fixed goal configuration penetrates a costmap"
     FAILED = "the cost became non-finite"
@@ -396,6 +397,7 @@ def optimize(
     config: ChompConfig = ChompConfig(),
     *,
     iter_callback: Callable[[IterLog], None] | None = None,
+    time_limit: float | None = None,
 ) -> ChompResult:
     """Optimize the interior of a trajectory with covariant gradient descent.
 
@@ -407,6 +409,8 @@ def optimize(
         upper: (d,) [rad] joint upper limits.
         config: Optimizer parameters.
         iter_callback: Called with each iteration's log.
+        time_limit: [s] wall-clock budget from the call: no iteration starts that the previous
+            longest so far says would end after it (status ``TIME_LIMIT``); None: no limit.
 
     Returns:
         The best trajectory seen, with a :class:`Status`; never raises on non-convergence.
@@ -459,6 +463,7 @@ def optimize(
     penalty = 1.0
     increases = 0
     last_increase = 0
+    t_iter, longest = time.perf_counter(), 0.0  # the first evaluation is about one iteration
     cost, grad, smooth, parts, ev = total(Q)
     evaluations = 1
     start_bad = _max_penetration(ev, slice(0, 1)) > 0
@@ -478,6 +483,13 @@ def optimize(
     elif float(np.max(np.abs(direction), initial=0.0)) < _STATIONARY:
         status = Status.CONVERGED  # already optimal (e.g. a straight line with nothing near)
     for it in range(1, config.max_iter + 1 if status is Status.MAX_ITER else 1):
+        if time_limit is not None:
+            now = time.perf_counter()
+            longest = max(longest, now - t_iter)
+            if now + longest - t0 > time_limit:  # the next iteration would end late
+                status = Status.TIME_LIMIT
+                break
+            t_iter = now
         step = alpha * direction
         cap = np.max(np.abs(step), axis=0)  # per joint
         scale = np.where(cap > config.max_step, config.max_step / np.maximum(cap, 1e-300), 1.0)

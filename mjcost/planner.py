@@ -18,6 +18,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import time
+from collections.abc import Callable
 
 import mujoco
 import numpy as np
@@ -192,13 +193,24 @@ class PlanningProblem:
         upper = np.array([base[0] + reach, base[1] + reach, base[2] + reach])
         return build_static_sdf(m, geoms, lower, upper, spacing=spacing, cache_dir=cache_dir)
 
-    def fields(self, positions: np.ndarray, *, exact: bool = True) -> dict[str, FieldDistances]:
+    def fields(
+        self,
+        positions: np.ndarray,
+        *,
+        exact: bool = True,
+        hand: np.ndarray | None = None,
+        inflation: np.ndarray | None = None,
+    ) -> dict[str, FieldDistances]:
         """Signed distances of body points (n, P, 3) to the costmap and the static obstacles.
 
         With ``exact=False`` static distances beyond the optimizer's reach (points far from
-        every obstacle box) are reported as a constant instead of interpolated.
+        every obstacle box) are reported as a constant instead of interpolated. ``hand``
+        (n, 3) [m] replaces the costmap centres of the problem's grid (e.g. a prediction) and
+        ``inflation`` (n,) [m] is added to the radius per waypoint.
         """
-        sph = sphere_distance_only(positions, self.point_radii, self.hand, self.radius)
+        centres = self.hand if hand is None else hand
+        radius = self.radius if inflation is None else self.radius + inflation
+        sph = sphere_distance_only(positions, self.point_radii, centres, radius)
         out = {"costmap": sph}
         if self.sdf is not None:
             far = None if exact else _FAR_STATIC + float(self.point_radii.max())
@@ -206,12 +218,20 @@ class PlanningProblem:
             out["static"] = FieldDistances(distance=d - self.point_radii, normal=g)
         return out
 
-    def evaluate(self, Q: np.ndarray, *, exact: bool = True) -> Evaluation:
-        """Body-point kinematics and field distances of a full (n, d) trajectory."""
+    def evaluate(
+        self,
+        Q: np.ndarray,
+        *,
+        exact: bool = True,
+        hand: np.ndarray | None = None,
+        inflation: np.ndarray | None = None,
+    ) -> Evaluation:
+        """Body-point kinematics and field distances of a full (n, d) trajectory
+        (``hand`` and ``inflation`` as for :meth:`fields`)."""
         frames = self.distance.frames(Q)
         return Evaluation(
             positions=frames.positions,
-            fields=self.fields(frames.positions, exact=exact),
+            fields=self.fields(frames.positions, exact=exact, hand=hand, inflation=inflation),
             jacobian_transpose=lambda v: self.distance.apply_jacobian_transpose(frames, v),
         )
 
@@ -389,11 +409,21 @@ class PlanningProblem:
     def optimize(self, Q0: npt.ArrayLike, config: ChompConfig | None = None) -> ChompResult:
         """Run CHOMP from ``Q0`` (its endpoints stay fixed)."""
         config = ChompConfig() if config is None else config
-        if config.epsilon >= _FAR_STATIC:
-            evaluate = self.evaluate
-        else:
-            evaluate = functools.partial(self.evaluate, exact=False)
-        return optimize(Q0, evaluate, self.dt, self.lower, self.upper, config)
+        return optimize(Q0, self.evaluator(config), self.dt, self.lower, self.upper, config)
+
+    def evaluator(
+        self,
+        config: ChompConfig,
+        *,
+        hand: np.ndarray | None = None,
+        inflation: np.ndarray | None = None,
+    ) -> Callable[[np.ndarray], Evaluation]:
+        """The trajectory evaluation CHOMP runs under ``config``: static-SDF lookups are skipped
+        far from every obstacle when the clearance band cannot reach them (``hand`` and
+        ``inflation`` as for :meth:`fields`)."""
+        return functools.partial(
+            self.evaluate, exact=config.epsilon >= _FAR_STATIC, hand=hand, inflation=inflation
+        )
 
     def plan(
         self,

@@ -1,0 +1,408 @@
+r"""Receding-horizon CHOMP: replan every frame around a predicted hand, within a time budget.
+
+At each control tick ``now`` the arm is at the commanded configuration ``q`` (velocity ``v``).
+:meth:`RecedingPlanner.replan`
+
+1. lays a grid from ``now`` to the arrival time ``max(t_end, now + t_min)`` (``t_min``: 1.5 x
+   the time the slowest joint needs at its velocity limit), at most ``max_waypoints`` waypoints;
+2. warm-starts from the previous plan resampled on it (shifted by the elapsed time), its first
+   waypoint moved onto ``q`` with a smooth blend (a straight joint-space line on the first call);
+3. predicts the hand (:class:`mjcost.prediction.HandPredictor`) at every waypoint and inflates
+   the costmap radius by the prediction's uncertainty, growing with look-ahead;
+4. runs covariant CHOMP iterations (:func:`mjcost.chomp.optimize`) until the budget would be
+   exceeded (``TIME_LIMIT``), it converges or it is clear (early stop); CHOMP keeps the best
+   feasible trajectory it saw;
+5. checks the part of the plan the arm commits to (the first ``commit_s`` seconds) against the
+   predicted sphere; when it penetrates (and does not lead out of a sphere the arm is already
+   in), the previous plan is used if it is clear, else a **safe fallback**: retreat along the
+   gradient of the costmap potential at ``q`` when the arm is within the clearance band, or
+   stop;
+6. turns the plan into the next command with :func:`limit_step`: the commanded configuration
+   moves by at most the velocity limit and changes its velocity by at most the acceleration
+   limit per tick, so nothing ever jumps.
+
+Joint velocity/acceleration limits are a parameter (:class:`MotionLimits`);
+:func:`_panda_motion_limits` supplies the Panda's (see its note).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import time
+
+import numpy as np
+import numpy.typing as npt
+
+from mjcost.chomp import ChompConfig, Status, chomp_potential, optimize
+from mjcost.errors import InvalidParameterError
+from mjcost.planner import PlanningProblem, sphere_distance_only
+from mjcost.playback import interpolate_joints
+from mjcost.prediction import HandPredictor, Prediction, Track
+from mjcost.scene import Scene
+
+__all__ = [
+    "Fallback",
+    "MotionLimits",
+    "RecedingPlanner",
+    "Replan",
+    "StreamConfig",
+    "limit_step",
+]
+
+# The Panda's joint velocity [rad/s] and acceleration [rad/s^2] limits (Franka datasheet).
+_PANDA_VELOCITY = (2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61)
+_PANDA_ACCELERATION = (15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0)
+# [m] the inflated sphere stays this far short of the goal configuration's body points.
+_GOAL_MARGIN = 0.002
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class MotionLimits:
+    """Per-joint limits of the commanded motion.
+
+    Attributes:
+        lower: (d,) [rad] position lower limits.
+        upper: (d,) [rad] position upper limits.
+        velocity: (d,) [rad/s] speed limits.
+        acceleration: (d,) [rad/s^2] acceleration limits.
+    """
+
+    lower: np.ndarray
+    upper: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+
+    def __post_init__(self) -> None:
+        arrs = [np.asarray(getattr(self, k), dtype=float) for k in ("lower", "upper")]
+        arrs += [np.asarray(getattr(self, k), dtype=float) for k in ("velocity", "acceleration")]
+        d = arrs[0].shape
+        if any(a.shape != d or a.ndim != 1 for a in arrs) or not all(
+            np.all(np.isfinite(a)) for a in arrs
+        ):
+            raise InvalidParameterError(
+                "MotionLimits arrays must be finite and of one shape (d,), got "
+                + ", ".join(str(a.shape) for a in arrs)
+            )
+        if np.any(arrs[2] <= 0) or np.any(arrs[3] <= 0) or np.any(arrs[0] >= arrs[1]):
+            raise InvalidParameterError(
+                "MotionLimits need velocity > 0, acceleration > 0 and lower < upper"
+            )
+        for k, a in zip(("lower", "upper", "velocity", "acceleration"), arrs, strict=True):
+            object.__setattr__(self, k, a)
+
+
+def _panda_motion_limits(scene: Scene) -> MotionLimits:
+    """Position limits from the model's joint ranges plus the Panda's velocity/acceleration.
+
+    MERGE NOTE: a stand-in until the shared joint-limit module of the `plan` branch (issue 11,
+    e.g. ``mjcost.limits``, reading the arm MJCF) lands; replace this function's body with it.
+    A user arm with other than 7 joints gets the slowest Panda values for every joint.
+    """
+    lo, hi = scene.joint_limits[:, 0], scene.joint_limits[:, 1]
+    n = scene.n_arm
+    vel = np.array(_PANDA_VELOCITY if n == 7 else [min(_PANDA_VELOCITY)] * n)
+    acc = np.array(_PANDA_ACCELERATION if n == 7 else [min(_PANDA_ACCELERATION)] * n)
+    return MotionLimits(lower=lo, upper=hi, velocity=vel, acceleration=acc)
+
+
+def limit_step(
+    q: np.ndarray, v: np.ndarray, target: np.ndarray, dt: float, limits: MotionLimits
+) -> tuple[np.ndarray, np.ndarray]:
+    """The next command towards ``target`` within the velocity and acceleration limits.
+
+    Args:
+        q: (d,) [rad] current command.
+        v: (d,) [rad/s] its velocity (last step's).
+        target: (d,) [rad] where the plan wants the arm after ``dt``.
+        dt: [s] control period.
+        limits: The limits.
+
+    Returns:
+        ``(q_next, v_next)``: ``v_next`` is the wanted velocity clipped to ``v ± a dt`` and to
+        ``± v_max``, and ``q_next = q + v_next dt`` clipped to the position limits.
+    """
+    want = (target - q) / dt
+    a = limits.acceleration * dt
+    v_next = np.clip(np.clip(want, v - a, v + a), -limits.velocity, limits.velocity)
+    q_next = np.clip(q + v_next * dt, limits.lower, limits.upper)
+    return q_next, (q_next - q) / dt
+
+
+class Fallback(enum.Enum):
+    """What was commanded when the new plan was not used."""
+
+    NONE = "the new plan"
+    PREVIOUS = "the new plan penetrated the predicted sphere: the previous plan, still clear"
+    RETREAT = "no clear plan: retreat along the costmap gradient"
+    STOP = "no clear plan: decelerate to a stop"
+
+
+@dataclasses.dataclass(frozen=True)
+class StreamConfig:
+    """Parameters of the streaming planner and its execution.
+
+    Attributes:
+        rate_hz: [Hz] control (replanning) rate.
+        budget_ms: [ms] time budget of one replan (prediction, warm start and CHOMP).
+        horizon_s: [s] prediction horizon: beyond it the hand is held where predicted there.
+        max_waypoints: Largest number of waypoints of a plan.
+        commit_s: [s] the part of a plan checked against the predicted sphere before use.
+        blend_s: [s] how fast the warm start is bent onto the current command.
+        settle_s: [s] time allowed after the clip's end to reach the goal.
+        goal_tolerance_m: [m] end-effector distance that counts as at the goal.
+        penetration_tolerance_m: [m] deepest true-sphere penetration that still passes.
+        max_deadline_miss_rate: Largest fraction of replans over budget that still passes.
+        chomp: Optimizer parameters (run under the budget).
+    """
+
+    rate_hz: float = 30.0
+    budget_ms: float = 33.0
+    horizon_s: float = 1.0
+    max_waypoints: int = 16
+    commit_s: float = 0.3
+    blend_s: float = 0.3
+    settle_s: float = 1.5
+    goal_tolerance_m: float = 0.02
+    penetration_tolerance_m: float = 0.01
+    max_deadline_miss_rate: float = 0.01
+    chomp: ChompConfig = ChompConfig(extra_iter_after_free=5)
+
+    def __post_init__(self) -> None:
+        for name in ("rate_hz", "budget_ms", "horizon_s", "commit_s", "blend_s"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v > 0):
+                flag = f" (--{name.replace('_', '-')})" if name in _FLAGS else ""
+                raise InvalidParameterError(f"{name}{flag} must be > 0, got {v}")
+        for name in ("settle_s", "goal_tolerance_m", "penetration_tolerance_m"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v >= 0):
+                raise InvalidParameterError(f"StreamConfig.{name} must be >= 0, got {v}")
+        if self.max_waypoints < 3:
+            raise InvalidParameterError(f"max_waypoints must be >= 3, got {self.max_waypoints}")
+
+    @property
+    def dt(self) -> float:
+        """[s] control period."""
+        return 1.0 / self.rate_hz
+
+
+_FLAGS = ("rate_hz", "budget_ms", "horizon_s")
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Replan:
+    """One replanning step.
+
+    Attributes:
+        time: [s] ``now``.
+        times: (n,) [s] the plan's grid.
+        plan: (n, d) [rad] the plan (the one used next time as warm start).
+        target: (d,) [rad] where the plan wants the arm one tick later (before limiting).
+        status: CHOMP's status.
+        iterations: CHOMP iterations run.
+        seconds: Wall time of the replan [s].
+        fallback: What was commanded instead of the new plan, if anything.
+        commit_penetration_m: [m] deepest penetration of the predicted sphere over the committed
+            part of the new plan.
+        track: The hand estimate this rests on.
+        prediction_centre: (3,) [m] predicted centre at the look-ahead ``commit_s``.
+        prediction_radius: [m] inflated radius there.
+    """
+
+    time: float
+    times: np.ndarray
+    plan: np.ndarray
+    target: np.ndarray
+    status: Status
+    iterations: int
+    seconds: float
+    fallback: Fallback
+    commit_penetration_m: float
+    track: Track
+    prediction_centre: np.ndarray
+    prediction_radius: float
+
+
+class RecedingPlanner:
+    """Replans a trajectory to a fixed goal every tick (see the module docstring).
+
+    Args:
+        problem: The scene, body points, static SDF and costmap radius (its own time grid and
+            hand track, which know the future, are not used).
+        goal_q: (d,) [rad] goal configuration.
+        t_end: [s] the arrival time the plan aims for (the clip's end).
+        predictor: The hand predictor the caller feeds with frames.
+        config: Planner parameters.
+        limits: Joint limits (default: :func:`_panda_motion_limits`).
+    """
+
+    def __init__(
+        self,
+        problem: PlanningProblem,
+        goal_q: npt.ArrayLike,
+        t_end: float,
+        predictor: HandPredictor,
+        config: StreamConfig | None = None,
+        limits: MotionLimits | None = None,
+    ) -> None:
+        self.problem = problem
+        self.config = StreamConfig() if config is None else config
+        self.limits = _panda_motion_limits(problem.scene) if limits is None else limits
+        self.goal_q = np.asarray(goal_q, dtype=float)
+        if self.goal_q.shape != self.limits.velocity.shape:
+            raise InvalidParameterError(
+                f"goal_q must have shape {self.limits.velocity.shape}, got {self.goal_q.shape}"
+            )
+        self.t_end = float(t_end)
+        self.predictor = predictor
+        self._prev: tuple[np.ndarray, np.ndarray] | None = None  # (times, plan)
+        self._goal_points: np.ndarray | None = None  # (P, 3) body points at the goal
+
+    # ------------------------------------------------------------------ budget
+    def iteration_seconds(self, q: npt.ArrayLike, repeats: int = 3) -> float:
+        """[s] measured cost of one CHOMP iteration on a plan of ``max_waypoints``."""
+        n = self.config.max_waypoints
+        s = np.linspace(0.0, 1.0, n)[:, None]
+        Q = (1 - s) * np.asarray(q, dtype=float) + s * self.goal_q
+        hand = np.tile(self.problem.hand[0], (n, 1))  # where the sphere is does not matter
+        evaluate = self.problem.evaluator(self.config.chomp, hand=hand)
+        best = np.inf
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            ev = evaluate(Q)
+            ev.jacobian_transpose(ev.positions)
+            best = min(best, time.perf_counter() - t0)
+        return float(best)
+
+    def check_budget(self, q: npt.ArrayLike) -> float:
+        """Raise when the budget cannot fit one iteration; returns the iteration cost [s].
+
+        Raises:
+            InvalidParameterError: ``budget_ms`` (``--budget-ms``) is below one iteration.
+        """
+        it = self.iteration_seconds(q)
+        if self.config.budget_ms * 1e-3 < it:
+            raise InvalidParameterError(
+                f"budget_ms (--budget-ms) = {self.config.budget_ms:g} ms is less than one CHOMP "
+                f"iteration on {self.config.max_waypoints} waypoints takes here "
+                f"({it * 1e3:.2f} ms); give --budget-ms {np.ceil(it * 2e3):g} or more"
+            )
+        return it
+
+    # ------------------------------------------------------------------ planning
+    def _min_time(self, q: np.ndarray) -> float:
+        need = float(np.max(np.abs(self.goal_q - q) / self.limits.velocity))
+        return max(2.0 * self.config.dt, 1.5 * need)
+
+    def _warm_start(self, times: np.ndarray, q: np.ndarray) -> np.ndarray:
+        if self._prev is None:
+            s = ((times - times[0]) / (times[-1] - times[0]))[:, None]
+            Q = (1 - s) * q + s * self.goal_q
+        else:
+            pt, pq = self._prev
+            Q = interpolate_joints(pt, pq, times, "linear")
+            w = np.clip(1.0 - (times - times[0]) / self.config.blend_s, 0.0, 1.0)
+            w = w * w * (3 - 2 * w)
+            Q = Q + w[:, None] * (q - Q[0])
+        Q[0], Q[-1] = q, self.goal_q
+        return np.clip(Q, self.limits.lower, self.limits.upper)
+
+    def _goal_capped(self, pred: Prediction) -> np.ndarray:
+        """(n,) inflation capped so the inflated sphere never swallows the goal itself: the
+        goal is the task's (already clear) request; the inflation guards the way there."""
+        if self._goal_points is None:
+            self._goal_points = self.problem.distance.frames(self.goal_q[None]).positions[0]
+        gap = self._goal_points[None] - pred.centres[:, None]  # (n, P, 3)
+        d = np.linalg.norm(gap, axis=-1) - self.problem.point_radii - self.problem.radius
+        room = np.maximum(d.min(axis=1) - _GOAL_MARGIN, 0.0)  # (n,) [m]
+        return np.minimum(pred.inflation, room)
+
+    def _penetration(self, Q: np.ndarray, centres: np.ndarray, radii: np.ndarray) -> np.ndarray:
+        """(k,) [m] deepest penetration of the (inflated) predicted sphere per configuration."""
+        pos = self.problem.distance.frames(Q).positions
+        d = sphere_distance_only(pos, self.problem.point_radii, centres, radii).distance
+        return np.maximum(-d.min(axis=1), 0.0)
+
+    def _retreat(self, q: np.ndarray, centre: np.ndarray, radius: float) -> np.ndarray | None:
+        """A target one tick away along the costmap potential's descent, or None when clear
+        of the clearance band (then stopping is safe)."""
+        eps = self.config.chomp.epsilon
+        frames = self.problem.distance.frames(q[None])
+        field = sphere_distance_only(
+            frames.positions, self.problem.point_radii, centre[None], radius
+        )
+        if float(field.distance.min()) > eps:
+            return None
+        _, dc = chomp_potential(field.distance, eps)  # (1, P)
+        g = self.problem.distance.apply_jacobian_transpose(frames, dc[..., None] * field.normal)
+        g = g[0]
+        scale = float(np.max(np.abs(g) / self.limits.velocity))
+        if scale < 1e-12:
+            return None
+        return q - g / scale * self.config.dt  # the fastest joint at its velocity limit
+
+    def replan(self, now: float, q: npt.ArrayLike) -> Replan:
+        """Plan from the command ``q`` at ``now`` and return the step (see the module)."""
+        t0 = time.perf_counter()
+        cfg = self.config
+        q = np.asarray(q, dtype=float)
+        t_arr = max(self.t_end, now + self._min_time(q))
+        span = t_arr - now
+        n = int(np.clip(round(span / cfg.dt) + 1, 3, cfg.max_waypoints))
+        times = now + np.linspace(0.0, span, n)
+        Q0 = self._warm_start(times, q)
+        pred = self.predictor.predict(now, times, cfg.horizon_s)
+        pred = dataclasses.replace(pred, inflation=self._goal_capped(pred))
+        radius = self.problem.radius
+        evaluate = self.problem.evaluator(cfg.chomp, hand=pred.centres, inflation=pred.inflation)
+        left = cfg.budget_ms * 1e-3 - (time.perf_counter() - t0)
+        result = optimize(
+            Q0,
+            evaluate,
+            span / (n - 1),
+            self.limits.lower,
+            self.limits.upper,
+            cfg.chomp,
+            time_limit=max(0.85 * left - 1e-3, 0.0),  # headroom for the checks below
+        )
+        plan = result.trajectory
+        ahead = times - now
+        rows = slice(0, max(2, int(np.searchsorted(ahead, cfg.commit_s, side="right"))))
+        radii = radius + pred.inflation[rows]
+        pen = self._penetration(plan[rows], pred.centres[rows], radii)
+        start_pen, commit_pen = float(pen[0]), float(pen[1:].max())
+        feasible = commit_pen <= 0.0 or commit_pen < start_pen  # clear, or leading out
+        fallback = Fallback.NONE
+        if feasible and result.status is not Status.FAILED:
+            self._prev = (times, plan)
+        else:
+            prev_pen = self._penetration(Q0[rows], pred.centres[rows], radii)
+            if self._prev is not None and float(prev_pen[1:].max()) <= 0.0:
+                fallback, plan = Fallback.PREVIOUS, Q0
+            else:
+                step = self._retreat(q, pred.centres[1], radius + float(pred.inflation[1]))
+                fallback = Fallback.STOP if step is None else Fallback.RETREAT
+                plan = None if step is None else step
+        if plan is None:
+            target = q.copy()
+        elif plan.ndim == 1:
+            target = plan
+            plan = Q0
+        else:
+            target = interpolate_joints(times, plan, [now + cfg.dt], "linear")[0]
+        k = int(np.argmin(np.abs(ahead - cfg.commit_s)))
+        return Replan(
+            time=float(now),
+            times=times,
+            plan=Q0 if plan is None else plan,
+            target=target,
+            status=result.status,
+            iterations=result.iterations,
+            seconds=time.perf_counter() - t0,
+            fallback=fallback,
+            commit_penetration_m=commit_pen,
+            track=pred.track,
+            prediction_centre=pred.centres[k],
+            prediction_radius=float(radius + pred.inflation[k]),
+        )
