@@ -470,8 +470,9 @@ def optimize(
     goal_bad = _max_penetration(ev, slice(n - 1, n)) > 0
     inner = slice(1, n - 1)  # the endpoints are fixed: only the interior can be cleared
     pen = _max_penetration(ev, inner)
-    best = (cost, Q.copy(), pen)
-    best_free = (cost, Q.copy()) if pen <= 0 else None
+    pen_all = _max_penetration(ev)  # endpoints included: reported when they are in a field
+    best = (cost, Q.copy(), pen, pen_all)
+    best_free = (cost, Q.copy(), pen_all) if pen <= 0 else None
     log: list[IterLog] = []
     direction = A_inv @ grad
     alpha = config.max_step / max(float(np.max(np.abs(direction))), 1e-12)
@@ -510,10 +511,11 @@ def optimize(
                 10.0 * config.max_step / max(float(np.max(np.abs(direction))), 1e-12),
             )
             pen = _max_penetration(ev, inner)
+            pen_all = _max_penetration(ev)
             if cost < best[0]:
-                best = (cost, Q.copy(), pen)
+                best = (cost, Q.copy(), pen, pen_all)
             if pen <= 0 and (best_free is None or cost < best_free[0]):
-                best_free = (cost, Q.copy())
+                best_free = (cost, Q.copy(), pen_all)
             small_steps = small_steps + 1 if rel < config.rel_tol else 0
         else:
             alpha *= config.shrink
@@ -552,7 +554,7 @@ def optimize(
                 evaluations += 1
                 direction = A_inv @ grad
                 alpha = config.max_step / max(float(np.max(np.abs(direction))), 1e-12)
-                best = (cost, Q.copy(), pen)
+                best = (cost, Q.copy(), pen, pen_all)
                 small_steps = 0
                 last_increase = it
                 continue
@@ -561,17 +563,15 @@ def optimize(
             status = Status.CONVERGED
             break
     if best_free is not None:
-        cost_out, Q_out = best_free
+        cost_out, Q_out, pen_all_out = best_free
     else:
-        cost_out, Q_out, _ = best
+        cost_out, Q_out, _, pen_all_out = best
     if start_bad:
         status = Status.START_IN_COSTMAP
     elif goal_bad:
         status = Status.GOAL_IN_COSTMAP
     pen_out = (
-        _max_penetration(evaluate(Q_out))
-        if (start_bad or goal_bad)
-        else (0.0 if best_free is not None else best[2])
+        pen_all_out if (start_bad or goal_bad) else (0.0 if best_free is not None else best[2])
     )
     return ChompResult(
         trajectory=Q_out,

@@ -119,12 +119,22 @@ def limit_step(
         limits: The limits.
 
     Returns:
-        ``(q_next, v_next)``: ``v_next`` is the wanted velocity clipped to ``v ± a dt`` and to
-        ``± v_max``, and ``q_next = q + v_next dt`` clipped to the position limits.
+        ``(q_next, v_next)``: ``v_next`` is the wanted velocity clipped to ``± v_max``, to the
+        speed from which the joint can still brake before its position limit, and to
+        ``v ± a dt``; ``q_next = q + v_next dt``.
     """
     want = (target - q) / dt
-    a = limits.acceleration * dt
-    v_next = np.clip(np.clip(want, v - a, v + a), -limits.velocity, limits.velocity)
+    a = limits.acceleration * dt  # (d,) [rad/s] velocity change per tick
+    acc = limits.acceleration
+
+    def brake(room: np.ndarray) -> np.ndarray:
+        # largest speed u with u^2 / (2 acc) + u dt <= room, which bounds the distance that
+        # braking by a per tick covers: the joint can still stop before its limit
+        return -a + np.sqrt(a * a + 2.0 * acc * np.maximum(room, 0.0))
+
+    hi = np.minimum(limits.velocity, brake(limits.upper - q))
+    lo = np.maximum(-limits.velocity, -brake(q - limits.lower))
+    v_next = np.clip(np.clip(want, lo, hi), v - a, v + a)
     q_next = np.clip(q + v_next * dt, limits.lower, limits.upper)
     return q_next, (q_next - q) / dt
 
@@ -374,9 +384,10 @@ class RecedingPlanner:
         start_pen, commit_pen = float(pen[0]), float(pen[1:].max())
         feasible = commit_pen <= 0.0 or commit_pen < start_pen  # clear, or leading out
         fallback = Fallback.NONE
-        if feasible and result.status is not Status.FAILED:
+        ok = result.status is not Status.FAILED
+        if ok:  # the next warm start, used or not: the optimization carries on across ticks
             self._prev = (times, plan)
-        else:
+        if not (feasible and ok):
             prev_pen = self._penetration(Q0[rows], pred.centres[rows], radii)
             if self._prev is not None and float(prev_pen[1:].max()) <= 0.0:
                 fallback, plan = Fallback.PREVIOUS, Q0

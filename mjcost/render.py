@@ -50,6 +50,7 @@ __all__ = [
     "contact_sheet",
     "make_renderer",
     "render_video",
+    "video_writer",
     "write_png",
 ]
 
@@ -240,6 +241,7 @@ class FrameRenderer:
         *,
         clearance: float | None = None,
         out: np.ndarray | None = None,
+        markers: Sequence[tuple[npt.ArrayLike, float, Sequence[float]]] = (),
     ) -> np.ndarray:
         """Render the arm at ``q`` with the human as currently posed.
 
@@ -248,6 +250,8 @@ class FrameRenderer:
             clearance: [m] the arm's clearance to the sphere (negative: drawn red); None keeps
                 the current colour.
             out: Optional (height, width, 3) uint8 C-contiguous buffer to render into.
+            markers: Extra spheres drawn (not simulated): ``(centre (3,) [m], radius [m],
+                rgba)`` each, e.g. a predicted costmap.
 
         Returns:
             (height, width, 3) uint8 RGB image (``out`` if given).
@@ -257,6 +261,19 @@ class FrameRenderer:
             self.set_penetrated(bool(clearance < 0))
         mujoco.mj_forward(self.scene.model, self.scene.data)  # cameras and lights need it
         self.renderer.update_scene(self.scene.data, camera=self.camera)
+        scn = self.renderer.scene
+        for centre, radius, rgba in markers:
+            if scn.ngeom >= scn.maxgeom:
+                break
+            mujoco.mjv_initGeom(
+                scn.geoms[scn.ngeom],
+                int(mujoco.mjtGeom.mjGEOM_SPHERE),
+                np.array([radius, 0.0, 0.0]),
+                np.asarray(centre, dtype=float),
+                np.eye(3).ravel(),
+                np.asarray(rgba, dtype=np.float32),
+            )
+            scn.ngeom += 1
         return self.renderer.render(out=out)
 
     def close(self) -> None:
@@ -413,6 +430,27 @@ def _check_trajectories(
     return out
 
 
+def video_writer(path: str | Path, width: int, height: int, config: RenderConfig):
+    """A started imageio-ffmpeg H.264 writer: ``send`` (height, width, 3) uint8 frames, then
+    ``close``."""
+    import imageio_ffmpeg
+
+    writer = imageio_ffmpeg.write_frames(
+        str(path),
+        (width, height),
+        fps=config.fps,
+        codec="libx264",
+        pix_fmt_in="rgb24",
+        pix_fmt_out="yuv420p",
+        quality=config.quality,
+        macro_block_size=2,  # sizes are even: never rescale
+        ffmpeg_log_level="error",
+        output_params=["-preset", config.preset],
+    )
+    writer.send(None)  # start ffmpeg
+    return writer
+
+
 def render_video(
     problem: PlanningProblem,
     trajectories: Mapping[str, npt.ArrayLike],
@@ -444,7 +482,6 @@ def render_video(
         NameNotFoundError: Unknown camera.
         RenderBackendError: No OpenGL backend (says what to install).
     """
-    import imageio_ffmpeg
     from tqdm import tqdm
 
     cfg = RenderConfig() if config is None else config
@@ -477,19 +514,7 @@ def render_video(
 
     with FrameRenderer(scene, width=pw, height=ph, camera=cfg.camera, shadows=cfg.shadows) as fr:
         with atomic_path(out) as tmp:
-            writer = imageio_ffmpeg.write_frames(
-                str(tmp),
-                (width, ph),
-                fps=cfg.fps,
-                codec="libx264",
-                pix_fmt_in="rgb24",
-                pix_fmt_out="yuv420p",
-                quality=cfg.quality,
-                macro_block_size=2,  # sizes are even: never rescale
-                ffmpeg_log_level="error",
-                output_params=["-preset", cfg.preset],
-            )
-            writer.send(None)  # start ffmpeg
+            writer = video_writer(tmp, width, ph, cfg)
             try:
                 bar = tqdm(
                     range(n_frames),

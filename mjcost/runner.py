@@ -56,6 +56,8 @@ class RecordingReport:
         video: The rendered video, if any.
         contact_sheet: Its contact sheet, if any.
         plots: Validation plots by kind.
+        stream: With ``[planner] mode = "stream"``: the streamed run's summary and the oracle
+            comparison (``{"summary": ..., "oracle": ...}``), else None.
     """
 
     recording: Path
@@ -67,6 +69,7 @@ class RecordingReport:
     video: Path | None
     contact_sheet: Path | None
     plots: dict[str, Path]
+    stream: dict[str, Any] | None = None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -309,6 +312,16 @@ def run_task(
             f"{m1['max_penetration_m'] * 1000:.1f} mm, {m1['status']} in "
             f"{m1['plan_time_s'] * 1000:.0f} ms" + (f", video {video}" if video else "")
         )
+        stream = (
+            _stream(world, problem, outcome, plan_dir) if task.planner.mode == "stream" else None
+        )
+        if stream is not None:
+            s = stream["summary"]
+            say(
+                f"    streamed: {s['status']}, penetration {s['max_penetration_m'] * 1000:.1f} mm, "
+                f"goal error {s['goal_error_m'] * 1000:.1f} mm, replan p95 "
+                f"{s['replan_ms_p95']:.1f} ms"
+            )
         reports.append(
             RecordingReport(
                 recording=path,
@@ -320,6 +333,7 @@ def run_task(
                 video=video,
                 contact_sheet=sheet,
                 plots=plots,
+                stream=stream,
             )
         )
     report = TaskReport(
@@ -340,6 +354,20 @@ def run_task(
     atomic_write_json(report.report_json, report_json(report, task, summary))
     atomic_write_text(report.report_md, report_markdown(report, out))
     return report
+
+
+def _stream(world: Any, problem: Any, outcome: Any, plan_dir: Path) -> dict[str, Any]:
+    """Stream the recording (``[planner] mode = "stream"``) into ``plan_dir/stream``."""
+    from mjcost.stream_source import RecordingStream
+    from mjcost.streaming import oracle_comparison, run_stream, write_stream_dir
+
+    result = run_stream(
+        problem, RecordingStream(world.replay), outcome.goal.q, q_start=outcome.optimized[0]
+    )
+    tol = result.summary["goal_tolerance_m"]
+    oracle = oracle_comparison(problem, outcome, result, tol)
+    write_stream_dir(plan_dir / "stream", result, oracle=oracle)
+    return {"summary": result.summary, "oracle": oracle}
 
 
 def _validate_and_render(
@@ -396,6 +424,7 @@ def report_json(report: TaskReport, task: Task, summary: dict[str, Any]) -> dict
                 "video": _rel(r.video, base),
                 "contact_sheet": _rel(r.contact_sheet, base),
                 "plots": {k: _rel(v, base) for k, v in r.plots.items()},
+                "stream": r.stream,
             }
             for r in report.recordings
         ],
@@ -455,6 +484,14 @@ def report_markdown(report: TaskReport, out: Path) -> str:
                 extra = (
                     f" Simulated: min clearance {sim.get('simulated_min_clearance_m', float('nan')):.3f} m, "
                     f"max contact force {sim.get('max_contact_force_n', float('nan')):.2f} N."
+                )
+            if r.stream is not None:
+                st, ratio = r.stream["summary"], r.stream["oracle"]["ratios"]["path_length_m"]
+                extra += (
+                    f" Streamed (`stream/`): {st['status']}, max penetration "
+                    f"{st['max_penetration_m'] * 1000:.1f} mm, goal error "
+                    f"{st['goal_error_m'] * 1000:.1f} mm, replan p95 {st['replan_ms_p95']:.1f} ms"
+                    + ("." if ratio is None else f", path {ratio:.2f}x the offline plan.")
                 )
             lines.append(f"- {r.recording.name}: " + ", ".join(links) + "." + extra)
         lines.append("")

@@ -305,6 +305,7 @@ def run_stream(
         "rate_hz": cfg.rate_hz,
         "budget_ms": cfg.budget_ms,
         "horizon_s": cfg.horizon_s,
+        "commit_s": cfg.commit_s,
         "radius_m": float(radius),
         "replan_ms_p50": float(np.percentile(ms_a, 50)),
         "replan_ms_p95": float(np.percentile(ms_a, 95)),

@@ -46,6 +46,7 @@ dataclasses below, and ``mjcost run --show-defaults`` prints them::
     static_weight = 100.0
     clearance = 0.03              # CHOMP epsilon [m]
     max_iter = 200
+    mode = "offline"              # or "stream": also replan frame by frame (`mjcost stream`)
 
     [render]
     enabled = true
@@ -158,6 +159,7 @@ class PlannerSection:
     clearance: float = 0.03
     max_iter: int = 200
     seed: int = 0
+    mode: str = "offline"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -185,6 +187,7 @@ _SECTIONS: dict[str, type] = {
 _CHOICES: dict[tuple[str, str], tuple[str, ...]] = {
     ("planner", "init"): ("retarget", "line"),
     ("planner", "goal_policy"): ("project", "keep"),
+    ("planner", "mode"): ("offline", "stream"),
     ("render", "camera"): ("front", "side", "top"),
     ("human", "placement"): ("demonstrator", "facing"),
 }

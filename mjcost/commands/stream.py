@@ -1,0 +1,110 @@
+"""``mjcost stream``: replan at the frame rate around a person revealed one frame at a time."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+__all__ = ["register", "run"]
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``stream`` subcommand."""
+    from mjcost.commands._inputs import add_robot_arguments
+    from mjcost.receding import StreamConfig
+
+    defaults = StreamConfig()
+    p = sub.add_parser(
+        "stream",
+        help="replan every frame around a person seen frame by frame (causal CHOMP)",
+        description=(
+            "Reveal the recording's partner h one mocap frame at a time, predict the hand with "
+            "a growing uncertainty, replan CHOMP warm-started every frame within a time budget "
+            "and simulate the arm with mj_step while the person replays. Writes stream.json "
+            "(per-frame records and a summary), trajectory.npz, stream.png and, with --video, a "
+            "video of the true (green/red) and the predicted (blue) sphere. The offline plan, "
+            "which knows the future, is reported beside it. Exit code 1 when the run fails "
+            "(penetration, goal missed, deadline misses)."
+        ),
+    )
+    p.add_argument("--recording", type=Path, required=True, help="recording file (.skeleton)")
+    r = p.add_mutually_exclusive_group(required=True)
+    r.add_argument("--radius", type=float, help="costmap radius [m]")
+    r.add_argument("--radii", type=Path, help="radii.json written by `mjcost learn`")
+    p.add_argument("--action", type=str, help="task in --radii, e.g. 107 or A107")
+    add_robot_arguments(p)
+    p.add_argument("--rate", type=float, default=defaults.rate_hz, help="replanning rate [Hz]")
+    p.add_argument(
+        "--budget-ms", type=float, default=defaults.budget_ms, help="time budget per replan [ms]"
+    )
+    p.add_argument(
+        "--horizon-s", type=float, default=defaults.horizon_s, help="prediction horizon [s]"
+    )
+    p.add_argument("--out", type=Path, default=Path("stream_out"), help="output directory")
+    p.add_argument("--video", type=Path, help="also render a video (.mp4) to this file")
+    p.add_argument("--camera", choices=("front", "side", "top"), default="front")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Stream, simulate, compare with the oracle and write the output directory."""
+    from mjcost.commands.plan import radius_from_radii
+    from mjcost.errors import InvalidParameterError
+    from mjcost.receding import StreamConfig
+    from mjcost.scenario import Scenario
+    from mjcost.stream_source import RecordingStream
+    from mjcost.streaming import StreamStatus, oracle_comparison, run_stream, write_stream_dir
+
+    config = StreamConfig(rate_hz=args.rate, budget_ms=args.budget_ms, horizon_s=args.horizon_s)
+    if args.radii is not None:
+        task, radius = radius_from_radii(args.radii, args.action)
+    else:
+        if args.action is not None:
+            raise InvalidParameterError("--action selects a task of --radii; with --radius omit it")
+        task, radius = "default", args.radius
+    if args.robot is not None and (args.ee_site is None or not args.joints):
+        raise InvalidParameterError("--robot needs --ee-site NAME and --joints J1 J2 ...")
+    if args.video is not None and args.video.suffix.lower() not in (".mp4", ".mkv", ".mov"):
+        raise InvalidParameterError(f"--video {args.video} must end in .mp4, .mkv or .mov")
+    scenario = Scenario(
+        recording=str(args.recording),
+        radii=((task, radius),),
+        robot_body=args.robot_body,
+        arm_path=None if args.robot is None else str(args.robot),
+        ee_site=args.ee_site,
+        arm_joints=None if args.joints is None else tuple(args.joints),
+    )
+    world = scenario.build()
+    problem = world.problem()
+    offline = problem.plan()  # the oracle; its goal (r's terminal hand, made clear) is shared
+    result = run_stream(problem, RecordingStream(world.replay), offline.goal.q, config=config)
+    oracle = oracle_comparison(problem, offline, result, config.goal_tolerance_m)
+    files = write_stream_dir(args.out, result, oracle=oracle, scenario=scenario.to_dict())
+    if args.video is not None:
+        from mjcost.render import RenderConfig
+        from mjcost.stream_render import render_stream_video
+
+        render_stream_video(
+            problem, result, args.video, config=RenderConfig(camera=args.camera), progress=False
+        )
+        files["video"] = args.video
+    s, off = result.summary, oracle["offline"]
+    print(
+        f"{s['frames']} frames at {s['rate_hz']:g} Hz: replan p50 {s['replan_ms_p50']:.1f} ms, "
+        f"p95 {s['replan_ms_p95']:.1f} ms, max {s['replan_ms_max']:.1f} ms, "
+        f"{s['deadline_misses']} over the {s['budget_ms']:g} ms budget"
+    )
+    print(
+        f"{'':9s} {'penetration':>12s} {'clearance':>10s} {'path':>7s} {'to goal':>8s} "
+        f"{'goal err':>9s}"
+    )
+    for name, m in (("streamed", s), ("offline", off)):
+        ttg = "never" if m["time_to_goal_s"] is None else f"{m['time_to_goal_s']:.2f} s"
+        print(
+            f"{name:9s} {m['max_penetration_m'] * 1e3:9.1f} mm {m['min_clearance_m']:8.3f} m "
+            f"{m['path_length_m']:5.2f} m {ttg:>8s} {m['goal_error_m'] * 1e3:6.1f} mm"
+        )
+    print(
+        f"status {s['status']}: {s['status_message']}; wrote {', '.join(map(str, files.values()))}"
+    )
+    return 0 if result.status is StreamStatus.REACHED else 1

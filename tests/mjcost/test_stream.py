@@ -1,0 +1,189 @@
+"""Streaming: frame sources, hand prediction, the command limiter and a streamed run."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from irl.ntu import write_skeleton
+from irl.recording import N_JOINTS
+from mjcost.cli import main
+from mjcost.errors import InvalidParameterError
+from mjcost.planner import PlanningProblem
+from mjcost.prediction import HandPredictor, PredictorConfig, Track, prediction_errors
+from mjcost.receding import MotionLimits, StreamConfig, _panda_motion_limits, limit_step
+from mjcost.replay import HumanReplay, Placement
+from mjcost.scene import build_scene
+from mjcost.stream_source import HAND_JOINT, Frame, FrameSource, RecordingStream
+from mjcost.streaming import StreamStatus, oracle_comparison, run_stream
+from mjcost.toy import toy_two_person_recording
+
+# h (body 0) loses its right hand for frames 20..25 of the toy recording.
+_DROPOUT = ((0, HAND_JOINT, 20, 26),)
+
+
+def _frames(positions: np.ndarray, dt: float = 1 / 30, untracked=()) -> list[Frame]:
+    out = []
+    for k, p in enumerate(positions):
+        joints = np.zeros((N_JOINTS, 3))
+        joints[HAND_JOINT] = p
+        valid = np.zeros(N_JOINTS, dtype=bool)
+        valid[HAND_JOINT] = k not in untracked
+        out.append(Frame(time=k * dt, joints=joints, valid=valid))
+    return out
+
+
+def test_recording_stream_delivers_world_frames_in_order_with_untracked_hands() -> None:
+    rec = toy_two_person_recording(n_frames=40, dropouts=_DROPOUT)
+    replay = HumanReplay(rec, 0, 1, Placement.default(rec, 0, 1))
+    stream = RecordingStream(replay, start_s=0.1)
+    assert isinstance(stream, FrameSource) and stream.rate_hz == 30.0
+    frames = list(stream)
+    assert len(frames) == len(stream) == 37  # frames 3..39
+    assert np.all(np.diff([f.time for f in frames]) > 0)
+    hands = [f.hand is None for f in frames]
+    assert [i + 3 for i, lost in enumerate(hands) if lost] == list(range(20, 26))
+    np.testing.assert_allclose(frames[0].joints, replay.world_joints(0)[3])
+    with pytest.raises(InvalidParameterError, match=r"Frame.joints must be \(25, 3\)"):
+        Frame(time=0.0, joints=np.zeros((3, 3)), valid=np.ones(25, bool))
+
+
+def test_predictor_extrapolates_a_moving_hand_and_inflates_while_it_is_untracked() -> None:
+    v = np.array([0.3, 0.0, -0.1])  # [m/s]
+    frames = _frames(np.arange(30)[:, None] / 30 * v + [1.0, 0.0, 1.2], untracked={20, 21, 22})
+    cv = HandPredictor(PredictorConfig(model="constant_velocity"))
+    hold = HandPredictor(PredictorConfig(model="hold"))
+    for f in frames[:10]:
+        cv.update(f)
+        hold.update(f)
+    now = frames[9].time
+    truth = frames[9].hand + 0.3 * v
+    p_cv = cv.predict(now, [now, now + 0.3], horizon_s=1.0)
+    p_hold = hold.predict(now, [now + 0.3], horizon_s=1.0)
+    assert np.linalg.norm(p_cv.centres[1] - truth) < 1e-9  # exact for a constant velocity
+    assert np.linalg.norm(p_hold.centres[0] - truth) == pytest.approx(0.3 * np.linalg.norm(v))
+    cfg = cv.config
+    assert p_cv.inflation[0] == pytest.approx(cfg.sigma0_m)
+    assert p_cv.inflation[1] == pytest.approx(cfg.sigma0_m + 0.3 * cfg.sigma_rate_m_s)
+    # untracked frames: the estimate is held and the sphere inflates with the time since
+    for f in frames[10:22]:
+        cv.update(f)
+    assert cv.track is Track.HELD
+    late = cv.predict(frames[21].time, [frames[21].time], horizon_s=1.0)
+    assert late.inflation[0] == pytest.approx(cfg.sigma0_m + 2 / 30 * cfg.sigma_rate_m_s)
+    far = cv.predict(frames[21].time, [frames[21].time + 5.0], horizon_s=1.0)
+    assert far.inflation[0] == pytest.approx(cfg.sigma0_m + (2 / 30 + 1.0) * cfg.sigma_rate_m_s)
+    cv.end()
+    assert cv.track is Track.ENDED
+    with pytest.raises(InvalidParameterError, match="increasing time"):
+        cv.update(frames[0])
+    with pytest.raises(InvalidParameterError, match="no valid hand sample"):
+        HandPredictor().predict(0.0, [0.0], 1.0)
+    errors = prediction_errors([frames[:20]], [0.1, 0.3], PredictorConfig(model="hold"))
+    assert errors[0.3].max() == pytest.approx(0.3 * np.linalg.norm(v), rel=1e-6)
+    assert errors[0.1].size == 17  # frames 0..16 have one 3 frames later
+
+
+def test_person_lost_for_long_is_held_still() -> None:
+    frames = _frames(np.linspace([0, 0, 1], [0.3, 0, 1], 40), untracked=set(range(10, 40)))
+    p = HandPredictor(PredictorConfig(lost_after_s=0.5))
+    for f in frames:
+        p.update(f)
+    assert p.track is Track.LOST
+    pred = p.predict(frames[-1].time, [frames[-1].time + 1.0], horizon_s=1.0)
+    np.testing.assert_allclose(pred.centres[0], frames[9].hand, atol=1e-9)  # no velocity
+    assert pred.inflation[0] == pytest.approx(p.config.sigma_max_m)
+
+
+def test_limit_step_never_commands_a_jump(rng) -> None:
+    lim = MotionLimits(
+        lower=-np.ones(3), upper=np.ones(3), velocity=[1.0, 2.0, 0.5], acceleration=[5.0, 5, 20]
+    )
+    dt = 1 / 30
+    q, v = np.zeros(3), np.zeros(3)
+    for _ in range(200):
+        target = rng.uniform(-3, 3, 3)  # anywhere, also outside the limits
+        q2, v2 = limit_step(q, v, target, dt, lim)
+        assert np.all(np.abs(q2 - q) <= lim.velocity * dt + 1e-12)
+        assert np.all(np.abs(v2 - v) <= lim.acceleration * dt + 1e-9)
+        assert np.all(q2 >= lim.lower) and np.all(q2 <= lim.upper)
+        q, v = q2, v2
+    with pytest.raises(InvalidParameterError, match="velocity > 0"):
+        MotionLimits(lower=-np.ones(2), upper=np.ones(2), velocity=[1, 0], acceleration=[1, 1])
+
+
+@pytest.fixture(scope="module")
+def toy_problem() -> PlanningProblem:
+    rec = toy_two_person_recording(n_frames=45, dropouts=_DROPOUT)
+    placement = Placement.default(rec, 0, 1, base_height_offset=-0.333)
+    replay = HumanReplay(rec, 0, 1, placement)
+    scene = build_scene(0.3, placement=placement)
+    return PlanningProblem(scene, replay, replay.time_grid(32))
+
+
+def test_streamed_run_reaches_the_goal_within_the_limits_and_clear_of_the_true_sphere(
+    toy_problem,
+) -> None:
+    p = toy_problem
+    offline = p.plan()
+    cfg = StreamConfig(budget_ms=200.0, settle_s=1.0)  # generous: the test machine is shared
+    res = run_stream(p, RecordingStream(p.replay), offline.goal.q, config=cfg)
+    s = res.summary
+    for key in (
+        "replan_ms_p50",
+        "replan_ms_p95",
+        "replan_ms_max",
+        "deadline_misses",
+        "max_penetration_m",
+        "frames_in_costmap",
+        "goal_error_m",
+        "status",
+    ):
+        assert key in s
+    assert s["max_penetration_m"] <= cfg.penetration_tolerance_m
+    assert s["goal_error_m"] <= cfg.goal_tolerance_m
+    assert s["max_velocity_ratio"] <= 1.0 + 1e-9 and s["max_acceleration_ratio"] <= 1.0 + 1e-9
+    assert res.status is StreamStatus[s["status"]]
+    assert s["status"] in ("REACHED", "DEADLINE_MISSED")
+    lim = _panda_motion_limits(p.scene)
+    step = np.abs(np.diff(res.q_cmd, axis=0)).max(axis=0)
+    assert np.all(step <= lim.velocity * cfg.dt + 1e-9)  # never a jump
+    tracks = [r["track"] for r in res.records]
+    assert "HELD" in tracks  # the hand dropout was held and said so
+    held = [r for r in res.records if r["track"] == "HELD"]
+    assert all(len(r["q_cmd_rad"]) == 7 and np.isfinite(r["replan_ms"]) for r in held)
+    assert len(res.records) == s["frames"] == len(res.times)
+    cmp = oracle_comparison(p, offline, res, cfg.goal_tolerance_m)
+    assert set(cmp) == {"offline", "stream", "ratios"}
+    assert cmp["ratios"]["path_length_m"] is not None and cmp["ratios"]["path_length_m"] < 2.0
+
+
+def test_a_budget_below_one_iteration_is_an_error_naming_the_flag(toy_problem) -> None:
+    p = toy_problem
+    with pytest.raises(InvalidParameterError, match="--budget-ms"):
+        run_stream(
+            p, RecordingStream(p.replay), p.scene.home_q, config=StreamConfig(budget_ms=1e-4)
+        )
+
+
+def test_cli_stream_on_a_recording_shorter_than_the_horizon(tmp_path, capsys) -> None:
+    rec = toy_two_person_recording(n_frames=24)  # 0.8 s < the 1 s horizon
+    path = write_skeleton(tmp_path / "S001C001P001R001A107.skeleton", rec)
+    out = tmp_path / "stream"
+    args = ["stream", "--recording", str(path), "--radius", "0.3", "--out", str(out)]
+    code = main([*args, "--budget-ms", "200"])
+    data = json.loads((out / "stream.json").read_text())
+    s = data["summary"]
+    assert code == (0 if s["status"] == "REACHED" else 1)
+    assert s["recording_shorter_than_horizon"]
+    assert s["max_penetration_m"] <= 0.01 and s["goal_error_m"] <= 0.02
+    assert set(data["oracle"]) == {"offline", "stream", "ratios"}
+    assert len(data["frames"]) == s["frames"]
+    with np.load(out / "trajectory.npz") as z:
+        assert z["q"].shape == (s["frames"] + 1, 7) and np.all(np.isfinite(z["q"]))
+    assert (out / "stream.png").stat().st_size > 1000
+    assert "status" in capsys.readouterr().out
+    assert main([*args, "--budget-ms", "0.0001", "--out", str(tmp_path / "x")]) == 2
+    assert "--budget-ms" in capsys.readouterr().err
