@@ -76,7 +76,7 @@ class PredictorConfig:
     window_s: float = 0.2
     damping_s: float = 0.3
     sigma0_m: float = 0.005
-    sigma_rate_m_s: float = 0.06
+    sigma_rate_m_s: float = 0.15
     sigma_max_m: float = 0.1
     lost_after_s: float = 0.5
 

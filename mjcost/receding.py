@@ -374,7 +374,7 @@ class RecedingPlanner:
             self.limits.lower,
             self.limits.upper,
             cfg.chomp,
-            time_limit=max(0.85 * left - 1e-3, 0.0),  # headroom for the checks below
+            time_limit=max(0.6 * left - 1e-3, 0.0),  # headroom for the checks and preemption
         )
         plan = result.trajectory
         ahead = times - now
