@@ -8,6 +8,8 @@ is streamed with the default settings (``mjcost stream``: 33 ms budget, 1 s hori
 * the streamed run, simulated with ``mj_step``: replan times, deadline misses, max penetration
   of the *true* sphere, frames deeper than 1 cm, goal error;
 * the offline oracle (``mjcost plan``, which knows the future), simulated the same way;
+  all three start at home, or at a perturbed home when home is inside the costmap at the
+  start (as in ``bench_plan.py``: every plan would fail by construction);
 * a naive causal baseline: plan once on the first frame (the person assumed to stay as first
   seen) and execute it blind;
 * the hand prediction error (hold / constant velocity / damped velocity) at several look-aheads
@@ -91,12 +93,25 @@ def recordings(n: int, seed: int):
         yield i, kind, radius, rec, h, r
 
 
-def naive_plan_once(problem: PlanningProblem) -> dict:
+def clear_start(problem: PlanningProblem, rng: np.random.Generator) -> np.ndarray:
+    """Home, or (as in bench_plan.py) a perturbed home when home starts inside the costmap,
+    where every plan fails by construction."""
+    home = problem.scene.home_q
+    if problem.costmap_clearance(home, 0) >= 0.02:
+        return home
+    for _ in range(100):
+        q = np.clip(home + rng.uniform(-0.6, 0.6, len(home)), problem.lower, problem.upper)
+        if problem.costmap_clearance(q, 0) > 0.02:
+            return q
+    return home
+
+
+def naive_plan_once(problem: PlanningProblem, start: np.ndarray, goal: np.ndarray) -> dict:
     """Plan on the first frame (the person held as first seen), execute blind, measure truth."""
     true_hand = problem.hand
     problem.hand = np.tile(true_hand[0], (problem.n, 1))
     try:
-        out = problem.plan()
+        out = problem.plan(q_start=start, goal_q=goal, rng=np.random.default_rng(0))
     finally:
         problem.hand = true_hand
     val = validate_trajectory(problem, out.optimized, label="naive")
@@ -116,11 +131,12 @@ def main() -> None:
         replay = HumanReplay(rec, h, r, placement)
         scene = build_scene(radius, placement=placement)
         problem = PlanningProblem(scene, replay, replay.time_grid(64))
-        offline = problem.plan()
-        res = run_stream(problem, RecordingStream(replay), offline.goal.q)
+        start = clear_start(problem, np.random.default_rng(1000 + i))
+        offline = problem.plan(q_start=start)
+        res = run_stream(problem, RecordingStream(replay), offline.goal.q, q_start=start)
         tol = res.summary["goal_tolerance_m"]
         cmp = oracle_comparison(problem, offline, res, tol)
-        naive = naive_plan_once(problem)
+        naive = naive_plan_once(problem, start, offline.goal.q)
         s, off = res.summary, cmp["offline"]
         naive_goal = float(np.linalg.norm(naive["goal_ee"] - res.goal_ee))
         streams.append(list(RecordingStream(replay)))

@@ -409,8 +409,9 @@ def optimize(
         upper: (d,) [rad] joint upper limits.
         config: Optimizer parameters.
         iter_callback: Called with each iteration's log.
-        time_limit: [s] wall-clock budget from the call: no iteration starts that the previous
-            longest so far says would end after it (status ``TIME_LIMIT``); None: no limit.
+        time_limit: [s] wall-clock budget from the call: after the first iteration, none starts
+            that the longest so far says would end after it (status ``TIME_LIMIT``); None: no
+            limit.
 
     Returns:
         The best trajectory seen, with a :class:`Status`; never raises on non-convergence.
@@ -484,7 +485,7 @@ def optimize(
     elif float(np.max(np.abs(direction), initial=0.0)) < _STATIONARY:
         status = Status.CONVERGED  # already optimal (e.g. a straight line with nothing near)
     for it in range(1, config.max_iter + 1 if status is Status.MAX_ITER else 1):
-        if time_limit is not None:
+        if time_limit is not None and it > 1:  # one iteration always runs
             now = time.perf_counter()
             longest = max(longest, now - t_iter)
             if now + longest - t0 > time_limit:  # the next iteration would end late

@@ -17,9 +17,9 @@ stream and extrapolates them:
   recording's last frame), the person is taken to stay as last seen, with the inflation of a
   fresh sample.
 
-The defaults of ``sigma0``/``rate`` cover about 95 % of the errors measured on generated
-recordings (``benchmarks/bench_stream.py`` prints the table; :func:`prediction_errors` measures
-them on any recordings).
+The defaults (5 mm + 0.15 m/s) cover 92-95 % of the damped model's errors up to 0.5 s ahead and
+79 % at 1 s on the clean and messy recordings of ``benchmarks/bench_stream.py``, which prints the
+table; :func:`prediction_errors` measures them on any recordings.
 """
 
 from __future__ import annotations

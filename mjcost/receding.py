@@ -6,14 +6,16 @@ At each control tick ``now`` the arm is at the commanded configuration ``q`` (ve
 1. lays a grid from ``now`` to the arrival time ``max(t_end, now + t_min)`` (``t_min``: 1.5 x
    the time the slowest joint needs at its velocity limit), at most ``max_waypoints`` waypoints;
 2. warm-starts from the previous plan resampled on it (shifted by the elapsed time), its first
-   waypoint moved onto ``q`` with a smooth blend (a straight joint-space line on the first call);
+   waypoint moved onto ``q`` with a smooth blend (on the first call: the plan given to
+   :meth:`RecedingPlanner.seed`, else a straight joint-space line);
 3. predicts the hand (:class:`mjcost.prediction.HandPredictor`) at every waypoint and inflates
    the costmap radius by the prediction's uncertainty, growing with look-ahead;
-4. runs covariant CHOMP iterations (:func:`mjcost.chomp.optimize`) until the budget would be
-   exceeded (``TIME_LIMIT``), it converges or it is clear (early stop); CHOMP keeps the best
-   feasible trajectory it saw;
+4. runs covariant CHOMP iterations (:func:`mjcost.chomp.optimize`), at least one, until the
+   budget would be exceeded (``TIME_LIMIT``), it converges or it is clear (early stop); CHOMP
+   keeps the best feasible trajectory it saw;
 5. checks the part of the plan the arm commits to (the first ``commit_s`` seconds) against the
-   predicted sphere; when it penetrates (and does not lead out of a sphere the arm is already
+   predicted sphere inflated by the estimate's own uncertainty (``sigma0``; the growing part of
+   the inflation is CHOMP's soft margin); when it penetrates (and does not lead out of a sphere the arm is already
    in), the previous plan is used if it is clear, else a **safe fallback**: retreat along the
    gradient of the costmap potential at ``q`` when the arm is within the clearance band, or
    stop;
@@ -269,6 +271,10 @@ class RecedingPlanner:
         self._prev: tuple[np.ndarray, np.ndarray] | None = None  # (times, plan)
         self._goal_points: np.ndarray | None = None  # (P, 3) body points at the goal
 
+    def seed(self, times: npt.ArrayLike, plan: npt.ArrayLike) -> None:
+        """Use ``plan`` (n, d) [rad] on ``times`` (n,) [s] as the first warm start."""
+        self._prev = (np.asarray(times, dtype=float), np.asarray(plan, dtype=float))
+
     # ------------------------------------------------------------------ budget
     def iteration_seconds(self, q: npt.ArrayLike, repeats: int = 3) -> float:
         """[s] measured cost of one CHOMP iteration on a plan of ``max_waypoints``."""
@@ -374,12 +380,15 @@ class RecedingPlanner:
             self.limits.lower,
             self.limits.upper,
             cfg.chomp,
-            time_limit=max(0.6 * left - 1e-3, 0.0),  # headroom for the checks and preemption
+            time_limit=max(0.75 * left - 1e-3, 0.0),  # headroom for the checks, preemption
         )
         plan = result.trajectory
         ahead = times - now
         rows = slice(0, max(2, int(np.searchsorted(ahead, cfg.commit_s, side="right"))))
-        radii = radius + pred.inflation[rows]
+        # The hard check uses the estimate's own uncertainty (sigma0) only: the growing part of
+        # the inflation is CHOMP's soft margin. Demanding it as a hard limit could park the arm
+        # for good wherever every way on touches the inflated sphere.
+        radii = radius + np.minimum(pred.inflation[rows], self.predictor.config.sigma0_m)
         pen = self._penetration(plan[rows], pred.centres[rows], radii)
         start_pen, commit_pen = float(pen[0]), float(pen[1:].max())
         feasible = commit_pen <= 0.0 or commit_pen < start_pen  # clear, or leading out

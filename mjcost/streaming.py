@@ -145,11 +145,15 @@ def run_stream(
     config: StreamConfig | None = None,
     limits: MotionLimits | None = None,
     predictor: PredictorConfig | None = None,
+    startup: bool = True,
 ) -> StreamResult:
     """Replan at ``config.rate_hz`` around a streamed person and simulate the arm.
 
     The arm starts at rest at ``q_start`` (default home) at ``problem.times[0]`` and aims to
-    arrive at ``goal_q`` at ``problem.times[-1]``; frames up to each tick are revealed.
+    arrive at ``goal_q`` at ``problem.times[-1]``; frames up to each tick are revealed. With
+    ``startup``, before the arm moves, one full plan (:meth:`PlanningProblem.plan`, with its
+    initialisations and restarts) is made against the person as predicted from the frames seen
+    so far; it seeds the first replan. Its time is ``startup_ms``, outside the per-tick budget.
 
     Returns:
         The :class:`StreamResult`. Its ``summary`` holds ``replan_ms_p50``, ``replan_ms_p95``,
@@ -158,6 +162,7 @@ def run_stream(
         sphere), ``frames_deeper_than_tolerance``, ``goal_error_m``, ``time_to_goal_s``,
         ``path_length_m``, ``mean_sq_jerk``, ``fallbacks`` (counts by kind), ``untracked_frames``,
         ``max_velocity_ratio`` / ``max_acceleration_ratio`` (commanded over limit, <= 1),
+        ``startup_ms``,
         ``status`` and ``status_message``.
 
     Raises:
@@ -198,6 +203,19 @@ def run_stream(
             f"the stream shows no tracked hand up to the start ({t_start:.3f} s): nothing to "
             "keep the costmap around"
         )
+
+    startup_ms = 0.0
+    if startup:
+        t0 = time.perf_counter()
+        seen = hand_predictor.predict(t_start, problem.times, cfg.horizon_s).centres
+        true_hand = problem.hand
+        problem.hand = seen  # causal: what the frames up to the start say
+        try:
+            first = problem.plan(q_start=q, goal_q=planner.goal_q, rng=np.random.default_rng(0))
+        finally:
+            problem.hand = true_hand
+        planner.seed(problem.times, first.optimized)
+        startup_ms = (time.perf_counter() - t0) * 1e3
 
     q_cmd = [q.copy()]
     q_sim = np.empty((n_ticks * n_sub + 1, len(q)))
@@ -313,6 +331,7 @@ def run_stream(
         "deadline_misses": misses,
         "deadline_miss_rate": misses / K,
         "iteration_ms_measured": iteration_s * 1e3,
+        "startup_ms": startup_ms,
         "iterations_mean": float(np.mean([r["iterations"] for r in records])),
         "max_penetration_m": float(pen.max()),
         "frames_in_costmap": int(np.count_nonzero(clear_a < 0)),

@@ -13,7 +13,14 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
-__all__ = ["Inputs", "add_input_arguments", "add_robot_arguments", "load_inputs"]
+__all__ = [
+    "Inputs",
+    "add_input_arguments",
+    "add_robot_arguments",
+    "add_scenario_arguments",
+    "load_inputs",
+    "scenario_from_args",
+]
 
 
 def add_robot_arguments(p: argparse.ArgumentParser) -> None:
@@ -22,6 +29,47 @@ def add_robot_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--robot", type=Path, help="MJCF of your own arm (default: built-in 7-DOF)")
     p.add_argument("--ee-site", help="end-effector site of --robot")
     p.add_argument("--joints", nargs="+", help="arm joint names of --robot")
+
+
+def add_scenario_arguments(p: argparse.ArgumentParser) -> None:
+    """Add ``--recording``, ``--radius | --radii`` with ``--action`` and the robot options
+    (``mjcost plan``, ``mjcost stream``)."""
+    p.add_argument("--recording", type=Path, required=True, help="recording file (.skeleton)")
+    r = p.add_mutually_exclusive_group(required=True)
+    r.add_argument("--radius", type=float, help="costmap radius [m]")
+    r.add_argument("--radii", type=Path, help="radii.json written by `mjcost learn`")
+    p.add_argument("--action", type=str, help="task in --radii, e.g. 107 or A107")
+    add_robot_arguments(p)
+
+
+def scenario_from_args(args: argparse.Namespace, **kwargs: Any) -> Any:
+    """The :class:`mjcost.scenario.Scenario` of :func:`add_scenario_arguments`' options
+    (keywords such as ``n_waypoints`` passed on).
+
+    Raises:
+        InvalidParameterError: Inconsistent options (named).
+    """
+    from mjcost.commands.plan import radius_from_radii
+    from mjcost.errors import InvalidParameterError
+    from mjcost.scenario import Scenario
+
+    if args.radii is not None:
+        task, radius = radius_from_radii(args.radii, args.action)
+    else:
+        if args.action is not None:
+            raise InvalidParameterError("--action selects a task of --radii; with --radius omit it")
+        task, radius = "default", args.radius
+    if args.robot is not None and (args.ee_site is None or not args.joints):
+        raise InvalidParameterError("--robot needs --ee-site NAME and --joints J1 J2 ...")
+    return Scenario(
+        recording=str(args.recording),
+        radii=((task, radius),),
+        robot_body=args.robot_body,
+        arm_path=None if args.robot is None else str(args.robot),
+        ee_site=args.ee_site,
+        arm_joints=None if args.joints is None else tuple(args.joints),
+        **kwargs,
+    )
 
 
 def add_input_arguments(p: argparse.ArgumentParser) -> None:

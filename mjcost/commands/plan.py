@@ -10,7 +10,7 @@ __all__ = ["register", "run"]
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``plan`` subcommand."""
-    from mjcost.commands._inputs import add_robot_arguments
+    from mjcost.commands._inputs import add_scenario_arguments
 
     p = sub.add_parser(
         "plan",
@@ -22,12 +22,7 @@ def register(sub: argparse._SubParsersAction) -> None:
             "goal = r's terminal hand position, initial trajectory retargeted from r's hand path."
         ),
     )
-    p.add_argument("--recording", type=Path, required=True, help="recording file (.skeleton)")
-    r = p.add_mutually_exclusive_group(required=True)
-    r.add_argument("--radius", type=float, help="costmap radius [m]")
-    r.add_argument("--radii", type=Path, help="radii.json written by `mjcost learn`")
-    p.add_argument("--action", type=str, help="task in --radii, e.g. 107 or A107")
-    add_robot_arguments(p)
+    add_scenario_arguments(p)
     p.add_argument("--start", type=float, nargs="+", metavar="Q", help="start configuration [rad]")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--goal-xyz", type=float, nargs=3, metavar=("X", "Y", "Z"), help="goal [m]")
@@ -73,27 +68,11 @@ def radius_from_radii(path: Path, action: str | None) -> tuple[str, float]:
 
 def run(args: argparse.Namespace) -> int:
     """Plan and write the plan directory."""
-    from mjcost.errors import InvalidParameterError
+    from mjcost.commands._inputs import scenario_from_args
     from mjcost.plan_io import write_plan_dir
-    from mjcost.scenario import Scenario
 
-    if args.radii is not None:
-        task, radius = radius_from_radii(args.radii, args.action)
-    else:
-        if args.action is not None:
-            raise InvalidParameterError("--action selects a task of --radii; with --radius omit it")
-        task, radius = "default", args.radius
-    if args.robot is not None and (args.ee_site is None or not args.joints):
-        raise InvalidParameterError("--robot needs --ee-site NAME and --joints J1 J2 ...")
-    scenario = Scenario(
-        recording=str(args.recording),
-        radii=((task, radius),),
-        robot_body=args.robot_body,
-        arm_path=None if args.robot is None else str(args.robot),
-        ee_site=args.ee_site,
-        arm_joints=None if args.joints is None else tuple(args.joints),
-        n_waypoints=args.waypoints,
-    )
+    scenario = scenario_from_args(args, n_waypoints=args.waypoints)
+    radius = scenario.radius
     world = scenario.build()
     problem = world.problem()
     outcome = problem.plan(

@@ -10,7 +10,7 @@ __all__ = ["register", "run"]
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``stream`` subcommand."""
-    from mjcost.commands._inputs import add_robot_arguments
+    from mjcost.commands._inputs import add_scenario_arguments
     from mjcost.receding import StreamConfig
 
     defaults = StreamConfig()
@@ -27,12 +27,7 @@ def register(sub: argparse._SubParsersAction) -> None:
             "(penetration, goal missed, deadline misses)."
         ),
     )
-    p.add_argument("--recording", type=Path, required=True, help="recording file (.skeleton)")
-    r = p.add_mutually_exclusive_group(required=True)
-    r.add_argument("--radius", type=float, help="costmap radius [m]")
-    r.add_argument("--radii", type=Path, help="radii.json written by `mjcost learn`")
-    p.add_argument("--action", type=str, help="task in --radii, e.g. 107 or A107")
-    add_robot_arguments(p)
+    add_scenario_arguments(p)
     p.add_argument("--rate", type=float, default=defaults.rate_hz, help="replanning rate [Hz]")
     p.add_argument(
         "--budget-ms", type=float, default=defaults.budget_ms, help="time budget per replan [ms]"
@@ -48,32 +43,19 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Stream, simulate, compare with the oracle and write the output directory."""
-    from mjcost.commands.plan import radius_from_radii
+    from mjcost.commands._inputs import scenario_from_args
     from mjcost.errors import InvalidParameterError
     from mjcost.receding import StreamConfig
-    from mjcost.scenario import Scenario
+    from mjcost.render import VIDEO_SUFFIXES
     from mjcost.stream_source import RecordingStream
     from mjcost.streaming import StreamStatus, oracle_comparison, run_stream, write_stream_dir
 
     config = StreamConfig(rate_hz=args.rate, budget_ms=args.budget_ms, horizon_s=args.horizon_s)
-    if args.radii is not None:
-        task, radius = radius_from_radii(args.radii, args.action)
-    else:
-        if args.action is not None:
-            raise InvalidParameterError("--action selects a task of --radii; with --radius omit it")
-        task, radius = "default", args.radius
-    if args.robot is not None and (args.ee_site is None or not args.joints):
-        raise InvalidParameterError("--robot needs --ee-site NAME and --joints J1 J2 ...")
-    if args.video is not None and args.video.suffix.lower() not in (".mp4", ".mkv", ".mov"):
-        raise InvalidParameterError(f"--video {args.video} must end in .mp4, .mkv or .mov")
-    scenario = Scenario(
-        recording=str(args.recording),
-        radii=((task, radius),),
-        robot_body=args.robot_body,
-        arm_path=None if args.robot is None else str(args.robot),
-        ee_site=args.ee_site,
-        arm_joints=None if args.joints is None else tuple(args.joints),
-    )
+    if args.video is not None and args.video.suffix.lower() not in VIDEO_SUFFIXES:
+        raise InvalidParameterError(
+            f"--video {args.video} must end in one of {', '.join(VIDEO_SUFFIXES)}"
+        )
+    scenario = scenario_from_args(args)
     world = scenario.build()
     problem = world.problem()
     offline = problem.plan()  # the oracle; its goal (r's terminal hand, made clear) is shared

@@ -74,7 +74,8 @@ def test_predictor_extrapolates_a_moving_hand_and_inflates_while_it_is_untracked
     late = cv.predict(frames[21].time, [frames[21].time], horizon_s=1.0)
     assert late.inflation[0] == pytest.approx(cfg.sigma0_m + 2 / 30 * cfg.sigma_rate_m_s)
     far = cv.predict(frames[21].time, [frames[21].time + 5.0], horizon_s=1.0)
-    assert far.inflation[0] == pytest.approx(cfg.sigma0_m + (2 / 30 + 1.0) * cfg.sigma_rate_m_s)
+    grown = cfg.sigma0_m + (2 / 30 + 1.0) * cfg.sigma_rate_m_s  # held at the 1 s horizon
+    assert far.inflation[0] == pytest.approx(min(cfg.sigma_max_m, grown))
     cv.end()
     assert cv.track is Track.ENDED
     with pytest.raises(InvalidParameterError, match="increasing time"):
@@ -124,8 +125,11 @@ def toy_problem() -> PlanningProblem:
 
 
 def test_streamed_run_reaches_the_goal_within_the_limits_and_clear_of_the_true_sphere(
-    toy_problem,
+    toy_problem, tmp_path
 ) -> None:
+    from mjcost.render import RenderConfig
+    from mjcost.stream_render import render_stream_video
+
     p = toy_problem
     offline = p.plan()
     cfg = StreamConfig(budget_ms=200.0, settle_s=1.0)  # generous: the test machine is shared
@@ -155,6 +159,10 @@ def test_streamed_run_reaches_the_goal_within_the_limits_and_clear_of_the_true_s
     held = [r for r in res.records if r["track"] == "HELD"]
     assert all(len(r["q_cmd_rad"]) == 7 and np.isfinite(r["replan_ms"]) for r in held)
     assert len(res.records) == s["frames"] == len(res.times)
+    video = render_stream_video(
+        p, res, tmp_path / "s.mp4", config=RenderConfig(width=160, height=120), progress=False
+    )
+    assert video.n_frames == len(res.times) and video.video.stat().st_size > 1000
     cmp = oracle_comparison(p, offline, res, cfg.goal_tolerance_m)
     assert set(cmp) == {"offline", "stream", "ratios"}
     assert cmp["ratios"]["path_length_m"] is not None and cmp["ratios"]["path_length_m"] < 2.0
@@ -187,3 +195,29 @@ def test_cli_stream_on_a_recording_shorter_than_the_horizon(tmp_path, capsys) ->
     assert "status" in capsys.readouterr().out
     assert main([*args, "--budget-ms", "0.0001", "--out", str(tmp_path / "x")]) == 2
     assert "--budget-ms" in capsys.readouterr().err
+
+
+def test_task_mode_stream_streams_every_planned_recording(tmp_path, monkeypatch) -> None:
+    from mjcost.errors import TaskFileError
+    from mjcost.tasks import load_task
+
+    monkeypatch.setenv("MJCOST_CACHE_DIR", str(tmp_path / "cache"))
+    rec = toy_two_person_recording(n_frames=30)
+    path = write_skeleton(tmp_path / "S001C001P001R001A107.skeleton", rec)
+    text = (
+        f'[task]\nname = "toy"\nrecordings = ["{path.name}"]\n[costmap]\nradius = 0.3\n'
+        '[planner]\nrecordings = 1\nwaypoints = 24\nmode = "stream"\n[render]\nenabled = false\n'
+    )
+    task_file = tmp_path / "toy.toml"
+    task_file.write_text(text)
+    out = tmp_path / "run"
+    assert main(["run", str(task_file), "--out", str(out)]) == 0
+    (entry,) = json.loads((out / "report.json").read_text())["recordings"]
+    summary = entry["stream"]["summary"]
+    assert summary["status"] in StreamStatus.__members__
+    assert summary["max_penetration_m"] <= 0.01
+    assert (out / "plans" / path.stem / "stream" / "stream.json").exists()
+    assert "Streamed (`stream/`)" in (out / "report.md").read_text()
+    task_file.write_text(text.replace('"stream"', '"online"'))
+    with pytest.raises(TaskFileError, match="planner.mode = 'online' is not allowed"):
+        load_task(task_file)
