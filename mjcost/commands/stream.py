@@ -11,7 +11,7 @@ __all__ = ["register", "run"]
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``stream`` subcommand."""
     from mjcost.commands._inputs import add_scenario_arguments
-    from mjcost.receding import StreamConfig
+    from mjcost.stream_config import StreamConfig
 
     defaults = StreamConfig()
     p = sub.add_parser(
@@ -45,8 +45,8 @@ def run(args: argparse.Namespace) -> int:
     """Stream, simulate, compare with the oracle and write the output directory."""
     from mjcost.commands._inputs import scenario_from_args
     from mjcost.errors import InvalidParameterError
-    from mjcost.receding import StreamConfig
     from mjcost.render import VIDEO_SUFFIXES
+    from mjcost.stream_config import StreamConfig
     from mjcost.stream_source import RecordingStream
     from mjcost.streaming import StreamStatus, oracle_comparison, run_stream, write_stream_dir
 
