@@ -152,6 +152,7 @@ def _report_to_json(report: Any) -> dict[str, Any]:
         "video": rel(report.video),
         "contact_sheet": rel(report.contact_sheet),
         "plots": {k: rel(v) for k, v in report.plots.items()},
+        "stream": report.stream,
     }
 
 
@@ -171,6 +172,7 @@ def _report_from_json(data: dict[str, Any], plan_dir: Path) -> Any:
         video=at(data["video"]),
         contact_sheet=at(data["contact_sheet"]),
         plots={k: plan_dir / v for k, v in data["plots"].items()},
+        stream=data.get("stream"),
     )
 
 
@@ -224,6 +226,7 @@ def run_recording(job: RecordingJob) -> Any:
         RecordingReport,
         _chomp_config,
         _plan_kwargs,
+        _stream,
         _validate_and_render,
         _validate_executed,
     )
@@ -266,6 +269,9 @@ def run_recording(job: RecordingJob) -> Any:
         task, problem, trajs, job.plan_dir, job.render
     )
     validation["executed"] = _validate_executed(problem, outcome, job.plan_dir)
+    stream = (
+        _stream(world, problem, outcome, job.plan_dir) if task.planner.mode == "stream" else None
+    )
     report = RecordingReport(
         recording=path,
         plan_dir=job.plan_dir,
@@ -276,6 +282,7 @@ def run_recording(job: RecordingJob) -> Any:
         video=video,
         contact_sheet=sheet,
         plots=plots,
+        stream=stream,
     )
     atomic_write_json(marker, {"fingerprint": job.fingerprint, "report": _report_to_json(report)})
     return report
@@ -318,6 +325,13 @@ def run_recordings(
             f"{m1['plan_time_s'] * 1000:.0f} ms, executed in {m1['executed_duration_s']:.2f} s "
             f"(stretch {m1['stretch']:.2f})" + (f", video {r.video}" if r.video else "")
         )
+        if r.stream is not None:
+            st = r.stream["summary"]
+            log(
+                f"    streamed: {st['status']}, penetration {st['max_penetration_m'] * 1000:.1f} "
+                f"mm, goal error {st['goal_error_m'] * 1000:.1f} mm, replan p95 "
+                f"{st['replan_ms_p95']:.1f} ms"
+            )
 
     failures: dict[int, RecordingFailure] = {}
     outcomes = fan_out(executor, run_recording, [jobs[i] for i in todo], on_done=said)

@@ -57,6 +57,7 @@ class Status(enum.Enum):
     COLLISION_FREE = "no penetration, stopped after the extra iterations"
     CONVERGED = "cost converged"
     MAX_ITER = "reached max_iter"
+    TIME_LIMIT = "stopped before an iteration that would have exceeded time_limit"
     START_IN_COSTMAP = "the fixed start configuration penetrates a costmap"
     GOAL_IN_COSTMAP = "the fixed goal configuration penetrates a costmap"
     FAILED = "the cost became non-finite"
@@ -397,6 +398,7 @@ def optimize(
     config: ChompConfig = ChompConfig(),
     *,
     iter_callback: Callable[[IterLog], None] | None = None,
+    time_limit: float | None = None,
 ) -> ChompResult:
     """Optimize the interior of a trajectory with covariant gradient descent.
 
@@ -408,6 +410,9 @@ def optimize(
         upper: (d,) [rad] joint upper limits.
         config: Optimizer parameters.
         iter_callback: Called with each iteration's log.
+        time_limit: [s] wall-clock budget from the call: after the first iteration, none starts
+            that the longest so far says would end after it (status ``TIME_LIMIT``); None: no
+            limit.
 
     Returns:
         The best trajectory seen, with a :class:`Status`; never raises on non-convergence.
@@ -460,14 +465,16 @@ def optimize(
     penalty = 1.0
     increases = 0
     last_increase = 0
+    t_iter, longest = time.perf_counter(), 0.0  # the first evaluation is about one iteration
     cost, grad, smooth, parts, ev = total(Q)
     evaluations = 1
     start_bad = _max_penetration(ev, slice(0, 1)) > 0
     goal_bad = _max_penetration(ev, slice(n - 1, n)) > 0
     inner = slice(1, n - 1)  # the endpoints are fixed: only the interior can be cleared
     pen = _max_penetration(ev, inner)
-    best = (cost, Q.copy(), pen)
-    best_free = (cost, Q.copy()) if pen <= 0 else None
+    pen_all = _max_penetration(ev)  # endpoints included: reported when they are in a field
+    best = (cost, Q.copy(), pen, pen_all)
+    best_free = (cost, Q.copy(), pen_all) if pen <= 0 else None
     log: list[IterLog] = []
     direction = A_inv @ grad
     alpha = config.max_step / max(float(np.max(np.abs(direction))), 1e-12)
@@ -479,6 +486,13 @@ def optimize(
     elif float(np.max(np.abs(direction), initial=0.0)) < _STATIONARY:
         status = Status.CONVERGED  # already optimal (e.g. a straight line with nothing near)
     for it in range(1, config.max_iter + 1 if status is Status.MAX_ITER else 1):
+        if time_limit is not None and it > 1:  # one iteration always runs
+            now = time.perf_counter()
+            longest = max(longest, now - t_iter)
+            if now + longest - t0 > time_limit:  # the next iteration would end late
+                status = Status.TIME_LIMIT
+                break
+            t_iter = now
         step = alpha * direction
         cap = np.max(np.abs(step), axis=0)  # per joint
         scale = np.where(cap > config.max_step, config.max_step / np.maximum(cap, 1e-300), 1.0)
@@ -499,10 +513,11 @@ def optimize(
                 10.0 * config.max_step / max(float(np.max(np.abs(direction))), 1e-12),
             )
             pen = _max_penetration(ev, inner)
+            pen_all = _max_penetration(ev)
             if cost < best[0]:
-                best = (cost, Q.copy(), pen)
+                best = (cost, Q.copy(), pen, pen_all)
             if pen <= 0 and (best_free is None or cost < best_free[0]):
-                best_free = (cost, Q.copy())
+                best_free = (cost, Q.copy(), pen_all)
             small_steps = small_steps + 1 if rel < config.rel_tol else 0
         else:
             alpha *= config.shrink
@@ -541,7 +556,7 @@ def optimize(
                 evaluations += 1
                 direction = A_inv @ grad
                 alpha = config.max_step / max(float(np.max(np.abs(direction))), 1e-12)
-                best = (cost, Q.copy(), pen)
+                best = (cost, Q.copy(), pen, pen_all)
                 small_steps = 0
                 last_increase = it
                 continue
@@ -550,17 +565,15 @@ def optimize(
             status = Status.CONVERGED
             break
     if best_free is not None:
-        cost_out, Q_out = best_free
+        cost_out, Q_out, pen_all_out = best_free
     else:
-        cost_out, Q_out, _ = best
+        cost_out, Q_out, _, pen_all_out = best
     if start_bad:
         status = Status.START_IN_COSTMAP
     elif goal_bad:
         status = Status.GOAL_IN_COSTMAP
     pen_out = (
-        _max_penetration(evaluate(Q_out))
-        if (start_bad or goal_bad)
-        else (0.0 if best_free is not None else best[2])
+        pen_all_out if (start_bad or goal_bad) else (0.0 if best_free is not None else best[2])
     )
     return ChompResult(
         trajectory=Q_out,

@@ -63,6 +63,7 @@ dataclasses below, and ``mjcost run --show-defaults`` prints them::
     clearance = 0.03              # CHOMP epsilon [m]
     max_iter = 200
     goal_tolerance = 0.01         # [m] end-effector error a successful plan may have
+    mode = "offline"              # or "stream": also replan frame by frame (`mjcost stream`)
 
     [render]
     enabled = true
@@ -191,6 +192,7 @@ class PlannerSection:
     max_iter: int = 200
     seed: int = 0
     goal_tolerance: float = DEFAULT_GOAL_TOLERANCE
+    mode: str = "offline"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -228,6 +230,7 @@ _SECTIONS: dict[str, type] = {
 _CHOICES: dict[tuple[str, str], tuple[str, ...]] = {
     ("planner", "init"): ("retarget", "line"),
     ("planner", "goal_policy"): ("project", "keep"),
+    ("planner", "mode"): ("offline", "stream"),
     ("render", "camera"): ("front", "side", "top"),
     ("human", "placement"): ("demonstrator", "facing"),
     ("irl", "psi"): PSI_METHODS,
