@@ -24,7 +24,7 @@ At each control tick ``now`` the arm is at the commanded configuration ``q`` (ve
    limit per tick, so nothing ever jumps.
 
 Joint velocity/acceleration limits are a parameter (:class:`MotionLimits`);
-:func:`_panda_motion_limits` supplies the Panda's (see its note).
+:func:`motion_limits` reads them from the arm (:mod:`mjcost.limits`).
 """
 
 from __future__ import annotations
@@ -41,7 +41,6 @@ from mjcost.errors import InvalidParameterError
 from mjcost.planner import PlanningProblem, sphere_distance_only
 from mjcost.playback import interpolate_joints
 from mjcost.prediction import HandPredictor, Prediction, Track
-from mjcost.scene import Scene
 from mjcost.stream_config import StreamConfig
 
 __all__ = [
@@ -54,8 +53,6 @@ __all__ = [
 ]
 
 # The Panda's joint velocity [rad/s] and acceleration [rad/s^2] limits (Franka datasheet).
-_PANDA_VELOCITY = (2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61)
-_PANDA_ACCELERATION = (15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0)
 # [m] the inflated sphere stays this far short of the goal configuration's body points.
 _GOAL_MARGIN = 0.002
 
@@ -95,18 +92,27 @@ class MotionLimits:
             object.__setattr__(self, k, a)
 
 
-def _panda_motion_limits(scene: Scene) -> MotionLimits:
-    """Position limits from the model's joint ranges plus the Panda's velocity/acceleration.
+def motion_limits(problem: PlanningProblem) -> MotionLimits:
+    """The command limits of the problem's arm: position from the joint ranges, velocity and
+    acceleration from :mod:`mjcost.limits` (the arm model's ``mjcost_*_limit`` fields, with any
+    task or command-line overrides the problem was built with).
 
-    MERGE NOTE: a stand-in until the shared joint-limit module of the `plan` branch (issue 11,
-    e.g. ``mjcost.limits``, reading the arm MJCF) lands; replace this function's body with it.
-    A user arm with other than 7 joints gets the slowest Panda values for every joint.
+    Raises:
+        InvalidParameterError: A joint without a finite velocity or acceleration limit (a
+            streamed command needs both; give them in the arm MJCF or ``[robot]``).
     """
-    lo, hi = scene.joint_limits[:, 0], scene.joint_limits[:, 1]
-    n = scene.n_arm
-    vel = np.array(_PANDA_VELOCITY if n == 7 else [min(_PANDA_VELOCITY)] * n)
-    acc = np.array(_PANDA_ACCELERATION if n == 7 else [min(_PANDA_ACCELERATION)] * n)
-    return MotionLimits(lower=lo, upper=hi, velocity=vel, acceleration=acc)
+    lim = problem.limits
+    lo, hi = problem.scene.joint_limits[:, 0], problem.scene.joint_limits[:, 1]
+    for name in ("velocity", "acceleration"):
+        a = getattr(lim, name)
+        if not np.all(np.isfinite(a)):
+            bad = [n for n, v in zip(lim.names, a, strict=True) if not np.isfinite(v)]
+            raise InvalidParameterError(
+                f"streaming needs a finite {name} limit for every joint; none for "
+                f"{', '.join(bad)} (set mjcost_{name}_limit in the arm MJCF or "
+                f"robot.{name}_limit in the task file)"
+            )
+    return MotionLimits(lower=lo, upper=hi, velocity=lim.velocity, acceleration=lim.acceleration)
 
 
 def limit_step(
@@ -195,7 +201,7 @@ class RecedingPlanner:
         t_end: [s] the arrival time the plan aims for (the clip's end).
         predictor: The hand predictor the caller feeds with frames.
         config: Planner parameters.
-        limits: Joint limits (default: :func:`_panda_motion_limits`).
+        limits: Joint limits (default: :func:`motion_limits`).
     """
 
     def __init__(
@@ -209,7 +215,7 @@ class RecedingPlanner:
     ) -> None:
         self.problem = problem
         self.config = StreamConfig() if config is None else config
-        self.limits = _panda_motion_limits(problem.scene) if limits is None else limits
+        self.limits = motion_limits(problem) if limits is None else limits
         self.goal_q = np.asarray(goal_q, dtype=float)
         if self.goal_q.shape != self.limits.velocity.shape:
             raise InvalidParameterError(

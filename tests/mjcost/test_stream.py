@@ -13,7 +13,7 @@ from mjcost.cli import main
 from mjcost.errors import InvalidParameterError
 from mjcost.planner import PlanningProblem
 from mjcost.prediction import HandPredictor, PredictorConfig, Track, prediction_errors
-from mjcost.receding import MotionLimits, StreamConfig, _panda_motion_limits, limit_step
+from mjcost.receding import MotionLimits, StreamConfig, limit_step, motion_limits
 from mjcost.replay import HumanReplay, Placement
 from mjcost.scene import build_scene
 from mjcost.stream_source import HAND_JOINT, Frame, FrameSource, RecordingStream
@@ -151,7 +151,7 @@ def test_streamed_run_reaches_the_goal_within_the_limits_and_clear_of_the_true_s
     assert s["max_velocity_ratio"] <= 1.0 + 1e-9 and s["max_acceleration_ratio"] <= 1.0 + 1e-9
     assert res.status is StreamStatus[s["status"]]
     assert s["status"] in ("REACHED", "DEADLINE_MISSED")
-    lim = _panda_motion_limits(p.scene)
+    lim = motion_limits(p)
     step = np.abs(np.diff(res.q_cmd, axis=0)).max(axis=0)
     assert np.all(step <= lim.velocity * cfg.dt + 1e-9)  # never a jump
     tracks = [r["track"] for r in res.records]
