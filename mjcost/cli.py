@@ -28,6 +28,7 @@ _COMMANDS: tuple[str, ...] = (
     "plan",
     "validate",
     "render",
+    "export",
 )
 
 

@@ -8,7 +8,9 @@ a frame, not pasted as text): ``models/scene.xml`` (floor, table, lights, camera
 * one sphere per task on the human's right hand (mocap body ``human_hand_right``), each as a
   site ``costmap_<task>`` (drawn translucent green, used for distance queries) and a soft-contact
   geom ``costmap_<task>`` that touches only the arm; exactly one task is active at a time, the
-  others are hidden and collide with nothing;
+  others are hidden and collide with nothing. With ``parts`` a task has one sphere per body part
+  instead (each on that joint's mocap body; the first is ``costmap_<task>``, the others
+  ``costmap_<task>_<Joint>``), all switched on and off together;
 * the paper's cylinder baseline (``costmap_cylinder``): a cylinder around the spine from
   SpineBase to Head whose radius is the hand's horizontal reach from SpineMid; off by default.
 
@@ -32,7 +34,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from irl.recording import N_JOINTS
+from irl.recording import JOINT_NAMES, N_JOINTS, joint_index
 from mjcost.errors import InvalidParameterError, ModelError, NameNotFoundError
 from mjcost.skeleton import (
     BONE_BODY_NAMES,
@@ -50,6 +52,7 @@ __all__ = [
     "COSTMAP_COLLISION",
     "WORLD_COLLISION",
     "ArmConfig",
+    "CostmapSphere",
     "Scene",
     "build_scene",
     "model_path",
@@ -129,6 +132,34 @@ class ArmConfig:
     def builtin(cls) -> ArmConfig:
         """The shipped 7-DOF Panda-like arm (``models/arm7.xml``, site ``ee``, joint1..joint7)."""
         return cls(model_path("arm7.xml"), "ee", tuple(f"joint{i}" for i in range(1, 8)))
+
+
+@dataclasses.dataclass(frozen=True)
+class CostmapSphere:
+    """One costmap sphere of a task, on one of the human's joints.
+
+    Attributes:
+        task: The task it belongs to.
+        part: Kinect joint name it is centred on (e.g. ``"HandRight"``, ``"Head"``).
+        joint: 0-based Kinect joint index of ``part``.
+        name: Geom/site name (``costmap_<task>`` for a task's first sphere, else
+            ``costmap_<task>_<part>``).
+        geom_id, site_id: Its soft-contact geom and its drawn site.
+        mocap_id: Mocap index of the joint's body (where the centre comes from).
+    """
+
+    task: str
+    part: str
+    joint: int
+    name: str
+    geom_id: int
+    site_id: int
+    mocap_id: int
+
+
+def sphere_name(task: str, part: str, first: bool) -> str:
+    """Geom/site name of a task's sphere on ``part`` (the first keeps the one-sphere name)."""
+    return f"costmap_{task}" if first else f"costmap_{task}_{part}"
 
 
 def _yaw_quat(yaw: float) -> np.ndarray:
@@ -257,7 +288,8 @@ class Scene:
         hand_body_id, hand_mocap_id: The human's right-hand mocap body and its mocap index.
         human_joint_mocap_ids: (25,) mocap index of every Kinect joint's body.
         human_bone_mocap_ids, human_bone_geom_ids: (24,) mocap index and capsule geom of bones.
-        costmap_geom_ids, costmap_site_ids: Task name -> id of its sphere geom / site.
+        costmap_geom_ids, costmap_site_ids: Task name -> id of its (first) sphere geom / site.
+        costmap_spheres: Task name -> its :class:`CostmapSphere` s (one per body part).
         cylinder_geom_id, cylinder_site_id, cylinder_mocap_id: The cylinder baseline.
         cameras: Camera names.
         base_pos: (3,) [m] arm base (pedestal top) in world; ``base_yaw`` [rad] its heading.
@@ -270,7 +302,7 @@ class Scene:
         *,
         arm: ArmConfig,
         home: np.ndarray,
-        tasks: Sequence[str],
+        tasks: Mapping[str, Sequence[str]],
         base_pos: np.ndarray,
         base_yaw: float,
     ) -> None:
@@ -313,8 +345,27 @@ class Scene:
         )
         self.human_bone_geom_ids = np.array([m.geom(n).id for n in BONE_BODY_NAMES])
         self._bone_radii = m.geom_size[self.human_bone_geom_ids, 0].copy()
-        self.costmap_geom_ids = {t: int(m.geom(f"costmap_{t}").id) for t in tasks}
-        self.costmap_site_ids = {t: int(m.site(f"costmap_{t}").id) for t in tasks}
+        self.costmap_spheres: dict[str, tuple[CostmapSphere, ...]] = {}
+        for t, parts in tasks.items():
+            spheres = []
+            for i, part in enumerate(parts):
+                name = sphere_name(t, part, i == 0)
+                geom = int(m.geom(name).id)
+                j = joint_index(part)
+                spheres.append(
+                    CostmapSphere(
+                        t,
+                        JOINT_NAMES[j],
+                        j,
+                        name,
+                        geom,
+                        int(m.site(name).id),
+                        int(m.body_mocapid[m.geom_bodyid[geom]]),
+                    )
+                )
+            self.costmap_spheres[t] = tuple(spheres)
+        self.costmap_geom_ids = {t: s[0].geom_id for t, s in self.costmap_spheres.items()}
+        self.costmap_site_ids = {t: s[0].site_id for t, s in self.costmap_spheres.items()}
         self.cylinder_geom_id = int(m.geom("costmap_cylinder").id)
         self.cylinder_site_id = int(m.site("costmap_cylinder").id)
         self.cylinder_mocap_id = int(m.body_mocapid[m.body("costmap_cylinder").id])
@@ -403,6 +454,26 @@ class Scene:
             raise NameNotFoundError("task", task, self.tasks, where="the scene's costmap spheres")
         return self.costmap_geom_ids[task]
 
+    def _sphere(self, task: str, part: str | None) -> CostmapSphere:
+        self._geom(task)
+        spheres = self.costmap_spheres[task]
+        if part is None:
+            return spheres[0]
+        for s in spheres:
+            if s.part.lower() == str(part).lower():
+                return s
+        raise NameNotFoundError("part", part, [s.part for s in spheres], where=f"task {task!r}")
+
+    @property
+    def active_spheres(self) -> tuple[CostmapSphere, ...]:
+        """The active task's spheres (empty when no task is active)."""
+        return () if self._active is None else self.costmap_spheres[self._active]
+
+    def sphere_radii(self, task: str | None = None) -> np.ndarray:
+        """(S,) [m] radii of a task's spheres (default: the active task's), in sphere order."""
+        spheres = self.active_spheres if task is None else self.costmap_spheres[task]
+        return np.array([self.model.geom_size[s.geom_id, 0] for s in spheres], dtype=float)
+
     def set_active(self, task: str | None) -> None:
         """Make one task's sphere the active costmap (``None``: no sphere), hiding the others.
 
@@ -411,22 +482,39 @@ class Scene:
         if task is not None:
             self._geom(task)
         m = self.model
-        for t, g in self.costmap_geom_ids.items():
-            s = self.costmap_site_ids[t]
+        bodies = set()
+        for t, spheres in self.costmap_spheres.items():
             on = t == task
-            m.geom_contype[g], m.geom_conaffinity[g] = COSTMAP_COLLISION if on else (0, 0)
-            m.site_group[s] = _VISIBLE_GROUP if on else _HIDDEN_GROUP
-            m.site_rgba[s, 3] = _SPHERE_RGBA[3] if on else 0.0
-        _refresh_body_bits(m, self.hand_body_id)
+            for sph in spheres:
+                g, s = sph.geom_id, sph.site_id
+                bits = COSTMAP_COLLISION if on else (0, 0)
+                m.geom_contype[g], m.geom_conaffinity[g] = bits
+                m.site_group[s] = _VISIBLE_GROUP if on else _HIDDEN_GROUP
+                m.site_rgba[s, 3] = _SPHERE_RGBA[3] if on else 0.0
+                # the spec follows, so spec.to_xml() (mjcost export) writes what is shown
+                geom, site = self.spec.geom(sph.name), self.spec.site(sph.name)
+                geom.contype, geom.conaffinity = bits
+                site.group = int(m.site_group[s])
+                site.rgba[3] = float(m.site_rgba[s, 3])
+                bodies.add(int(m.geom_bodyid[g]))
+        for b in bodies:
+            _refresh_body_bits(m, b)
         self._active = task
 
-    def set_radius(self, task: str, radius: float) -> None:
+    def set_radius(self, task: str, radius: float, *, part: str | None = None) -> None:
         """Change a task's sphere radius [m] in place (geom size, bounding radius/box, site).
+
+        Args:
+            task: The task.
+            radius: New radius [m].
+            part: Which of the task's spheres (default: its first, the right hand's).
 
         Raises:
             InvalidParameterError: The radius is not a positive finite number.
+            NameNotFoundError: Unknown task or part.
         """
-        g = self._geom(task)
+        sph = self._sphere(task, part)
+        g = sph.geom_id
         r = float(radius)
         if not (np.isfinite(r) and r > 0):
             raise InvalidParameterError(f"radius of task {task!r} must be > 0 [m], got {radius}")
@@ -434,9 +522,9 @@ class Scene:
         m.geom_size[g, 0] = r
         m.geom_rbound[g] = r
         m.geom_aabb[g, 3:] = r
-        m.site_size[self.costmap_site_ids[task], 0] = r
-        self.spec.geom(f"costmap_{task}").size[0] = r
-        self.spec.site(f"costmap_{task}").size[0] = r
+        m.site_size[sph.site_id, 0] = r
+        self.spec.geom(sph.name).size[0] = r
+        self.spec.site(sph.name).size[0] = r
 
     @property
     def cylinder_enabled(self) -> bool:
@@ -577,6 +665,7 @@ def build_scene(
     table_xy: npt.ArrayLike | None = None,
     solref: Sequence[float] = (0.1, 1.0),
     solimp: Sequence[float] = (0.0001, 0.9, 0.05, 0.5, 2.0),
+    parts: Mapping[str, Mapping[str, float]] | None = None,
 ) -> Scene:
     """Compose the room, the arm on its pedestal, the human and the costmaps; compile.
 
@@ -598,6 +687,10 @@ def build_scene(
         solref: Contact solref of the costmap geoms (soft: time constant 0.1 s, damping 1).
         solimp: Contact solimp of the costmap geoms (impedance rising from ~0 to 0.9 over 5 cm
             of penetration, so a penetrating arm is pushed out gently).
+        parts: Task name -> {Kinect joint name: radius [m]}: the task's spheres, one per body
+            part of the human (e.g. ``{"A107": {"HandRight": 0.5, "Head": 0.7}}``), in that
+            order; its first radius replaces ``radii[task]``. Tasks not listed have one sphere
+            on the right hand.
 
     Returns:
         The compiled :class:`Scene`: arm at home, the human in a standing pose at ``human_xy``
@@ -617,6 +710,7 @@ def build_scene(
             raise InvalidParameterError(f"radius of task {task!r} must be > 0 [m], got {r}")
     if active is not None and active not in radii:
         raise NameNotFoundError("task", active, radii, where="radii")
+    spheres = _task_spheres(radii, parts)
     if placement is not None:
         base_pos = placement.base_pos if base_pos is None else base_pos
         base_yaw = placement.base_yaw if base_yaw is None else base_yaw
@@ -662,29 +756,9 @@ def build_scene(
     human_frame = world.add_frame(pos=human, quat=_yaw_quat(human_yaw))
     spec.attach(human_spec, frame=human_frame, prefix=_HUMAN_PREFIX)
 
-    hand = spec.body("human_hand_right")
-    for task, r in radii.items():
-        hand.add_geom(
-            name=f"costmap_{task}",
-            type=mujoco.mjtGeom.mjGEOM_SPHERE,
-            size=[r, 0, 0],
-            rgba=list(_SPHERE_RGBA),
-            group=_CONTACT_GROUP,
-            contype=0,
-            conaffinity=0,
-            condim=1,  # frictionless: the costmap only pushes along the normal
-            priority=1,  # its solref/solimp win over the arm geom's
-            solref=list(solref),
-            solimp=list(solimp),
-            density=0,
-        )
-        hand.add_site(
-            name=f"costmap_{task}",
-            type=mujoco.mjtGeom.mjGEOM_SPHERE,
-            size=[r, 0, 0],
-            rgba=list(_SPHERE_RGBA),
-            group=_HIDDEN_GROUP,
-        )
+    for task, task_parts in spheres.items():
+        for i, (part, r) in enumerate(task_parts.items()):
+            _add_sphere(spec, sphere_name(task, part, i == 0), part, r, solref, solimp)
     cyl = world.add_body(name="costmap_cylinder", mocap=True, pos=human + (0, 0, 1.2))
     cyl.add_geom(
         name="costmap_cylinder",
@@ -721,10 +795,88 @@ def build_scene(
 
     _aim_cameras(spec, base, human)
     model = _compile(spec, "the composed scene")
-    scene = Scene(spec, model, arm=arm, home=home, tasks=list(radii), base_pos=base, base_yaw=yaw)
+    scene = Scene(
+        spec,
+        model,
+        arm=arm,
+        home=home,
+        tasks={t: tuple(p) for t, p in spheres.items()},
+        base_pos=base,
+        base_yaw=yaw,
+    )
     scene.set_active(next(iter(radii)) if active is None else active)
     scene.set_cylinder_enabled(False)
     return scene
+
+
+def _task_spheres(
+    radii: Mapping[str, float], parts: Mapping[str, Mapping[str, float]] | None
+) -> dict[str, dict[str, float]]:
+    """Task -> {joint name: radius}: the right hand by default, ``parts[task]`` when given."""
+    parts = {} if parts is None else parts
+    unknown = set(parts) - set(radii)
+    if unknown:
+        raise NameNotFoundError("task", sorted(unknown)[0], radii, where="radii (parts)")
+    out: dict[str, dict[str, float]] = {}
+    for task, r in radii.items():
+        given = parts.get(task)
+        if not given:
+            out[task] = {"HandRight": float(r)}
+            continue
+        named: dict[str, float] = {}
+        for part, pr in given.items():
+            name = JOINT_NAMES[_part_index(part)]
+            if name in named:
+                raise InvalidParameterError(f"task {task!r} lists part {name} twice")
+            if not (np.isfinite(pr) and pr > 0):
+                raise InvalidParameterError(
+                    f"radius of part {name} of task {task!r} must be > 0 [m], got {pr}"
+                )
+            named[name] = float(pr)
+        out[task] = named
+    return out
+
+
+def _part_index(part: str) -> int:
+    try:
+        return joint_index(part)
+    except Exception as exc:
+        raise InvalidParameterError(
+            f"unknown body part {part!r}; valid choices: {', '.join(JOINT_NAMES)}"
+        ) from exc
+
+
+def _add_sphere(
+    spec: mujoco.MjSpec,
+    name: str,
+    part: str,
+    radius: float,
+    solref: Sequence[float],
+    solimp: Sequence[float],
+) -> None:
+    """A costmap sphere (soft-contact geom + drawn site) on the human joint ``part``."""
+    body = spec.body(JOINT_BODY_NAMES[_part_index(part)])
+    body.add_geom(
+        name=name,
+        type=mujoco.mjtGeom.mjGEOM_SPHERE,
+        size=[radius, 0, 0],
+        rgba=list(_SPHERE_RGBA),
+        group=_CONTACT_GROUP,
+        contype=0,
+        conaffinity=0,
+        condim=1,  # frictionless: the costmap only pushes along the normal
+        priority=1,  # its solref/solimp win over the arm geom's
+        solref=list(solref),
+        solimp=list(solimp),
+        density=0,
+    )
+    body.add_site(
+        name=name,
+        type=mujoco.mjtGeom.mjGEOM_SPHERE,
+        size=[radius, 0, 0],
+        rgba=list(_SPHERE_RGBA),
+        group=_HIDDEN_GROUP,
+    )
 
 
 def _aim_cameras(spec: mujoco.MjSpec, base: np.ndarray, human: np.ndarray) -> None:

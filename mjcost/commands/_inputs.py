@@ -13,7 +13,13 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
-__all__ = ["Inputs", "add_input_arguments", "add_robot_arguments", "load_inputs"]
+__all__ = [
+    "Inputs",
+    "add_input_arguments",
+    "add_robot_arguments",
+    "load_inputs",
+    "recording_path",
+]
 
 
 def add_robot_arguments(p: argparse.ArgumentParser) -> None:
@@ -60,7 +66,7 @@ class Inputs:
     source: Path
 
 
-def _recording_path(recorded: str, plan_dir: Path) -> str:
+def recording_path(recorded: str, plan_dir: Path) -> str:
     """The scenario's recording, also looked up relative to the plan directory."""
     p = Path(recorded)
     if p.exists() or p.is_absolute():
@@ -95,7 +101,7 @@ def load_inputs(args: argparse.Namespace) -> Inputs:
             )
         files = read_plan_dir(args.plan_dir)
         scenario = dataclasses.replace(
-            files.scenario, recording=_recording_path(files.scenario.recording, args.plan_dir)
+            files.scenario, recording=recording_path(files.scenario.recording, args.plan_dir)
         )
         world = scenario.build()
         problem = PlanningProblem(world.scene, world.replay, files.times)
