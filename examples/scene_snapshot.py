@@ -5,6 +5,7 @@ h is replayed as a capsule skeleton with the costmap sphere of the given radius 
 hand. The whole clip is replayed (mj_forward per frame) and the last frame is rendered.
 
     python examples/scene_snapshot.py --radius 0.5 --out out/scene_snapshot
+    python examples/scene_snapshot.py --radius 0.2 --part Head=0.5 --cameras side  # two parts
 """
 
 from __future__ import annotations
@@ -39,13 +40,26 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--height", type=int, default=720)
     parser.add_argument("--cameras", nargs="+", default=["front", "side"])
     parser.add_argument("--cylinder", action="store_true", help="also show the cylinder baseline")
+    parser.add_argument(
+        "--part",
+        action="append",
+        default=[],
+        metavar="JOINT=R",
+        help="another costmap sphere on h's JOINT (e.g. Head=0.5; the demonstrator keeps it too)",
+    )
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--recording", type=Path, help="a .skeleton file (default: synthetic)")
     args = parser.parse_args(argv)
+    parts = {"HandRight": args.radius}
+    for item in args.part:
+        joint, _, value = item.partition("=")
+        parts[joint] = float(value)
 
     if args.recording is None:  # a synthetic NTU file whose demonstrator keeps 0.5 m
         args.recording = args.out / "S001C001P001R001A107.skeleton"
-        write_skeleton(args.recording, synth_recording(0.5, np.random.default_rng(args.seed)))
+        keep = {j: r for j, r in parts.items() if j != "HandRight"}
+        rec = synth_recording(0.5, np.random.default_rng(args.seed), keep_m=keep or None)
+        write_skeleton(args.recording, rec)
     recording = read_skeleton(args.recording)
     demo = two_person_demo(recording)  # roles: r = the demonstrator, h = the partner
     placement = Placement.default(
@@ -53,7 +67,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     replay = HumanReplay.from_demo(demo, placement)
     traj = replay.sample(recording.times)
-    with build_scene({"task": args.radius}, placement=replay.placement) as scene:
+    with build_scene(
+        {"task": args.radius}, placement=replay.placement, parts={"task": parts}
+    ) as scene:
         scene.set_cylinder_enabled(args.cylinder)
         for k in range(len(traj)):
             scene.set_human_frame(traj, k)

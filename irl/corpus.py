@@ -22,10 +22,12 @@ from irl.errors import InvalidParameterError, IrlError
 from irl.io import atomic_write_json
 from irl.learn import LearnConfig, TaskRadius, learn_radius
 from irl.ntu import SkippedFile, load_corpus
+from irl.profile import task_profile
 from irl.recording import Recording
 
 __all__ = [
     "RADII_VERSION",
+    "RADII_VERSION_PARTS",
     "task_key",
     "LearnedCorpus",
     "demonstrations",
@@ -34,8 +36,10 @@ __all__ = [
     "write_radii",
 ]
 
-#: Version of the radii.json layout.
+#: Version of the radii.json layout (1: one radius per task; readers accept both).
 RADII_VERSION = 1
+#: The layout with ``"parts"`` per task (written when body parts are learned).
+RADII_VERSION_PARTS = 2
 
 
 def task_key(action: int) -> str:
@@ -52,12 +56,15 @@ class LearnedCorpus:
         demos: Task key -> the demonstrations used.
         skipped: Files or recordings left out, with the reason.
         config: Learning parameters.
+        parts: Task key -> body part (Kinect name) -> learned radius, when parts were asked
+            for (:func:`irl.parts.learn_parts`); ``tasks`` then holds the first part's.
     """
 
     tasks: dict[str, TaskRadius]
     demos: dict[str, list[TwoPersonDemo]]
     skipped: list[SkippedFile]
     config: LearnConfig
+    parts: dict[str, dict[str, TaskRadius]] = dataclasses.field(default_factory=dict)
 
 
 def demonstrations(
@@ -90,6 +97,7 @@ def learn_corpus(
     strict: bool = False,
     cache_dir: str | os.PathLike[str] | None | bool = None,
     progress: bool = True,
+    parts: Sequence[str | int] | None = None,
 ) -> LearnedCorpus:
     """Learn one radius per task from a directory (or list) of NTU recordings.
 
@@ -103,6 +111,9 @@ def learn_corpus(
         strict: Fail on the first bad file or recording instead of skipping it.
         cache_dir: Parsed-recording cache (None: default, False: off).
         progress: Show progress bars.
+        parts: Body parts of h to learn one radius each for, with phi1 the distance from r's
+            end effector to that joint (:mod:`irl.parts`); None: the right hand, as in the
+            paper (radii.json version 1).
 
     Raises:
         InvalidParameterError: No recording of the requested actions was found.
@@ -137,6 +148,7 @@ def learn_corpus(
         )
         raise InvalidParameterError(f"no usable recording of {what} found in {data}")
     tasks: dict[str, TaskRadius] = {}
+    by_part: dict[str, dict[str, TaskRadius]] = {}
     demos_by_task: dict[str, list[TwoPersonDemo]] = {}
     for action in sorted(by_action):
         key = task_key(action)
@@ -146,14 +158,23 @@ def learn_corpus(
             continue
         feats = [feature_trajectory(d.r_hand, d.h_hand, d.goal) for d in demos]
         try:
-            tasks[key] = learn_radius(feats, config, rng)
+            if parts is None:
+                tasks[key] = learn_radius(feats, config, rng)
+            else:
+                from irl.parts import learn_parts
+
+                by_part[key], left_out = learn_parts(demos, parts, config, rng)
+                skipped.extend(SkippedFile(Path(f), why) for f, why in left_out)
+                tasks[key] = next(iter(by_part[key].values()))
         except IrlError as exc:
             if strict:
                 raise
             skipped.append(SkippedFile(Path(key), f"task {key} not learned: {exc}"))
             continue
         demos_by_task[key] = demos
-    return LearnedCorpus(tasks=tasks, demos=demos_by_task, skipped=skipped, config=config)
+    return LearnedCorpus(
+        tasks=tasks, demos=demos_by_task, skipped=skipped, config=config, parts=by_part
+    )
 
 
 def radii_document(result: LearnedCorpus) -> dict[str, object]:
@@ -163,9 +184,15 @@ def radii_document(result: LearnedCorpus) -> dict[str, object]:
         action = int(key[1:])
         entry = {"name": action_name(action), "action": action}
         entry.update(t.summary())
+        entry["profile"] = task_profile(t).to_dict()
+        if key in result.parts:
+            entry["parts"] = {
+                p: {**r.summary(), "profile": task_profile(r).to_dict()}
+                for p, r in result.parts[key].items()
+            }
         tasks[key] = entry
     return {
-        "version": RADII_VERSION,
+        "version": RADII_VERSION_PARTS if result.parts else RADII_VERSION,
         "tasks": tasks,
         "skipped": [{"file": str(s.file), "reason": s.reason} for s in result.skipped],
     }

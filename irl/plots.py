@@ -19,7 +19,13 @@ from irl.grid import FeatureGrid  # noqa: E402
 from irl.io import atomic_path  # noqa: E402
 from irl.optimize import IterLog  # noqa: E402
 
-__all__ = ["plot_feature_map", "save_feature_map", "save_training_curves", "save_task_figures"]
+__all__ = [
+    "plot_feature_map",
+    "save_feature_map",
+    "save_profile_figure",
+    "save_training_curves",
+    "save_task_figures",
+]
 
 
 def plot_feature_map(
@@ -121,6 +127,7 @@ def save_task_figures(out_dir: str | os.PathLike[str], key: str, name: str, task
         "reward": f"{key}_reward.png",
         "gradient": f"{key}_gradient.png",
         "training": f"{key}_training.png",
+        "profile": f"{key}_profile.png",
     }
     density = np.where(emp > 0, emp, np.nan)
     save_feature_map(
@@ -155,4 +162,38 @@ def save_task_figures(out_dir: str | os.PathLike[str], key: str, name: str, task
         {key: task.fit.optimization.log},
         title=f"{key} {name}: training curve",
     )
+    save_profile_figure(out / files["profile"], key, task)
     return files
+
+
+def save_profile_figure(path: str | os.PathLike[str], key: str, task) -> None:
+    """∂R̂/∂φ1 along φ1 in the visited rows beside the learned radial profile.
+
+    Args:
+        path: Output PNG.
+        key: Task key for the titles.
+        task: An :class:`irl.learn.TaskRadius`.
+    """
+    from irl.profile import task_profile
+
+    profile = task_profile(task)
+    phi1 = task.grid.centers(1)
+    grad = task.estimate.gradient[task.estimate.rows]  # (rows, n1) [reward / m]
+    fig, (a, b) = plt.subplots(1, 2, figsize=(9, 3.4), constrained_layout=True)
+    a.plot(phi1, np.nanmean(grad, axis=0), color="tab:blue", label="mean over visited rows")
+    a.fill_between(phi1, np.nanmin(grad, axis=0), np.nanmax(grad, axis=0), alpha=0.2)
+    a.axhline(task.config.threshold, color="k", ls=":", lw=1, label="threshold")
+    a.axvline(task.radius_m, color="tab:red", lw=1, label=f"radius {task.radius_m:.2f} m")
+    a.set(xlabel="φ1 [m]", ylabel="∂R̂/∂φ1 [reward / m]", title=f"{key}: ∂R̂/∂φ1")
+    a.legend(fontsize=7)
+    d = np.linspace(profile.distance_m[0] - 0.1, profile.distance_m[-1] + 0.1, 200)
+    b.plot(d, profile(d)[0], color="tab:green", label="learned profile")
+    b.plot(profile.distance_m, profile.cost, "o", color="tab:green", ms=4)
+    b.plot(d, np.maximum(-d, 0.0), color="0.5", ls="--", label="penetration depth (slope 1)")
+    b.axvline(0.0, color="tab:red", lw=1)
+    b.set(xlabel="signed distance to the boundary d [m]", ylabel="cost [m-equivalent]",
+          title=f"{key}: radial cost profile")  # fmt: skip
+    b.legend(fontsize=7)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=100)
+    plt.close(fig)

@@ -203,6 +203,7 @@ def synth_recording(
     p_dropped: float = 0.3,
     p_spurious: float = 0.1,
     name: NtuName | None = None,
+    keep_m: Mapping[str | int, float] | None = None,
 ) -> Recording:
     """A realistic two-person recording whose demonstrator keeps ``radius_m`` from the partner.
 
@@ -224,6 +225,10 @@ def synth_recording(
             (away from the closest approach).
         p_spurious: Probability of an extra short-lived (<= 11 frames) spurious detection.
         name: NTU name fields; a random one for ``action`` when None.
+        keep_m: Further kept distances [m] from other joints of the partner (Kinect name or
+            index -> distance, e.g. ``{"Head": 0.5}``): r's hand never comes closer to them
+            either, and touches each such boundary where its approach would cross it
+            (:func:`irl.parts.keep_away`). None: the right hand only, as before.
 
     Returns:
         A :class:`Recording` with all NTU fields in ``extra`` plus ``synth_role`` (B,) int8
@@ -253,7 +258,7 @@ def synth_recording(
     t = np.arange(n, dtype=np.float64)
 
     for _attempt in range(100):
-        layout = _draw_layout(radius, n, t, rng)
+        layout = _draw_layout(radius, n, t, rng, keep_m)
         if layout is not None:
             break
     else:  # pragma: no cover - the ranges above make this practically unreachable
@@ -325,7 +330,13 @@ def synth_recording(
     )
 
 
-def _draw_layout(radius: float, n: int, t: np.ndarray, rng: np.random.Generator):
+def _draw_layout(
+    radius: float,
+    n: int,
+    t: np.ndarray,
+    rng: np.random.Generator,
+    keep_m: Mapping[str | int, float] | None = None,
+):
     """Draw one scene; None when the random choices give an unreachable configuration."""
     h_r, h_h = rng.uniform(1.55, 1.90, size=2)  # body heights [m]
     floor = rng.uniform(-1.0, -0.65)
@@ -398,6 +409,9 @@ def _draw_layout(radius: float, n: int, t: np.ndarray, rng: np.random.Generator)
         else 0.0 * t
     )
 
+    left_h = 0.01 * np.sin(2 * np.pi * 0.3 * t / 30.0)[:, None] * h_axes[2]
+    h_xyz = _pose(h_root, h_axes, h_h, h_hand, left_h, np.zeros(n), np.zeros(n))
+
     # r's right hand: blend from the hanging rest pose to the hover point next to h's hand.
     rest = _rest_right_hand(r_root, r_axes, h_r, lean)
     hover = np.zeros(n)
@@ -416,6 +430,10 @@ def _draw_layout(radius: float, n: int, t: np.ndarray, rng: np.random.Generator)
     dist = np.linalg.norm(d_vec, axis=-1, keepdims=True)
     r_hand = np.where(dist < radius, h_hand + radius * d_vec / np.maximum(dist, 1e-12), r_hand)
     r_hand[t_arr] = h_hand[t_arr] + radius * u
+    if keep_m:  # and never closer to h's other kept parts either
+        from irl.parts import keep_away
+
+        r_hand = keep_away(r_hand, h_hand, radius, h_xyz, keep_m)
 
     # Both hands must stay within arm's reach of their shoulders (the body leads the hand).
     r_shoulder = r_root + np.stack([_shoulder_offset(r_axes, h_r, a_) for a_ in lean])
@@ -438,9 +456,7 @@ def _draw_layout(radius: float, n: int, t: np.ndarray, rng: np.random.Generator)
         if d_start > d_end
         else np.zeros((n, 3))
     )
-    left_h = 0.01 * np.sin(2 * np.pi * 0.3 * t / 30.0)[:, None] * h_axes[2]
     r_xyz = _pose(r_root, r_axes, h_r, r_hand, left_r, lean, step)
-    h_xyz = _pose(h_root, h_axes, h_h, h_hand, left_h, np.zeros(n), np.zeros(n))
     extra_r = {"lean": lean, "axes": r_axes}
     extra_h = {"lean": np.zeros(n), "axes": h_axes}
     return r_xyz, h_xyz, r_hand, h_hand, t_arr, extra_r, extra_h
@@ -514,6 +530,7 @@ def write_synthetic_corpus(
     *,
     n_demos: int = 50,
     rng: np.random.Generator,
+    keep_m: Mapping[int, Mapping[str | int, float]] | None = None,
 ) -> list[Path]:
     """Write ``n_demos`` synthetic recordings per action as NTU ``.skeleton`` files.
 
@@ -522,6 +539,8 @@ def write_synthetic_corpus(
         radii: Action id -> kept distance [m] of that action's demonstrations.
         n_demos: Files per action.
         rng: Random generator.
+        keep_m: Action id -> further kept distances from other joints of the partner (see
+            :func:`synth_recording`).
 
     Returns:
         The written files, named ``SsssCcccPpppRrrrAaaa.skeleton`` (unique names).
@@ -548,6 +567,7 @@ def write_synthetic_corpus(
             else:  # pragma: no cover - 32*3*106*2 names per action
                 raise InvalidParameterError(f"ran out of unique file names for action {aid}")
             used.add(str(name))
-            rec = synth_recording(radius, rng, action=aid, name=name)
+            keep = None if keep_m is None else keep_m.get(aid)
+            rec = synth_recording(radius, rng, action=aid, name=name, keep_m=keep)
             written.append(write_skeleton(out / f"{name}.skeleton", rec))
     return written

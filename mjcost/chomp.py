@@ -27,6 +27,7 @@ import dataclasses
 import enum
 import time
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -88,6 +89,9 @@ class ChompConfig:
         max_penalty_increases: See ``penalty_growth``.
         penalty_patience: Also raise the penalty after this many iterations still inside.
         limit_margin: [rad] keep joints this far inside their limits.
+        profiles: Penalty shape of a distance field, by field name, instead of the ε potential:
+            a callable ``d -> (c, dc/dd)`` with a ``band`` [m] beyond which it is zero (e.g. a
+            learned :class:`irl.profile.RadialProfile`); fields not listed use the ε potential.
     """
 
     w_smooth: float = 1.0
@@ -107,6 +111,7 @@ class ChompConfig:
     max_penalty_increases: int = 3
     penalty_patience: int = 30
     limit_margin: float = 1e-3
+    profiles: tuple[tuple[str, Any], ...] = ()
 
     def __post_init__(self) -> None:
         for name in ("epsilon", "v_ref", "max_step", "grow"):
@@ -303,6 +308,7 @@ def obstacle_workspace_gradient(
     *,
     epsilon: float,
     v_ref: float,
+    potential: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] | None = None,
 ) -> tuple[float, np.ndarray]:
     """Arc-length-weighted obstacle cost of one field and its gradient w.r.t. point positions.
 
@@ -312,6 +318,7 @@ def obstacle_workspace_gradient(
         dt: [s] time step.
         epsilon: [m] clearance band of :func:`chomp_potential`.
         v_ref: [m/s] speed floor of the arc-length weight.
+        potential: Penalty shape ``d -> (c, dc/dd)`` (default :func:`chomp_potential`).
 
     Returns:
         ``(cost, gx)`` with gx (n, P, 3) (zero on the fixed endpoints).
@@ -319,7 +326,8 @@ def obstacle_workspace_gradient(
     x = positions
     v = (x[2:] - x[:-2]) / (2 * dt)  # (n-2, P, 3) central-difference velocity
     s = np.sqrt(np.sum(v * v, axis=-1) + v_ref * v_ref)  # (n-2, P)
-    c, dc = chomp_potential(field.distance[1:-1], epsilon)  # (n-2, P)
+    d = field.distance[1:-1]
+    c, dc = chomp_potential(d, epsilon) if potential is None else potential(d)  # (n-2, P)
     cost = dt * float(np.sum(c * s))
     gx = np.zeros_like(x)
     inner = gx[1:-1]
@@ -432,6 +440,8 @@ def optimize(
     E = Q[[0, -1]]  # (2, d) fixed endpoints
     Q[1:-1] = project_joint_limits(Q[1:-1], A_inv, lo, hi)
 
+    profiles = dict(config.profiles)
+
     def total(Qf: np.ndarray) -> tuple[float, np.ndarray, float, dict[str, float], Evaluation]:
         ev = evaluate(Qf)
         smooth = config.w_smooth * smoothness_cost(
@@ -443,11 +453,18 @@ def optimize(
         gx_total = None
         for name, field in ev.fields.items():
             w = config.weight(name) * penalty
-            if w == 0 or float(field.distance[1:-1].min()) > config.epsilon:
+            potential = profiles.get(name)
+            band = config.epsilon if potential is None else potential.band
+            if w == 0 or float(field.distance[1:-1].min()) > band:
                 parts[name] = 0.0  # nothing within the band: zero cost and gradient
                 continue
             c, gx = obstacle_workspace_gradient(
-                ev.positions, field, dt, epsilon=config.epsilon, v_ref=config.v_ref
+                ev.positions,
+                field,
+                dt,
+                epsilon=config.epsilon,
+                v_ref=config.v_ref,
+                potential=potential,
             )
             parts[name] = w * c
             cost += w * c

@@ -40,6 +40,7 @@ __all__ = [
     "cylinder_distance",
     "sphere_distance",
     "sphere_signed_distance",
+    "spheres_signed_distance",
 ]
 
 _HINGE = int(mujoco.mjtJoint.mjJNT_HINGE)
@@ -236,6 +237,39 @@ def sphere_signed_distance(
     safe = dist > 1e-12
     normal = np.where(safe[..., None], v / np.where(safe, dist, 1.0)[..., None], at_centre)
     return dist - radius - point_radii, normal
+
+
+def spheres_signed_distance(
+    positions: np.ndarray,
+    point_radii: np.ndarray,
+    centers: np.ndarray,
+    radii: np.ndarray,
+    *,
+    at_centre: tuple[float, float, float] = (0.0, 0.0, 0.0),
+) -> tuple[np.ndarray, np.ndarray]:
+    """Signed distance (T, P) [m] of point spheres to the union of S moving spheres, in one
+    batched query, and the unit normal (T, P, 3) of the nearest sphere.
+
+    ``d = min_s ||x - c_s|| - R_s - r``: exact for a point outside all spheres (the distance to
+    the union), the deepest-sphere penetration inside one.
+
+    Args:
+        positions: (T, P, 3) [m] point positions.
+        point_radii: (P,) [m] point sphere radii.
+        centers: (T, S, 3) [m] sphere centres per waypoint.
+        radii: (S,) [m] sphere radii.
+        at_centre: Normal given to a point exactly at a centre.
+    """
+    radii = np.asarray(radii, dtype=float)
+    v = positions[:, :, None, :] - centers[:, None, :, :]  # (T, P, S, 3)
+    dist = np.sqrt(np.sum(v * v, axis=-1))  # (T, P, S)
+    gap = dist - radii  # (T, P, S)
+    s = np.argmin(gap, axis=-1)[..., None]  # (T, P, 1) nearest sphere
+    near = np.take_along_axis(dist, s, axis=-1)[..., 0]  # (T, P)
+    vn = np.take_along_axis(v, s[..., None], axis=2)[:, :, 0]  # (T, P, 3)
+    safe = near > 1e-12
+    normal = np.where(safe[..., None], vn / np.where(safe, near, 1.0)[..., None], at_centre)
+    return np.take_along_axis(gap, s, axis=-1)[..., 0] - point_radii, normal
 
 
 def sphere_distance(

@@ -24,8 +24,9 @@ import numpy as np
 import numpy.typing as npt
 import scipy.ndimage
 
+from irl.recording import JOINT_NAMES
 from mjcost.chomp import ChompConfig, ChompResult, Evaluation, FieldDistances, Status, optimize
-from mjcost.distance import ArmDistance, sphere_signed_distance
+from mjcost.distance import ArmDistance, sphere_signed_distance, spheres_signed_distance
 from mjcost.errors import InvalidParameterError
 from mjcost.ik import PositionIK
 from mjcost.replay import HumanReplay, HumanTrajectory
@@ -84,7 +85,7 @@ class GoalInfo:
             "goal_in_costmap": self.in_costmap,
             "goal_projected": self.projected,
             "goal_shift_m": self.shift_m,
-            "goal_ik_error_m": self.ik_error_m,
+            "goal_ik_error_m": self.ik_error_m if np.isfinite(self.ik_error_m) else None,
             "goal_still_in_costmap": self.still_in_costmap,
             "goal_target_m": None if self.target_m is None else self.target_m.tolist(),
             "goal_requested_m": None if self.requested_m is None else self.requested_m.tolist(),
@@ -150,7 +151,7 @@ class PlanningProblem:
         self.times = t
         self.dt = float(dt.mean())
         self.human: HumanTrajectory = replay.sample(t)
-        self.hand = self.human.hand  # (n, 3) [m] costmap centre over time
+        self.centers = self.sphere_centers(self.human)  # (n, S, 3) [m] costmap centres
         self.distance = ArmDistance(scene, spacing=point_spacing)
         self.point_radii = self.distance.points.radii
         m = scene.model
@@ -160,9 +161,9 @@ class PlanningProblem:
             for g in range(m.body_geomadr[b], m.body_geomadr[b] + m.body_geomnum[b])
             if m.geom_contype[g] or m.geom_conaffinity[g]
         ]
-        active = scene.costmap_geom_ids[scene.active] if scene.active is not None else None
+        active = [s.geom_id for s in scene.active_spheres]
         self.ik = PositionIK(
-            scene, avoid=None if active is None else (arm_geoms, [active]), avoid_margin=0.01
+            scene, avoid=(arm_geoms, active) if active else None, avoid_margin=0.01
         )
         self.lower = scene.joint_limits[:, 0]
         self.upper = scene.joint_limits[:, 1]
@@ -173,6 +174,30 @@ class PlanningProblem:
     def radius(self) -> float:
         """[m] the active costmap sphere's radius."""
         return self.scene.active_radius
+
+    @property
+    def hand(self) -> np.ndarray:
+        """(n, 3) [m] centre of the first costmap sphere over time (h's right hand unless the
+        task's first part is another joint); assigning it moves that sphere."""
+        return self.centers[:, 0]
+
+    @hand.setter
+    def hand(self, value: npt.ArrayLike) -> None:
+        centers = self.centers.copy()
+        centers[:, 0] = np.asarray(value, dtype=float)
+        self.centers = centers
+
+    @property
+    def sphere_radii(self) -> np.ndarray:
+        """(S,) [m] radii of the active task's spheres (one per body part; the first is
+        :attr:`radius`)."""
+        radii = self.scene.sphere_radii()
+        return radii if radii.size else np.array([self.radius])  # no task: the error of radius
+
+    def sphere_centers(self, human: HumanTrajectory) -> np.ndarray:
+        """(T, S, 3) [m] the active spheres' centres: h's joint of each part over ``human``."""
+        joints = [s.joint for s in self.scene.active_spheres] or [JOINT_NAMES.index("HandRight")]
+        return human.joints[:, joints]
 
     @property
     def n(self) -> int:
@@ -198,7 +223,7 @@ class PlanningProblem:
         With ``exact=False`` static distances beyond the optimizer's reach (points far from
         every obstacle box) are reported as a constant instead of interpolated.
         """
-        sph = sphere_distance_only(positions, self.point_radii, self.hand, self.radius)
+        sph = sphere_distance_only(positions, self.point_radii, self.centers, self.sphere_radii)
         out = {"costmap": sph}
         if self.sdf is not None:
             far = None if exact else _FAR_STATIC + float(self.point_radii.max())
@@ -229,7 +254,7 @@ class PlanningProblem:
     def costmap_clearance(self, q: npt.ArrayLike, k: int) -> float:
         """[m] smallest signed distance of the arm at ``q`` to the costmap at waypoint ``k``."""
         pos = self.distance.frames(np.atleast_2d(q)).positions
-        d = sphere_distance_only(pos, self.point_radii, self.hand[k : k + 1], self.radius)
+        d = sphere_distance_only(pos, self.point_radii, self.centers[k : k + 1], self.sphere_radii)
         return float(d.distance.min())
 
     # ------------------------------------------------------------------ goals and inits
@@ -267,7 +292,8 @@ class PlanningProblem:
         if not inside or policy == "keep":
             return GoalInfo(res.q, req, req, inside, False, 0.0, res.error_m, inside)
         centre = self.hand[k]
-        self.ik.data.mocap_pos[self.scene.hand_mocap_id] = centre  # the sphere at the final time
+        for s, c in zip(self.scene.active_spheres, self.centers[k], strict=True):
+            self.ik.data.mocap_pos[s.mocap_id] = c  # the spheres at the final time
         u = req - centre
         dist = float(np.linalg.norm(u))
         u = u / dist if dist > 1e-9 else np.array([0.0, 0.0, 1.0])
@@ -512,14 +538,23 @@ class PlanningProblem:
 
 
 def sphere_distance_only(
-    positions: np.ndarray, point_radii: np.ndarray, centers: np.ndarray, radius: float
+    positions: np.ndarray,
+    point_radii: np.ndarray,
+    centers: np.ndarray,
+    radius: float | np.ndarray,
 ) -> FieldDistances:
-    """Signed distance (n, P) and unit normal (n, P, 3) of point spheres to a moving sphere.
+    """Signed distance (n, P) and unit normal (n, P, 3) of point spheres to a moving sphere,
+    or with centres (n, S, 3) and radii (S,) to the union of S spheres (one batched query).
 
     Like :func:`mjcost.distance.sphere_distance` without the joint-space gradient (CHOMP
     forms it from the normals). A point exactly at the centre gets the normal +z.
     """
     # +z rather than a zero normal: CHOMP must still push a point out of the centre.
+    if np.ndim(centers) == 3:
+        d, normal = spheres_signed_distance(
+            positions, point_radii, centers, radius, at_centre=(0.0, 0.0, 1.0)
+        )
+        return FieldDistances(distance=d, normal=normal)
     d, normal = sphere_signed_distance(
         positions, point_radii, centers, radius, at_centre=(0.0, 0.0, 1.0)
     )

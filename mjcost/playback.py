@@ -139,10 +139,15 @@ def sphere_clearance(
     Args:
         problem: Its body points, active radius and distance data are used.
         Q: (T, d) [rad] configurations.
-        centers: (T, 3) [m] sphere centres (h's hand at the same instants).
+        centers: (T, 3) [m] sphere centres (h's hand at the same instants), or (T, S, 3) for
+            all the active task's spheres (:meth:`PlanningProblem.sphere_centers`).
     """
     pos = _positions(problem, Q)
-    c = np.asarray(centers, dtype=float).reshape(len(pos), 3)
+    c = np.asarray(centers, dtype=float)
+    if c.ndim == 3:
+        d = sphere_distance_only(pos, problem.point_radii, c, problem.sphere_radii).distance
+        return d.min(axis=1)
+    c = c.reshape(len(pos), 3)
     d = sphere_distance_only(pos, problem.point_radii, c, problem.radius).distance
     return d.min(axis=1)
 

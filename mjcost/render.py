@@ -215,18 +215,18 @@ class FrameRenderer:
         self.renderer = make_renderer(scene.model, self.width, self.height)
         self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = bool(shadows)
         m = scene.model
-        task = scene.active
-        self._site = None if task is None else scene.costmap_site_ids[task]
-        self._geom = None if task is None else scene.costmap_geom_ids[task]
+        spheres = scene.active_spheres  # every body part's sphere is drawn and coloured
+        self._site = np.array([sp.site_id for sp in spheres]) if spheres else None
+        self._geom = np.array([sp.geom_id for sp in spheres]) if spheres else None
         if self._site is not None:
             self._saved_site = m.site_rgba[self._site].copy()
             self._saved_geom = m.geom_rgba[self._geom].copy()
-            alpha = float(self._saved_site[3])
+            alpha = float(self._saved_site[0, 3])
             self._clear_rgba = np.r_[CLEAR_RGB, alpha]
             self._hit_rgba = np.r_[PENETRATED_RGB, max(alpha, _PENETRATED_ALPHA)]
 
     def set_penetrated(self, penetrated: bool) -> None:
-        """Colour the active sphere red (penetrated) or green (clear)."""
+        """Colour the active spheres red (penetrated) or green (clear)."""
         if self._site is None:
             return
         rgba = self._hit_rgba if penetrated else self._clear_rgba
@@ -464,7 +464,8 @@ def render_video(
     q_frames = {
         k: interpolate_joints(problem.times, Q, t, cfg.interpolation) for k, Q in trajs.items()
     }
-    clearance = {k: sphere_clearance(problem, q, human.hand) for k, q in q_frames.items()}
+    centers = problem.sphere_centers(human)  # (N, S, 3)
+    clearance = {k: sphere_clearance(problem, q, centers) for k, q in q_frames.items()}
 
     pw, ph = cfg.width, cfg.height
     width = pw * len(labels)

@@ -34,7 +34,7 @@ from mjcost.tasks import Task
 
 __all__ = ["RecordingReport", "TaskReport", "task_recordings", "run_task", "learn_cache_dir"]
 
-_CACHE_VERSION = 1
+_CACHE_VERSION = 2  # summaries carry the radial profile
 
 
 def learn_cache_dir() -> Path:
@@ -160,6 +160,7 @@ def _learn(
     from irl.learn import learn_radius
     from irl.ntu import load_corpus
     from irl.plots import save_task_figures
+    from irl.profile import task_profile
 
     loaded = load_corpus(files, progress=False)
     recordings = loaded.recordings
@@ -194,6 +195,7 @@ def _learn(
     feats = [feature_trajectory(d.r_hand, d.h_hand, d.goal) for d in demos]
     result = learn_radius(feats, config, np.random.default_rng(task.irl.seed))
     summary = result.summary()
+    summary["profile"] = task_profile(result).to_dict()
     save_task_figures(learn_dir, _task_key(task), task.task.name, result)
     cache.mkdir(parents=True, exist_ok=True)
     for png in learn_dir.glob(f"{_task_key(task)}_*.png"):
@@ -215,13 +217,24 @@ def _plan_kwargs(task: Task) -> dict[str, Any]:
     return kw
 
 
-def _chomp_config(task: Task) -> ChompConfig:
+def _chomp_config(task: Task, summary: dict[str, Any] | None = None) -> ChompConfig:
     p = task.planner
+    profiles: tuple[tuple[str, Any], ...] = ()
+    if task.costmap.profile == "learned":
+        from irl.profile import RadialProfile
+
+        if not summary or "profile" not in summary:
+            raise InvalidParameterError(
+                f'{task.source or "task"}: [costmap] profile = "learned" needs a learned '
+                'radius; remove [costmap] radius or use profile = "epsilon"'
+            )
+        profiles = (("costmap", RadialProfile.from_dict(summary["profile"])),)
     return ChompConfig(
         w_smooth=p.smoothness_weight,
         obstacle_weights=(("costmap", p.costmap_weight), ("static", p.static_weight)),
         epsilon=p.clearance,
         max_iter=p.max_iter,
+        profiles=profiles,
     )
 
 
@@ -273,7 +286,7 @@ def run_task(
     by_path = {Path(r.path).resolve(): r for r in parsed if r.path is not None}
     do_render = task.render.enabled if render is None else bool(render)
     reports = []
-    chomp = _chomp_config(task)
+    chomp = _chomp_config(task, summary if task.costmap.radius is None else None)
     arm = task.robot
     for path in files[:n_rec]:
         rec = by_path.get(path.resolve())

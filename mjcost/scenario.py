@@ -64,6 +64,10 @@ class Scenario:
             ``base_height`` pedestal).
         human_xy: (2,) [m] where h stands with ``placement="facing"``.
         base_height: [m] pedestal height with ``placement="facing"``.
+        parts: The active task's costmap spheres as (Kinect joint name, radius [m]) pairs, one
+            per body part of h (e.g. ``(("HandRight", 0.5), ("Head", 0.7))``); empty: one
+            sphere on the right hand with the task's radius. The first pair's radius is the
+            task's radius.
     """
 
     recording: str
@@ -80,12 +84,21 @@ class Scenario:
     placement: str = "demonstrator"
     human_xy: tuple[float, float] = (1.2, 0.0)
     base_height: float = 0.8
+    parts: tuple[tuple[str, float], ...] = ()
 
     def __post_init__(self) -> None:
+        parts = self.parts
+        if isinstance(parts, Mapping):
+            parts = tuple(parts.items())
+        parts = tuple((str(k), float(v)) for k, v in parts)
+        object.__setattr__(self, "parts", parts)
         radii = self.radii
         if isinstance(radii, Mapping):
             radii = tuple(radii.items())
         radii = tuple((str(k), float(v)) for k, v in radii)
+        if parts and radii:  # the active task's radius is its first part's
+            active = self.active if self.active is not None else radii[0][0]
+            radii = tuple((k, parts[0][1] if k == active else v) for k, v in radii)
         object.__setattr__(self, "radii", radii)
         if not radii:
             raise InvalidParameterError("a scenario needs at least one costmap radius")
@@ -135,6 +148,7 @@ class Scenario:
         d["radii"] = dict(self.radii)
         d["arm_joints"] = None if self.arm_joints is None else list(self.arm_joints)
         d["human_xy"] = list(self.human_xy)
+        d["parts"] = dict(self.parts)
         return d
 
     @classmethod
@@ -151,6 +165,8 @@ class Scenario:
             kw["radii"] = tuple(kw["radii"].items())
         if kw.get("arm_joints") is not None:
             kw["arm_joints"] = tuple(kw["arm_joints"])
+        if isinstance(kw.get("parts"), Mapping):
+            kw["parts"] = tuple(kw["parts"].items())
         return cls(**kw)
 
     def save(self, path: str | Path) -> Path:
@@ -189,7 +205,11 @@ class Scenario:
             )
         replay = HumanReplay(rec, human, robot, placement, ee_joint=self.ee_joint)
         scene = build_scene(
-            dict(self.radii), active=self.active_task, arm=self.arm_config(), placement=placement
+            dict(self.radii),
+            active=self.active_task,
+            arm=self.arm_config(),
+            placement=placement,
+            parts={self.active_task: dict(self.parts)} if self.parts else None,
         )
         times = replay.time_grid(self.n_waypoints)
         return World(scenario=self, recording=rec, replay=replay, scene=scene, times=times)

@@ -856,11 +856,14 @@ def _add_sphere(
 ) -> None:
     """A costmap sphere (soft-contact geom + drawn site) on the human joint ``part``."""
     body = spec.body(JOINT_BODY_NAMES[_part_index(part)])
+    shape = {
+        "name": name,
+        "type": mujoco.mjtGeom.mjGEOM_SPHERE,
+        "size": [radius, 0, 0],
+        "rgba": list(_SPHERE_RGBA),
+    }
     body.add_geom(
-        name=name,
-        type=mujoco.mjtGeom.mjGEOM_SPHERE,
-        size=[radius, 0, 0],
-        rgba=list(_SPHERE_RGBA),
+        **shape,
         group=_CONTACT_GROUP,
         contype=0,
         conaffinity=0,
@@ -870,13 +873,7 @@ def _add_sphere(
         solimp=list(solimp),
         density=0,
     )
-    body.add_site(
-        name=name,
-        type=mujoco.mjtGeom.mjGEOM_SPHERE,
-        size=[radius, 0, 0],
-        rgba=list(_SPHERE_RGBA),
-        group=_HIDDEN_GROUP,
-    )
+    body.add_site(**shape, group=_HIDDEN_GROUP)
 
 
 def _aim_cameras(spec: mujoco.MjSpec, base: np.ndarray, human: np.ndarray) -> None:

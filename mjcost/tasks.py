@@ -118,9 +118,14 @@ class IrlSection:
 
 @dataclasses.dataclass(frozen=True)
 class CostmapSection:
-    """``[costmap]``: a fixed radius instead of a learned one."""
+    """``[costmap]``: a fixed radius instead of a learned one, and the penalty shape.
+
+    ``profile``: ``"epsilon"`` (CHOMP's ε potential, band ``[planner] clearance``) or
+    ``"learned"`` (the radial profile read off the learned reward, :mod:`irl.profile`).
+    """
 
     radius: float | None = None
+    profile: str = "epsilon"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -187,6 +192,7 @@ _CHOICES: dict[tuple[str, str], tuple[str, ...]] = {
     ("planner", "goal_policy"): ("project", "keep"),
     ("render", "camera"): ("front", "side", "top"),
     ("human", "placement"): ("demonstrator", "facing"),
+    ("costmap", "profile"): ("epsilon", "learned"),
 }
 
 

@@ -295,7 +295,9 @@ def validate_trajectory(
     n_frames = len(grid)
     radius = problem.radius
     radii = problem.point_radii
-    sphere_geom = scene.costmap_geom_ids[scene.active]
+    sphere_geoms = np.array([sp.geom_id for sp in scene.active_spheres])  # one per body part
+    centers = problem.sphere_centers(human)  # (n_frames, S, 3)
+    sphere_radii = problem.sphere_radii
     cyl_geom = scene.cylinder_geom_id
     arm_geoms = _arm_collision_geoms(problem)
     qadr, act = scene.arm_qpos_adr, scene.arm_actuator_ids
@@ -341,7 +343,7 @@ def validate_trajectory(
             # contact force between the arm and the costmap sphere
             if d.ncon:
                 pair = d.contact.geom[: d.ncon]
-                for i in np.flatnonzero((pair == sphere_geom).any(axis=1)):
+                for i in np.flatnonzero(np.isin(pair, sphere_geoms).any(axis=1)):
                     mujoco.mj_contactForce(m, d, int(i), f6)
                     force[k] += abs(f6[0])
 
@@ -349,13 +351,17 @@ def validate_trajectory(
             t0 = clock()
             pos = frames_of(q_sim[k : k + 1]).positions  # (1, P, 3), shared by both queries
             t1 = clock()
-            ds = sphere_distance_only(pos, radii, human.hand[k : k + 1], radius).distance
+            ds = sphere_distance_only(pos, radii, centers[k : k + 1], sphere_radii).distance
             t2 = clock()
             cyl = spine_cylinder(human.joints[k : k + 1])  # rebuilt from the skeleton per frame
             t_fit = clock()
             dc = cylinder_distance(pos, np.empty(pos.shape + (0,)), radii, cyl).distance
             t3 = clock()
-            gs = min(geom_distance(m, d, g, sphere_geom, _GEOM_DISTMAX, None) for g in arm_geoms)
+            gs = min(
+                geom_distance(m, d, g, int(s), _GEOM_DISTMAX, None)
+                for g in arm_geoms
+                for s in sphere_geoms
+            )
             t4 = clock()
             for g in arm_geoms:
                 geom_distance(m, d, g, cyl_geom, _GEOM_DISTMAX, None)
@@ -372,7 +378,7 @@ def validate_trajectory(
         scene.reset()
     sim_seconds = time.perf_counter() - wall
 
-    clear_kin = sphere_clearance(problem, q_ref, human.hand)
+    clear_kin = sphere_clearance(problem, q_ref, centers)
     cyl_kin = cylinder_clearance(problem, q_ref, human.cylinder)
     track = np.abs(q_sim - q_ref).max(axis=1)
     query_us = {k: v / 1e3 for k, v in ns.items()}
@@ -387,6 +393,9 @@ def validate_trajectory(
         "interpolation": cfg.interpolation,
         "velocity_feedforward": bool(cfg.velocity_feedforward and mode == "dynamic"),
         "radius_m": float(radius),
+        "part_radii_m": {
+            sp.part: float(r) for sp, r in zip(scene.active_spheres, sphere_radii, strict=True)
+        },
         "waypoint_min_clearance_m": float(clear_kin[wp_frames].min()),
         "kinematic_min_clearance_m": float(clear_kin.min()),
         "simulated_min_clearance_m": float(clear_sim.min()),

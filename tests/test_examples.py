@@ -23,3 +23,21 @@ def test_new_task_script_learns_and_plans(tmp_path) -> None:
     assert proc.returncode == 0, proc.stderr
     assert "learned radius 0.30 m" in proc.stdout
     assert (out / "report.md").exists() and (out / "hand_over_scissors.toml").exists()
+
+
+def test_multi_part_example_plans_around_hand_and_head(tmp_path) -> None:
+    out = tmp_path / "mp.png"
+    proc = subprocess.run(
+        [sys.executable, str(EXAMPLES / "multi_part.py"), "--out", str(out)]
+        + ["--width", "160", "--height", "120"],
+        capture_output=True,
+        check=False,
+        text=True,
+        timeout=300,
+        env={**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")},
+    )
+    assert proc.returncode == 0, proc.stderr
+    lines = dict(line.split(": ", 1) for line in proc.stdout.splitlines() if ": min" in line)
+    assert set(lines) == {"HandRight", "Head"}
+    assert all(float(v.split()[2]) >= 0 for v in lines.values())
+    assert "status COLLISION_FREE" in proc.stdout and out.stat().st_size > 1000

@@ -13,11 +13,16 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
+from irl.errors import IrlError
+
 __all__ = [
     "Inputs",
     "add_input_arguments",
+    "add_costmap_arguments",
     "add_robot_arguments",
+    "costmap_parts",
     "load_inputs",
+    "plan_dir_scenario",
     "recording_path",
 ]
 
@@ -28,6 +33,62 @@ def add_robot_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--robot", type=Path, help="MJCF of your own arm (default: built-in 7-DOF)")
     p.add_argument("--ee-site", help="end-effector site of --robot")
     p.add_argument("--joints", nargs="+", help="arm joint names of --robot")
+
+
+def add_costmap_arguments(p: argparse.ArgumentParser, *, required: bool) -> None:
+    """Add ``--radius R | --radii FILE``, ``--action ID`` and ``--part JOINT=R`` (see
+    :func:`costmap_parts`)."""
+    r = p.add_mutually_exclusive_group(required=required)
+    r.add_argument("--radius", type=float, help="costmap radius [m]")
+    r.add_argument("--radii", type=Path, help="radii.json written by `mjcost learn`")
+    p.add_argument("--action", type=str, help="task in --radii, e.g. 107 or A107")
+    p.add_argument(
+        "--part",
+        action="append",
+        metavar="JOINT=R",
+        help="a costmap sphere of radius R [m] on h's JOINT (Kinect name, e.g. Head=0.6; "
+        "repeatable; with --radius the right hand keeps R, with --radii the file's parts are "
+        "replaced)",
+    )
+
+
+def costmap_parts(args: argparse.Namespace) -> tuple[str, float, tuple[tuple[str, float], ...]]:
+    """(task, radius, parts) from ``--radius``/``--radii``/``--action`` and ``--part``.
+
+    Raises:
+        InvalidParameterError: Inconsistent options or a malformed ``--part``.
+    """
+    from irl.recording import JOINT_NAMES, joint_index
+    from mjcost.commands.plan import task_from_radii
+    from mjcost.errors import InvalidParameterError
+
+    if args.radii is not None:
+        task, radius, parts = task_from_radii(args.radii, args.action)
+    elif args.radius is not None:
+        if args.action is not None:
+            raise InvalidParameterError("--action selects a task of --radii; with --radius omit it")
+        task, radius, parts = "default", float(args.radius), ()
+    else:
+        raise InvalidParameterError("give --radius R [m] or --radii radii.json")
+    if not getattr(args, "part", None):
+        return task, radius, parts
+    given = []
+    for item in args.part:
+        name, sep, value = item.partition("=")
+        try:
+            j = joint_index(name.strip())
+            r = float(value)
+        except (ValueError, LookupError, IrlError) as exc:
+            raise InvalidParameterError(
+                f"--part {item!r}: expected JOINT=R with R in metres and JOINT one of "
+                f"{', '.join(JOINT_NAMES)}"
+            ) from exc
+        if not sep or not (r > 0 and r < float("inf")):
+            raise InvalidParameterError(f"--part {item!r}: expected JOINT=R with R > 0 [m]")
+        given.append((JOINT_NAMES[j], r))
+    if args.radii is None:
+        given.insert(0, ("HandRight", radius))
+    return task, given[0][1], tuple(dict(given).items())
 
 
 def add_input_arguments(p: argparse.ArgumentParser) -> None:
@@ -75,6 +136,28 @@ def recording_path(recorded: str, plan_dir: Path) -> str:
     return str(beside) if beside.exists() else str(p)
 
 
+def plan_dir_scenario(args: argparse.Namespace, other: str, names: tuple[str, ...]):
+    """(plan files, scenario with its recording resolved) of ``--plan-dir``.
+
+    Raises:
+        InvalidParameterError: One of the options ``names`` (which belong to ``other``) is set.
+    """
+    from mjcost.errors import InvalidParameterError
+    from mjcost.plan_io import read_plan_dir
+
+    extra = [f"--{n.replace('_', '-')}" for n in names if getattr(args, n, None) is not None]
+    if extra:
+        raise InvalidParameterError(
+            f"{', '.join(extra)} belong to {other}; --plan-dir takes them from "
+            f"{args.plan_dir / 'scenario.json'}"
+        )
+    files = read_plan_dir(args.plan_dir)
+    scenario = dataclasses.replace(
+        files.scenario, recording=recording_path(files.scenario.recording, args.plan_dir)
+    )
+    return files, scenario
+
+
 def load_inputs(args: argparse.Namespace) -> Inputs:
     """Build the problem and collect the trajectories (imports MuJoCo).
 
@@ -84,24 +167,12 @@ def load_inputs(args: argparse.Namespace) -> Inputs:
     import numpy as np
 
     from mjcost.errors import InvalidParameterError
-    from mjcost.plan_io import read_plan_dir
     from mjcost.planner import PlanningProblem
     from mjcost.scenario import Scenario
 
     if args.plan_dir is not None:
-        extra = [
-            f"--{n.replace('_', '-')}"
-            for n in ("recording", "radius", "robot", "ee_site", "joints")
-            if getattr(args, n) is not None
-        ]
-        if extra:
-            raise InvalidParameterError(
-                f"{', '.join(extra)} belong to --trajectory; --plan-dir takes them from "
-                f"{args.plan_dir / 'scenario.json'}"
-            )
-        files = read_plan_dir(args.plan_dir)
-        scenario = dataclasses.replace(
-            files.scenario, recording=recording_path(files.scenario.recording, args.plan_dir)
+        files, scenario = plan_dir_scenario(
+            args, "--trajectory", ("recording", "radius", "robot", "ee_site", "joints")
         )
         world = scenario.build()
         problem = PlanningProblem(world.scene, world.replay, files.times)

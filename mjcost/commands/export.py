@@ -10,7 +10,7 @@ __all__ = ["register", "run"]
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``export`` subcommand."""
-    from mjcost.commands._inputs import add_robot_arguments
+    from mjcost.commands._inputs import add_costmap_arguments, add_robot_arguments
 
     p = sub.add_parser(
         "export",
@@ -29,10 +29,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--plan-dir", type=Path, help="plan directory written by `mjcost plan`")
     src.add_argument("--recording", type=Path, help="recording file (.skeleton)")
-    r = p.add_mutually_exclusive_group()
-    r.add_argument("--radius", type=float, help="costmap radius [m] (with --recording)")
-    r.add_argument("--radii", type=Path, help="radii.json written by `mjcost learn`")
-    p.add_argument("--action", type=str, help="task in --radii, e.g. 107 or A107")
+    add_costmap_arguments(p, required=False)
     add_robot_arguments(p)
     f = p.add_mutually_exclusive_group()
     f.add_argument(
@@ -51,43 +48,21 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _world(args: argparse.Namespace):
     """(world, plan files or None) from the command's source options."""
-    import dataclasses
-
-    from mjcost.commands._inputs import recording_path
-    from mjcost.commands.plan import radius_from_radii
+    from mjcost.commands._inputs import costmap_parts, plan_dir_scenario
     from mjcost.errors import InvalidParameterError
-    from mjcost.plan_io import read_plan_dir
     from mjcost.scenario import Scenario
 
     if args.plan_dir is not None:
-        extra = [
-            f"--{n.replace('_', '-')}"
-            for n in ("radius", "radii", "action", "robot", "ee_site", "joints", "robot_body")
-            if getattr(args, n) is not None
-        ]
-        if extra:
-            raise InvalidParameterError(
-                f"{', '.join(extra)} belong to --recording; --plan-dir takes them from "
-                f"{args.plan_dir / 'scenario.json'}"
-            )
-        files = read_plan_dir(args.plan_dir)
-        scenario = dataclasses.replace(
-            files.scenario, recording=recording_path(files.scenario.recording, args.plan_dir)
-        )
+        names = ("radius", "radii", "action", "part", "robot", "ee_site", "joints", "robot_body")
+        files, scenario = plan_dir_scenario(args, "--recording", names)
         return scenario.build(), files
-    if args.radii is not None:
-        task, radius = radius_from_radii(args.radii, args.action)
-    elif args.radius is not None:
-        if args.action is not None:
-            raise InvalidParameterError("--action selects a task of --radii; with --radius omit it")
-        task, radius = "default", args.radius
-    else:
-        raise InvalidParameterError("--recording needs --radius R [m] or --radii radii.json")
+    task, radius, parts = costmap_parts(args)
     if args.robot is not None and (args.ee_site is None or not args.joints):
         raise InvalidParameterError("--robot needs --ee-site NAME and --joints J1 J2 ...")
     scenario = Scenario(
         recording=str(args.recording),
         radii=((task, radius),),
+        parts=parts,
         robot_body=args.robot_body,
         arm_path=None if args.robot is None else str(args.robot),
         ee_site=args.ee_site,

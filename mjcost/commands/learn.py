@@ -46,6 +46,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=d.n_boot,
         help=f"bootstrap resamples for the 95%% interval (default {d.n_boot}; 0: none)",
     )
+    p.add_argument(
+        "--parts",
+        help="body parts of h to learn one radius each for, comma-separated, e.g. "
+        "hand_right,hand_left,head,spine_mid (phi1 = distance from r's end effector to that "
+        'joint; writes radii.json version 2 with "parts" per task; default: the right hand, '
+        "version 1)",
+    )
     p.add_argument("--out", type=Path, default=Path("radii.json"), help="output radii.json")
     p.add_argument("--plots", type=Path, help="directory for per-task figures")
     p.add_argument("--jobs", type=int, default=1, help="parser processes")
@@ -72,6 +79,11 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidParameterError(f"DATA_DIR {args.data_dir} is not a directory")
     actions = None if not args.action else [parse_action_id(a) for a in args.action]
     config = LearnConfig(z=args.z, threshold=args.threshold, n_boot=args.bootstrap)
+    parts = None
+    if args.parts is not None:
+        from irl.parts import parse_parts
+
+        parts = parse_parts(args.parts)
     t0 = time.perf_counter()
     result = learn_corpus(
         args.data_dir,
@@ -82,6 +94,7 @@ def run(args: argparse.Namespace) -> int:
         strict=args.strict,
         cache_dir=False if args.no_cache else None,
         progress=not args.quiet,
+        parts=parts,
     )
     write_radii(args.out, result)
     from irl.actions import action_name
@@ -96,6 +109,12 @@ def run(args: argparse.Namespace) -> int:
         )
         if args.plots is not None:
             save_task_figures(args.plots, key, action_name(int(key[1:])), t)
+        for part, pt in result.parts.get(key, {}).items():
+            lo, hi = pt.ci_m
+            ci = f"[{lo:.2f}, {hi:.2f}]" if np.isfinite(lo) else "-"
+            print(f"{'':6s} {'  part ' + part:40s} {pt.radius_m:6.2f} m {ci:>15s} {pt.n_demos:6d}")
+            if args.plots is not None:
+                save_task_figures(args.plots, f"{key}_{part}", f"{key} {part}", pt)
     if result.skipped:
         print(f"skipped {len(result.skipped)} file(s) (listed in {args.out}):")
         for s in result.skipped[:10]:

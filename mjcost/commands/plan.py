@@ -10,7 +10,7 @@ __all__ = ["register", "run"]
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``plan`` subcommand."""
-    from mjcost.commands._inputs import add_robot_arguments
+    from mjcost.commands._inputs import add_costmap_arguments, add_robot_arguments
 
     p = sub.add_parser(
         "plan",
@@ -23,10 +23,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         ),
     )
     p.add_argument("--recording", type=Path, required=True, help="recording file (.skeleton)")
-    r = p.add_mutually_exclusive_group(required=True)
-    r.add_argument("--radius", type=float, help="costmap radius [m]")
-    r.add_argument("--radii", type=Path, help="radii.json written by `mjcost learn`")
-    p.add_argument("--action", type=str, help="task in --radii, e.g. 107 or A107")
+    add_costmap_arguments(p, required=True)
     add_robot_arguments(p)
     p.add_argument("--start", type=float, nargs="+", metavar="Q", help="start configuration [rad]")
     g = p.add_mutually_exclusive_group()
@@ -34,6 +31,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     g.add_argument("--goal-q", type=float, nargs="+", metavar="Q", help="goal configuration [rad]")
     p.add_argument("--init", choices=("retarget", "line"), default="retarget")
     p.add_argument("--goal-policy", choices=("project", "keep"), default="project")
+    p.add_argument(
+        "--placement",
+        help="demonstrator: the arm stands where r stood (the default); facing: h stands in "
+        "front of an arm at the origin (mjcost.scenario.Scenario.placement)",
+    )
+    p.add_argument(
+        "--profile",
+        help="penalty shape: epsilon (CHOMP's potential, the default) or learned (the radial "
+        "profile stored in --radii by `mjcost learn`)",
+    )
     p.add_argument("--waypoints", type=int, default=64)
     p.add_argument("--out", type=Path, default=Path("plan_out"), help="output directory")
     p.set_defaults(run=run)
@@ -41,6 +48,18 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def radius_from_radii(path: Path, action: str | None) -> tuple[str, float]:
     """(task, radius) for ``action`` from a radii.json file."""
+    task, radius, _ = task_from_radii(path, action)
+    return task, radius
+
+
+def task_from_radii(
+    path: Path, action: str | None
+) -> tuple[str, float, tuple[tuple[str, float], ...]]:
+    """(task, radius, parts) for ``action`` from a radii.json file (version 1 or 2).
+
+    ``parts`` are the (joint name, radius [m]) pairs of a version-2 entry's ``"parts"``, empty
+    for version 1 (one sphere on the right hand).
+    """
     import json
 
     from mjcost.errors import InvalidParameterError
@@ -68,35 +87,74 @@ def radius_from_radii(path: Path, action: str | None) -> tuple[str, float]:
         raise InvalidParameterError(
             f"task {action!r} is not in {path}; valid choices: {', '.join(tasks)}"
         )
-    return key, float(tasks[key]["radius_m"])
+    entry = tasks[key]
+    parts = tuple(
+        (str(name), float(part["radius_m"]))
+        for name, part in (entry.get("parts") or {}).items()
+        if part.get("radius_m") is not None
+    )
+    return key, float(parts[0][1] if parts else entry["radius_m"]), parts
+
+
+def profile_from_radii(path: Path, action: str | None):
+    """The learned :class:`irl.profile.RadialProfile` of a task in radii.json (its first part's
+    with ``"parts"``).
+
+    Raises:
+        InvalidParameterError: The file has no profile for the task (learned before profiles).
+    """
+    import json
+
+    from irl.profile import RadialProfile
+    from mjcost.errors import InvalidParameterError
+
+    key, _, parts = task_from_radii(path, action)
+    entry = json.loads(Path(path).read_text())["tasks"][key]
+    if parts:
+        entry = entry["parts"][parts[0][0]]
+    if "profile" not in entry:
+        raise InvalidParameterError(
+            f"{path}: task {key} has no learned profile; run `mjcost learn` again to add one"
+        )
+    return RadialProfile.from_dict(entry["profile"])
 
 
 def run(args: argparse.Namespace) -> int:
     """Plan and write the plan directory."""
+    from mjcost.commands._inputs import costmap_parts
     from mjcost.errors import InvalidParameterError
     from mjcost.plan_io import write_plan_dir
     from mjcost.scenario import Scenario
 
-    if args.radii is not None:
-        task, radius = radius_from_radii(args.radii, args.action)
-    else:
-        if args.action is not None:
-            raise InvalidParameterError("--action selects a task of --radii; with --radius omit it")
-        task, radius = "default", args.radius
+    task, radius, parts = costmap_parts(args)
     if args.robot is not None and (args.ee_site is None or not args.joints):
         raise InvalidParameterError("--robot needs --ee-site NAME and --joints J1 J2 ...")
     scenario = Scenario(
         recording=str(args.recording),
         radii=((task, radius),),
+        parts=parts,
         robot_body=args.robot_body,
         arm_path=None if args.robot is None else str(args.robot),
         ee_site=args.ee_site,
         arm_joints=None if args.joints is None else tuple(args.joints),
         n_waypoints=args.waypoints,
+        **({} if args.placement is None else {"placement": args.placement}),
     )
+    config = None
+    if args.profile not in (None, "epsilon"):
+        if args.profile != "learned":
+            raise InvalidParameterError(
+                f"unknown --profile {args.profile!r}; valid choices: epsilon, learned"
+            )
+        if args.radii is None:
+            raise InvalidParameterError("--profile learned reads the profile from --radii FILE")
+        from mjcost.chomp import ChompConfig
+
+        config = ChompConfig(profiles=(("costmap", profile_from_radii(args.radii, args.action)),))
     world = scenario.build()
     problem = world.problem()
     outcome = problem.plan(
+        config=config,
         q_start=args.start,
         goal_q=args.goal_q,
         goal_xyz=args.goal_xyz,

@@ -35,6 +35,17 @@ def recording() -> Recording:
     return _make_recording()
 
 
+@pytest.fixture(scope="session")
+def synth_a107_file(tmp_path_factory):
+    """A synthetic NTU file (A107, demonstrator keeps 0.45 m) shared by the session's tests."""
+    from irl.ntu import write_skeleton
+    from irl.synth import synth_recording
+
+    path = tmp_path_factory.mktemp("rec") / "S001C001P001R001A107.skeleton"
+    write_skeleton(path, synth_recording(0.45, np.random.default_rng(11), action=107))
+    return path
+
+
 @pytest.fixture(scope="module")
 def scene() -> Scene:
     """A two-task scene shared by a module's read-only tests (compiling costs ~0.1 s)."""

@@ -98,15 +98,20 @@ def test_obstacle_gradient_matches_finite_differences(rng) -> None:
     def f(Qf):
         return obstacle_cost(evaluate(Qf), "sphere", 0.1, epsilon=0.03, v_ref=0.1)
 
-    cost, grad = f(Q)
+    _assert_gradient(f, Q, abs_tol=1e-8)
+
+
+def _assert_gradient(f, Q, *, abs_tol: float) -> None:
+    """f(Q) -> (cost, grad over the interior waypoints) agrees with central differences."""
+    _, grad = f(Q)
     eps = 1e-6
-    for i in range(1, 15):
-        for k in range(3):
+    for i in range(1, len(Q) - 1):
+        for k in range(Q.shape[1]):
             Qp, Qm = Q.copy(), Q.copy()
             Qp[i, k] += eps
             Qm[i, k] -= eps
             fd = (f(Qp)[0] - f(Qm)[0]) / (2 * eps)
-            assert grad[i - 1, k] == pytest.approx(fd, rel=1e-4, abs=1e-8)
+            assert grad[i - 1, k] == pytest.approx(fd, rel=1e-4, abs=abs_tol)
 
 
 def test_straight_line_is_kept_with_nothing_nearby() -> None:
@@ -161,3 +166,32 @@ def test_config_errors_name_the_parameter() -> None:
         ChompConfig(epsilon=0)
     with pytest.raises(ValueError, match="at least 3 waypoints"):
         smoothness_matrix(2, 0.1)
+
+
+def test_a_profile_replaces_the_epsilon_potential_with_an_exact_gradient(rng) -> None:
+    from irl.profile import RadialProfile
+    from mjcost.chomp import obstacle_workspace_gradient
+
+    profile = RadialProfile(np.array([-0.1, -0.05, 0.0, 0.02]), np.array([0.12, 0.05, 0.01, 0.0]))
+    centre, radius = np.array([0.45, 0.35, 0.0]), 0.15
+    evaluate = _evaluator(centre, radius)
+    Q = _line([0.2, 0.3, 0.1], [1.3, 0.4, -0.2], n=16) + 0.05 * rng.normal(size=(16, 3))
+    assert np.any(evaluate(Q).fields["sphere"].distance < 0), "the test must enter the sphere"
+
+    def f(Qf):
+        ev = evaluate(Qf)
+        c, gx = obstacle_workspace_gradient(
+            ev.positions, ev.fields["sphere"], 0.1, epsilon=0.03, v_ref=0.1, potential=profile
+        )
+        return c, ev.jacobian_transpose(gx)[1:-1]
+
+    _assert_gradient(f, Q, abs_tol=1e-7)
+    # the optimizer uses it by field name and clears the sphere with it
+    Q0 = _line([0.2, 0.3, 0.1], [1.3, 0.4, -0.2])
+    x, _ = _planar_points(Q0)
+    centre = x[16, 8] + np.array([0.004, -0.003, 0.0])
+    config = ChompConfig(profiles=(("sphere", profile),))
+    res = optimize(
+        Q0, _evaluator(centre, 0.1), 0.1, -np.pi * np.ones(3), np.pi * np.ones(3), config
+    )
+    assert _evaluator(centre, 0.1)(res.trajectory).fields["sphere"].distance.min() >= -1e-3

@@ -38,7 +38,7 @@ def test_learn_command_writes_radii_and_plots(tmp_path, capsys, monkeypatch) -> 
     assert abs(doc["tasks"]["A107"]["radius_m"] - 0.5) <= 0.05 + 1e-9
     assert abs(doc["tasks"]["A113"]["radius_m"] - 0.2) <= 0.05 + 1e-9
     assert [s["file"].endswith("S001C001P001R001A107.skeleton") for s in doc["skipped"]] == [True]
-    assert len(list((tmp_path / "plots").glob("A107_*.png"))) == 4
+    assert len(list((tmp_path / "plots").glob("A107_*.png"))) == 5  # with the radial profile
     printed = capsys.readouterr().out
     assert "A107" in printed and "skipped 1 file" in printed
 

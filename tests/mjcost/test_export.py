@@ -11,8 +11,6 @@ import numpy as np
 import pytest
 import trimesh
 
-from irl.ntu import write_skeleton
-from irl.synth import synth_recording
 from mjcost import export
 from mjcost.cli import main
 from mjcost.plan_io import read_plan_dir
@@ -20,10 +18,8 @@ from mjcost.scenario import Scenario
 
 
 @pytest.fixture(scope="module")
-def recording_file(tmp_path_factory):
-    path = tmp_path_factory.mktemp("rec") / "S001C001P001R001A107.skeleton"
-    write_skeleton(path, synth_recording(0.45, np.random.default_rng(11), action=107))
-    return path
+def recording_file(synth_a107_file):
+    return synth_a107_file
 
 
 @pytest.fixture(scope="module")
