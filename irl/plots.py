@@ -178,10 +178,11 @@ def save_profile_figure(path: str | os.PathLike[str], key: str, task) -> None:
 
     profile = task_profile(task)
     phi1 = task.grid.centers(1)
-    grad = task.estimate.gradient[task.estimate.rows]  # (rows, n1) [reward / m]
+    grad = task.estimate.gradient[task.estimate.rows, 1:]  # (rows, n1 - 1) [reward / m]
+    phi1 = phi1[1:]  # column 0 has no backward difference
     fig, (a, b) = plt.subplots(1, 2, figsize=(9, 3.4), constrained_layout=True)
-    a.plot(phi1, np.nanmean(grad, axis=0), color="tab:blue", label="mean over visited rows")
-    a.fill_between(phi1, np.nanmin(grad, axis=0), np.nanmax(grad, axis=0), alpha=0.2)
+    a.plot(phi1, grad.mean(axis=0), color="tab:blue", label="mean over visited rows")
+    a.fill_between(phi1, grad.min(axis=0), grad.max(axis=0), alpha=0.2)
     a.axhline(task.config.threshold, color="k", ls=":", lw=1, label="threshold")
     a.axvline(task.radius_m, color="tab:red", lw=1, label=f"radius {task.radius_m:.2f} m")
     a.set(xlabel="φ1 [m]", ylabel="∂R̂/∂φ1 [reward / m]", title=f"{key}: ∂R̂/∂φ1")
