@@ -26,10 +26,12 @@ from irl.formats import DataFormat, load_recordings
 from irl.io import atomic_write_json
 from irl.learn import LearnConfig, TaskRadius, learn_radius
 from irl.ntu import SkippedFile
+from irl.profile import task_profile
 from irl.recording import Recording
 
 __all__ = [
     "RADII_VERSION",
+    "RADII_VERSION_PARTS",
     "task_key",
     "LearnedCorpus",
     "demonstrations",
@@ -38,8 +40,10 @@ __all__ = [
     "write_radii",
 ]
 
-#: Version of the radii.json layout.
+#: Version of the radii.json layout (1: one radius per task; readers accept both).
 RADII_VERSION = 1
+#: The layout with ``"parts"`` per task (written when body parts are learned).
+RADII_VERSION_PARTS = 2
 
 
 def task_key(action: int) -> str:
@@ -56,12 +60,15 @@ class LearnedCorpus:
         demos: Task key -> the demonstrations used.
         skipped: Files or recordings left out, with the reason.
         config: Learning parameters.
+        parts: Task key -> body part (Kinect name) -> learned radius, when parts were asked
+            for (:func:`irl.parts.learn_parts`); ``tasks`` then holds the first part's.
     """
 
     tasks: dict[str, TaskRadius]
     demos: dict[str, list[TwoPersonDemo]]
     skipped: list[SkippedFile]
     config: LearnConfig
+    parts: dict[str, dict[str, TaskRadius]] = dataclasses.field(default_factory=dict)
 
 
 def demonstrations(
@@ -96,6 +103,7 @@ def learn_corpus(
     progress: bool = True,
     executor: Executor | None = None,
     data_format: DataFormat | None = None,
+    parts: Sequence[str | int] | None = None,
 ) -> LearnedCorpus:
     """Learn one radius per task from a directory (or list) of NTU recordings.
 
@@ -119,6 +127,9 @@ def learn_corpus(
             (:mod:`irl.executors`; any :class:`concurrent.futures.Executor`); default: one
             made from ``jobs``.
         data_format: Recording format and mapping (default NTU ``.skeleton``).
+        parts: Body parts of h to learn one radius each for, with phi1 the distance from r's
+            end effector to that joint (:mod:`irl.parts`); None: the right hand, as in the
+            paper (radii.json version 1).
 
     Raises:
         InvalidParameterError: No recording of the requested actions was found.
@@ -134,7 +145,18 @@ def learn_corpus(
         if executor is None:
             executor = stack.enter_context(open_executor(jobs=jobs))
         return _learn_corpus(
-            data, wanted, config, rng, ee_joint, strict, cache_dir, progress, executor, fmt, jobs
+            data,
+            wanted,
+            config,
+            rng,
+            ee_joint,
+            strict,
+            cache_dir,
+            progress,
+            executor,
+            fmt,
+            jobs,
+            parts,
         )
 
 
@@ -150,6 +172,7 @@ def _learn_corpus(
     executor: Executor,
     fmt: DataFormat,
     jobs: int,
+    parts: Sequence[str | int] | None,
 ) -> LearnedCorpus:
     loaded = load_recordings(
         data,
@@ -186,6 +209,7 @@ def _learn_corpus(
     # id, so results do not depend on the executor or on which tasks are in the corpus.
     root = int(rng.integers(0, 2**63))
     tasks: dict[str, TaskRadius] = {}
+    by_part: dict[str, dict[str, TaskRadius]] = {}
     demos_by_task: dict[str, list[TwoPersonDemo]] = {}
     for action in sorted(by_action):
         key = task_key(action)
@@ -205,14 +229,25 @@ def _learn_corpus(
         feats = [feature_trajectory(d.r_hand, d.h_hand, d.goal) for d in demos]
         task_rng = np.random.default_rng(task_seed(root, action))
         try:
-            tasks[key] = learn_radius(feats, config, task_rng, jobs=jobs, executor=executor)
+            if parts is None:
+                tasks[key] = learn_radius(feats, config, task_rng, jobs=jobs, executor=executor)
+            else:
+                from irl.parts import learn_parts
+
+                by_part[key], left_out = learn_parts(
+                    demos, parts, config, task_rng, jobs=jobs, executor=executor
+                )
+                skipped.extend(SkippedFile(Path(f), why) for f, why in left_out)
+                tasks[key] = next(iter(by_part[key].values()))
         except IrlError as exc:
             if strict:
                 raise
             skipped.append(SkippedFile(Path(key), f"task {key} not learned: {exc}"))
             continue
         demos_by_task[key] = demos
-    return LearnedCorpus(tasks=tasks, demos=demos_by_task, skipped=skipped, config=config)
+    return LearnedCorpus(
+        tasks=tasks, demos=demos_by_task, skipped=skipped, config=config, parts=by_part
+    )
 
 
 def radii_document(result: LearnedCorpus) -> dict[str, object]:
@@ -223,9 +258,15 @@ def radii_document(result: LearnedCorpus) -> dict[str, object]:
         entry = {"name": action_name(action), "action": action}
         entry.update(t.summary())
         entry["actors"] = [_actors(d) for d in result.demos.get(key, [])]
+        entry["profile"] = task_profile(t).to_dict()
+        if key in result.parts:
+            entry["parts"] = {
+                p: {**r.summary(), "profile": task_profile(r).to_dict()}
+                for p, r in result.parts[key].items()
+            }
         tasks[key] = entry
     return {
-        "version": RADII_VERSION,
+        "version": RADII_VERSION_PARTS if result.parts else RADII_VERSION,
         "tasks": tasks,
         "skipped": [{"file": str(s.file), "reason": s.reason} for s in result.skipped],
     }

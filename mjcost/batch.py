@@ -66,6 +66,8 @@ class RecordingJob:
         render: Whether to render the video.
         seed: The job's random stream.
         fingerprint: Hash of the inputs; a marker with another fingerprint is stale.
+        profile: The learned radial profile (``[costmap] profile = "learned"``), as stored
+            in the learned summary; None: none learned.
     """
 
     task: Task
@@ -76,6 +78,7 @@ class RecordingJob:
     render: bool
     seed: np.random.SeedSequence
     fingerprint: str
+    profile: dict[str, Any] | None = None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -94,7 +97,14 @@ def _name_key(name: str) -> int:
     return int.from_bytes(hashlib.sha256(name.encode()).digest()[:8], "little")
 
 
-def _fingerprint(task: Task, recording: Path, key: str, radius: float, render: bool) -> str:
+def _fingerprint(
+    task: Task,
+    recording: Path,
+    key: str,
+    radius: float,
+    render: bool,
+    profile: dict[str, Any] | None = None,
+) -> str:
     settings = task.to_dict()
     settings.pop("run", None)  # where a job runs does not change what it computes
     h = hashlib.sha256()
@@ -105,6 +115,7 @@ def _fingerprint(task: Task, recording: Path, key: str, radius: float, render: b
                 "key": key,
                 "radius": radius,
                 "render": render,
+                "profile": profile,
                 "settings": settings,
             },
             sort_keys=True,
@@ -119,9 +130,17 @@ def _fingerprint(task: Task, recording: Path, key: str, radius: float, render: b
 
 
 def recording_jobs(
-    task: Task, files: Sequence[Path], key: str, radius_m: float, out: Path, render: bool
+    task: Task,
+    files: Sequence[Path],
+    key: str,
+    radius_m: float,
+    out: Path,
+    render: bool,
+    *,
+    profile: dict[str, Any] | None = None,
 ) -> list[RecordingJob]:
-    """One job per recording file, its outputs under ``out/plans/<file stem>``."""
+    """One job per recording file, its outputs under ``out/plans/<file stem>`` (``profile``:
+    the learned radial profile, when the task plans with it)."""
     return [
         RecordingJob(
             task=task,
@@ -131,7 +150,8 @@ def recording_jobs(
             plan_dir=out / "plans" / Path(f).stem,
             render=render,
             seed=task_seed(task.planner.seed, _name_key(Path(f).name)),
-            fingerprint=_fingerprint(task, Path(f), key, float(radius_m), render),
+            fingerprint=_fingerprint(task, Path(f), key, float(radius_m), render, profile),
+            profile=profile,
         )
         for f in files
     ]
@@ -258,7 +278,7 @@ def run_recording(job: RecordingJob) -> Any:
     world = scenario.build(recording=rec)
     problem = world.problem()
     outcome = problem.plan(
-        config=_chomp_config(task),
+        config=_chomp_config(task, None if job.profile is None else {"profile": job.profile}),
         rng=np.random.default_rng(job.seed),
         goal_tolerance=task.planner.goal_tolerance,
         **_plan_kwargs(task),

@@ -29,6 +29,7 @@ _COMMANDS: tuple[str, ...] = (
     "validate",
     "render",
     "stream",
+    "export",
 )
 
 

@@ -49,7 +49,7 @@ __all__ = [
     "learn_cache_dir",
 ]
 
-_CACHE_VERSION = 1
+_CACHE_VERSION = 2  # summaries carry the radial profile
 
 
 def learn_cache_dir() -> Path:
@@ -216,6 +216,7 @@ def _learn(
     from irl.formats import load_recordings
     from irl.learn import learn_radius
     from irl.plots import save_task_figures
+    from irl.profile import task_profile
     from irl.resample import resample_recording
 
     data = task_format(task)
@@ -253,6 +254,7 @@ def _learn(
     feats = [feature_trajectory(d.r_hand, d.h_hand, d.goal) for d in demos]
     result = learn_radius(feats, config, np.random.default_rng(task.irl.seed), executor=executor)
     summary = result.summary()
+    summary["profile"] = task_profile(result).to_dict()
     save_task_figures(learn_dir, _task_key(task), task.task.name, result)
     cache.mkdir(parents=True, exist_ok=True)
     for png in learn_dir.glob(f"{_task_key(task)}_*.png"):
@@ -274,13 +276,24 @@ def _plan_kwargs(task: Task) -> dict[str, Any]:
     return kw
 
 
-def _chomp_config(task: Task) -> ChompConfig:
+def _chomp_config(task: Task, summary: dict[str, Any] | None = None) -> ChompConfig:
     p = task.planner
+    profiles: tuple[tuple[str, Any], ...] = ()
+    if task.costmap.profile == "learned":
+        from irl.profile import RadialProfile
+
+        if not summary or "profile" not in summary:
+            raise InvalidParameterError(
+                f'{task.source or "task"}: [costmap] profile = "learned" needs a learned '
+                'radius; remove [costmap] radius or use profile = "epsilon"'
+            )
+        profiles = (("costmap", RadialProfile.from_dict(summary["profile"])),)
     return ChompConfig(
         w_smooth=p.smoothness_weight,
         obstacle_weights=(("costmap", p.costmap_weight), ("static", p.static_weight)),
         epsilon=p.clearance,
         max_iter=p.max_iter,
+        profiles=profiles,
     )
 
 
@@ -355,7 +368,8 @@ def _run_task(
     do_render = task.render.enabled if render is None else bool(render)
     # Files that were skipped while parsing are listed in the report, not planned.
     chosen = [p for p in files[:n_rec] if p.resolve() in parsed_paths]
-    jobs = recording_jobs(task, chosen, key, radius, out, do_render)
+    profile = summary.get("profile") if task.costmap.radius is None else None
+    jobs = recording_jobs(task, chosen, key, radius, out, do_render, profile=profile)
     reports, failures, reused = run_recordings(executor, jobs, log=say)
     plot_aggregate(reports, out / "summary.png")
     report = TaskReport(

@@ -90,6 +90,10 @@ class Scenario:
         data: Recording format and mapping (:class:`irl.formats.DataFormat` fields) for C3D
             and BVH recordings; None: by extension, the presets.
         partner: A BVH demonstration's second file (None: by the pair rule).
+        parts: The active task's costmap spheres as (Kinect joint name, radius [m]) pairs, one
+            per body part of h (e.g. ``(("HandRight", 0.5), ("Head", 0.7))``); empty: one
+            sphere on the right hand with the task's radius. The first pair's radius is the
+            task's radius.
     """
 
     recording: str
@@ -111,12 +115,21 @@ class Scenario:
     jerk_limit: tuple[float, ...] | None = None
     data: dict[str, Any] | None = None
     partner: str | None = None
+    parts: tuple[tuple[str, float], ...] = ()
 
     def __post_init__(self) -> None:
+        parts = self.parts
+        if isinstance(parts, Mapping):
+            parts = tuple(parts.items())
+        parts = tuple((str(k), float(v)) for k, v in parts)
+        object.__setattr__(self, "parts", parts)
         radii = self.radii
         if isinstance(radii, Mapping):
             radii = tuple(radii.items())
         radii = tuple((str(k), float(v)) for k, v in radii)
+        if parts and radii:  # the active task's radius is its first part's
+            active = self.active if self.active is not None else radii[0][0]
+            radii = tuple((k, parts[0][1] if k == active else v) for k, v in radii)
         object.__setattr__(self, "radii", radii)
         if not radii:
             raise InvalidParameterError("a scenario needs at least one costmap radius")
@@ -182,6 +195,7 @@ class Scenario:
         d["radii"] = dict(self.radii)
         d["arm_joints"] = None if self.arm_joints is None else list(self.arm_joints)
         d["human_xy"] = list(self.human_xy)
+        d["parts"] = dict(self.parts)
         return d
 
     @classmethod
@@ -199,6 +213,8 @@ class Scenario:
         for key in ("arm_joints", "velocity_limit", "acceleration_limit", "jerk_limit"):
             if kw.get(key) is not None:
                 kw[key] = tuple(kw[key])
+        if isinstance(kw.get("parts"), Mapping):
+            kw["parts"] = tuple(kw["parts"].items())
         return cls(**kw)
 
     def save(self, path: str | Path) -> Path:
@@ -247,7 +263,11 @@ class Scenario:
             )
         replay = HumanReplay(rec, human, robot, placement, ee_joint=self.ee_joint)
         scene = build_scene(
-            dict(self.radii), active=self.active_task, arm=self.arm_config(), placement=placement
+            dict(self.radii),
+            active=self.active_task,
+            arm=self.arm_config(),
+            placement=placement,
+            parts={self.active_task: dict(self.parts)} if self.parts else None,
         )
         _check_radii_fit(scene, self.radii)
         times = replay.time_grid(self.n_waypoints)

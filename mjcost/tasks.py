@@ -148,9 +148,14 @@ class IrlSection:
 
 @dataclasses.dataclass(frozen=True)
 class CostmapSection:
-    """``[costmap]``: a fixed radius instead of a learned one."""
+    """``[costmap]``: a fixed radius instead of a learned one, and the penalty shape.
+
+    ``profile``: ``"epsilon"`` (CHOMP's ε potential, band ``[planner] clearance``) or
+    ``"learned"`` (the radial profile read off the learned reward, :mod:`irl.profile`).
+    """
 
     radius: float | None = None
+    profile: str = "epsilon"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -234,6 +239,7 @@ _CHOICES: dict[tuple[str, str], tuple[str, ...]] = {
     ("render", "camera"): ("front", "side", "top"),
     ("human", "placement"): ("demonstrator", "facing"),
     ("irl", "psi"): PSI_METHODS,
+    ("costmap", "profile"): ("epsilon", "learned"),
 }
 
 

@@ -13,14 +13,20 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
+from irl.errors import IrlError
+
 __all__ = [
     "Inputs",
+    "add_costmap_arguments",
     "add_input_arguments",
     "add_limit_arguments",
     "add_robot_arguments",
     "add_scenario_arguments",
+    "costmap_parts",
     "finite_float",
     "load_inputs",
+    "plan_dir_scenario",
+    "recording_path",
     "scenario_from_args",
 ]
 
@@ -58,14 +64,67 @@ def add_robot_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--joints", nargs="+", help="arm joint names of --robot")
 
 
-def add_scenario_arguments(p: argparse.ArgumentParser) -> None:
-    """Add ``--recording``, ``--radius | --radii`` with ``--action`` and the robot options
-    (``mjcost plan``, ``mjcost stream``)."""
-    p.add_argument("--recording", type=Path, required=True, help="recording file (.skeleton)")
-    r = p.add_mutually_exclusive_group(required=True)
+def add_costmap_arguments(p: argparse.ArgumentParser, *, required: bool) -> None:
+    """Add ``--radius R | --radii FILE``, ``--action ID`` and ``--part JOINT=R`` (see
+    :func:`costmap_parts`)."""
+    r = p.add_mutually_exclusive_group(required=required)
     r.add_argument("--radius", type=finite_float, help="costmap radius [m]")
     r.add_argument("--radii", type=Path, help="radii.json written by `mjcost learn`")
     p.add_argument("--action", type=str, help="task in --radii, e.g. 107 or A107")
+    p.add_argument(
+        "--part",
+        action="append",
+        metavar="JOINT=R",
+        help="a costmap sphere of radius R [m] on h's JOINT (Kinect name, e.g. Head=0.6; "
+        "repeatable; with --radius the right hand keeps R, with --radii the file's parts are "
+        "replaced)",
+    )
+
+
+def costmap_parts(args: argparse.Namespace) -> tuple[str, float, tuple[tuple[str, float], ...]]:
+    """(task, radius, parts) from ``--radius``/``--radii``/``--action`` and ``--part``.
+
+    Raises:
+        InvalidParameterError: Inconsistent options or a malformed ``--part``.
+    """
+    from irl.recording import JOINT_NAMES, joint_index
+    from mjcost.commands.plan import task_from_radii
+    from mjcost.errors import InvalidParameterError
+
+    if args.radii is not None:
+        task, radius, parts = task_from_radii(args.radii, args.action)
+    elif args.radius is not None:
+        if args.action is not None:
+            raise InvalidParameterError("--action selects a task of --radii; with --radius omit it")
+        task, radius, parts = "default", float(args.radius), ()
+    else:
+        raise InvalidParameterError("give --radius R [m] or --radii radii.json")
+    if not getattr(args, "part", None):
+        return task, radius, parts
+    given = []
+    for item in args.part:
+        name, sep, value = item.partition("=")
+        try:
+            j = joint_index(name.strip())
+            r = float(value)
+        except (ValueError, LookupError, IrlError) as exc:
+            raise InvalidParameterError(
+                f"--part {item!r}: expected JOINT=R with R in metres and JOINT one of "
+                f"{', '.join(JOINT_NAMES)}"
+            ) from exc
+        if not sep or not (r > 0 and r < float("inf")):
+            raise InvalidParameterError(f"--part {item!r}: expected JOINT=R with R > 0 [m]")
+        given.append((JOINT_NAMES[j], r))
+    if args.radii is None:
+        given.insert(0, ("HandRight", radius))
+    return task, given[0][1], tuple(dict(given).items())
+
+
+def add_scenario_arguments(p: argparse.ArgumentParser) -> None:
+    """Add ``--recording``, the costmap options (:func:`add_costmap_arguments`), the robot
+    options and the joint-limit overrides (``mjcost plan``, ``mjcost stream``)."""
+    p.add_argument("--recording", type=Path, required=True, help="recording file (.skeleton)")
+    add_costmap_arguments(p, required=True)
     add_robot_arguments(p)
     add_limit_arguments(p)
 
@@ -77,21 +136,16 @@ def scenario_from_args(args: argparse.Namespace, **kwargs: Any) -> Any:
     Raises:
         InvalidParameterError: Inconsistent options (named).
     """
-    from mjcost.commands.plan import radius_from_radii
     from mjcost.errors import InvalidParameterError
     from mjcost.scenario import Scenario
 
-    if args.radii is not None:
-        task, radius = radius_from_radii(args.radii, args.action)
-    else:
-        if args.action is not None:
-            raise InvalidParameterError("--action selects a task of --radii; with --radius omit it")
-        task, radius = "default", args.radius
+    task, radius, parts = costmap_parts(args)
     if args.robot is not None and (args.ee_site is None or not args.joints):
         raise InvalidParameterError("--robot needs --ee-site NAME and --joints J1 J2 ...")
     return Scenario(
         recording=str(args.recording),
         radii=((task, radius),),
+        parts=parts,
         robot_body=args.robot_body,
         arm_path=None if args.robot is None else str(args.robot),
         ee_site=args.ee_site,
@@ -139,13 +193,35 @@ class Inputs:
     source: Path
 
 
-def _recording_path(recorded: str, plan_dir: Path) -> str:
+def recording_path(recorded: str, plan_dir: Path) -> str:
     """The scenario's recording, also looked up relative to the plan directory."""
     p = Path(recorded)
     if p.exists() or p.is_absolute():
         return str(p)
     beside = plan_dir / p
     return str(beside) if beside.exists() else str(p)
+
+
+def plan_dir_scenario(args: argparse.Namespace, other: str, names: tuple[str, ...]):
+    """(plan files, scenario with its recording resolved) of ``--plan-dir``.
+
+    Raises:
+        InvalidParameterError: One of the options ``names`` (which belong to ``other``) is set.
+    """
+    from mjcost.errors import InvalidParameterError
+    from mjcost.plan_io import read_plan_dir
+
+    extra = [f"--{n.replace('_', '-')}" for n in names if getattr(args, n, None) is not None]
+    if extra:
+        raise InvalidParameterError(
+            f"{', '.join(extra)} belong to {other}; --plan-dir takes them from "
+            f"{args.plan_dir / 'scenario.json'}"
+        )
+    files = read_plan_dir(args.plan_dir)
+    scenario = dataclasses.replace(
+        files.scenario, recording=recording_path(files.scenario.recording, args.plan_dir)
+    )
+    return files, scenario
 
 
 def load_inputs(args: argparse.Namespace) -> Inputs:
@@ -157,24 +233,12 @@ def load_inputs(args: argparse.Namespace) -> Inputs:
     import numpy as np
 
     from mjcost.errors import InvalidParameterError
-    from mjcost.plan_io import read_plan_dir
     from mjcost.planner import PlanningProblem
     from mjcost.scenario import Scenario
 
     if args.plan_dir is not None:
-        extra = [
-            f"--{n.replace('_', '-')}"
-            for n in ("recording", "radius", "robot", "ee_site", "joints")
-            if getattr(args, n) is not None
-        ]
-        if extra:
-            raise InvalidParameterError(
-                f"{', '.join(extra)} belong to --trajectory; --plan-dir takes them from "
-                f"{args.plan_dir / 'scenario.json'}"
-            )
-        files = read_plan_dir(args.plan_dir)
-        scenario = dataclasses.replace(
-            files.scenario, recording=_recording_path(files.scenario.recording, args.plan_dir)
+        files, scenario = plan_dir_scenario(
+            args, "--trajectory", ("recording", "radius", "robot", "ee_site", "joints")
         )
         world = scenario.build()
         problem = PlanningProblem(world.scene, world.replay, files.times, limits=world.limits())

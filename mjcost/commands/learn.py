@@ -65,6 +65,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=d.n_boot,
         help=f"bootstrap resamples for the 95%% interval (default {d.n_boot}; 0: none)",
     )
+    p.add_argument(
+        "--parts",
+        help="body parts of h to learn one radius each for, comma-separated, e.g. "
+        "hand_right,hand_left,head,spine_mid (phi1 = distance from r's end effector to that "
+        'joint; writes radii.json version 2 with "parts" per task; default: the right hand, '
+        "version 1)",
+    )
     p.add_argument("--out", type=Path, default=Path("radii.json"), help="output radii.json")
     p.add_argument("--plots", type=Path, help="directory for per-task figures")
     add_executor_arguments(
@@ -97,6 +104,11 @@ def run(args: argparse.Namespace) -> int:
     if args.jobs is not None and args.jobs < 1:
         raise InvalidParameterError(f"--jobs must be >= 1, got {args.jobs}")
     config = LearnConfig(z=args.z, threshold=args.threshold, n_boot=args.bootstrap, psi=args.psi)
+    parts = None
+    if args.parts is not None:
+        from irl.parts import parse_parts
+
+        parts = parse_parts(args.parts)
     t0 = time.perf_counter()
     with executor_from_args(args) as executor:
         result = learn_corpus(
@@ -110,6 +122,7 @@ def run(args: argparse.Namespace) -> int:
             progress=not args.quiet,
             executor=executor,
             data_format=format_from_args(args),
+            parts=parts,
         )
     write_radii(args.out, result)
     from irl.actions import action_name
@@ -127,6 +140,12 @@ def run(args: argparse.Namespace) -> int:
         )
         if args.plots is not None:
             save_task_figures(args.plots, key, action_name(int(key[1:])), t)
+        for part, pt in result.parts.get(key, {}).items():
+            lo, hi = pt.ci_m
+            ci = f"[{lo:.2f}, {hi:.2f}]" if np.isfinite(lo) else "-"
+            print(f"{'':6s} {'  part ' + part:40s} {pt.radius_m:6.2f} m {ci:>15s} {pt.n_demos:6d}")
+            if args.plots is not None:
+                save_task_figures(args.plots, f"{key}_{part}", f"{key} {part}", pt)
     for s in result.skipped:
         if s.reason.startswith("task "):
             print(f"{s.file}: {s.reason}")

@@ -43,6 +43,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--init", choices=("retarget", "line"), default="retarget")
     p.add_argument("--goal-policy", choices=("project", "keep"), default="project")
+    p.add_argument(
+        "--placement",
+        help="demonstrator: the arm stands where r stood (the default); facing: h stands in "
+        "front of an arm at the origin (mjcost.scenario.Scenario.placement)",
+    )
+    p.add_argument(
+        "--profile",
+        help="penalty shape: epsilon (CHOMP's potential, the default) or learned (the radial "
+        "profile stored in --radii by `mjcost learn`)",
+    )
     p.add_argument("--waypoints", type=int, default=64)
     p.add_argument(
         "--goal-tolerance",
@@ -57,6 +67,18 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def radius_from_radii(path: Path, action: str | None) -> tuple[str, float]:
     """(task, radius) for ``action`` from a radii.json file."""
+    task, radius, _ = task_from_radii(path, action)
+    return task, radius
+
+
+def task_from_radii(
+    path: Path, action: str | None
+) -> tuple[str, float, tuple[tuple[str, float], ...]]:
+    """(task, radius, parts) for ``action`` from a radii.json file (version 1 or 2).
+
+    ``parts`` are the (joint name, radius [m]) pairs of a version-2 entry's ``"parts"``, empty
+    for version 1 (one sphere on the right hand).
+    """
     import json
 
     from mjcost.errors import InvalidParameterError
@@ -84,7 +106,36 @@ def radius_from_radii(path: Path, action: str | None) -> tuple[str, float]:
         raise InvalidParameterError(
             f"task {action!r} is not in {path}; valid choices: {', '.join(tasks)}"
         )
-    return key, float(tasks[key]["radius_m"])
+    entry = tasks[key]
+    parts = tuple(
+        (str(name), float(part["radius_m"]))
+        for name, part in (entry.get("parts") or {}).items()
+        if part.get("radius_m") is not None
+    )
+    return key, float(parts[0][1] if parts else entry["radius_m"]), parts
+
+
+def profile_from_radii(path: Path, action: str | None):
+    """The learned :class:`irl.profile.RadialProfile` of a task in radii.json (its first part's
+    with ``"parts"``).
+
+    Raises:
+        InvalidParameterError: The file has no profile for the task (learned before profiles).
+    """
+    import json
+
+    from irl.profile import RadialProfile
+    from mjcost.errors import InvalidParameterError
+
+    key, _, parts = task_from_radii(path, action)
+    entry = json.loads(Path(path).read_text())["tasks"][key]
+    if parts:
+        entry = entry["parts"][parts[0][0]]
+    if "profile" not in entry:
+        raise InvalidParameterError(
+            f"{path}: task {key} has no learned profile; run `mjcost learn` again to add one"
+        )
+    return RadialProfile.from_dict(entry["profile"])
 
 
 def run(args: argparse.Namespace) -> int:
@@ -93,14 +144,27 @@ def run(args: argparse.Namespace) -> int:
     from mjcost.errors import InvalidParameterError
     from mjcost.plan_io import write_plan_dir
 
-    scenario = scenario_from_args(args, n_waypoints=args.waypoints)
+    placement = {} if args.placement is None else {"placement": args.placement}
+    scenario = scenario_from_args(args, n_waypoints=args.waypoints, **placement)
     radius = scenario.radius
     if not args.goal_tolerance > 0:
         raise InvalidParameterError(f"--goal-tolerance must be > 0 [m], got {args.goal_tolerance}")
+    config = None
+    if args.profile not in (None, "epsilon"):
+        if args.profile != "learned":
+            raise InvalidParameterError(
+                f"unknown --profile {args.profile!r}; valid choices: epsilon, learned"
+            )
+        if args.radii is None:
+            raise InvalidParameterError("--profile learned reads the profile from --radii FILE")
+        from mjcost.chomp import ChompConfig
+
+        config = ChompConfig(profiles=(("costmap", profile_from_radii(args.radii, args.action)),))
     world = scenario.build()
     problem = world.problem()
     try:
         outcome = problem.plan(
+            config=config,
             q_start=args.start,
             goal_q=args.goal_q,
             goal_xyz=args.goal_xyz,
