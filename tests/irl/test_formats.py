@@ -60,12 +60,17 @@ def test_c3d_is_the_ntu_geometry_at_120_hz(corpora) -> None:
 
 
 def _two_people(n: int = 40) -> np.ndarray:
-    """(n, 2, 25, 3) [m] y-up joints of two people moving a little."""
+    """(n, 2, 25, 3) [m] y-up joints of two standing people 1 m apart, moving a little (person
+    shaped, so actor selection takes both)."""
+    from irl.synth import _standing
+
     rng = np.random.default_rng(0)
-    base = rng.uniform(-0.3, 0.3, size=(1, 2, 25, 3)) + np.array([0.0, 1.0, 3.0])
-    base[:, 1, :, 0] += 1.0
+    people = []
+    for x in (0.0, 1.0):
+        root = np.tile([x, 0.0, 3.0], (n, 1))
+        people.append(_standing(n, root, rng)[0])
     t = np.arange(n)[:, None, None, None] / 30.0
-    return base + 0.1 * np.sin(t + np.arange(25)[None, None, :, None])
+    return np.stack(people, axis=1) + 0.02 * np.sin(t + np.arange(25)[None, None, :, None])
 
 
 def test_from_arrays_units_and_up_axis_land_in_the_same_place() -> None:
