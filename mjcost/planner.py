@@ -182,6 +182,7 @@ class PlanningProblem:
         self.dt = float(dt.mean())
         self.human: HumanTrajectory = replay.sample(t)
         self.centers = self.sphere_centers(self.human)  # (n, S, 3) [m] costmap centres
+        self._pinned = False  # centres set by hand (hand setter) instead of from the replay
         self.distance = ArmDistance(scene, spacing=point_spacing)
         self.point_radii = self.distance.points.radii
         m = scene.model
@@ -219,26 +220,34 @@ class PlanningProblem:
         other.times = t
         other.dt = float(np.diff(t).mean())
         other.human = self.replay.sample(t)
-        other.hand = other.human.hand
+        other.centers = other.sphere_centers(other.human)
+        other._pinned = False
         return other
 
     def costmap_centres(self, clock: npt.ArrayLike) -> np.ndarray:
-        """(T, 3) [m] the costmap centre at recording times ``clock`` [s]: the person's hand
-        from the replay (held after the clip), or, when ``hand`` was set by hand (a test pinning
-        the costmap), that array interpolated over :attr:`times`."""
+        """(T, S, 3) [m] the costmap spheres' centres at recording times ``clock`` [s]: h's
+        joints from the replay (held after the clip), or, when :attr:`hand` was set by hand
+        (a test pinning the costmap), the centres interpolated over :attr:`times`."""
         c = np.atleast_1d(np.asarray(clock, dtype=float))
-        if self.hand is self.human.hand:
-            return self.replay.sample(c).hand
-        return np.stack([np.interp(c, self.times, self.hand[:, k]) for k in range(3)], axis=1)
+        if not self._pinned:
+            return self.sphere_centers(self.replay.sample(c))
+        S = self.centers.shape[1]
+        return np.stack(
+            [
+                np.stack([np.interp(c, self.times, self.centers[:, s, k]) for k in range(3)], -1)
+                for s in range(S)
+            ],
+            axis=1,
+        )
 
     def with_costmap_at(self, clock: npt.ArrayLike) -> PlanningProblem:
-        """The same problem whose costmap at waypoint k is the person's hand at ``clock[k]``
+        """The same problem whose costmap at waypoint k is where h's parts are at ``clock[k]``
         [s] (the recording time at which the arm actually passes waypoint k)."""
         c = np.asarray(clock, dtype=float)
         if c.shape != self.times.shape:
             raise InvalidParameterError(f"clock must have shape {self.times.shape}")
         other = copy.copy(self)
-        other.hand = self.costmap_centres(c)
+        other.centers = self.costmap_centres(c)
         return other
 
     # ------------------------------------------------------------------ geometry
@@ -258,6 +267,7 @@ class PlanningProblem:
         centers = self.centers.copy()
         centers[:, 0] = np.asarray(value, dtype=float)
         self.centers = centers
+        self._pinned = True  # no longer the replay's: retimings interpolate these centres
 
     @property
     def sphere_radii(self) -> np.ndarray:
@@ -733,8 +743,8 @@ class PlanningProblem:
         t, q, _, _ = timing.dense()  # (T,), (T, d)
         clock = self.times[0] + t
         pos = self.distance.frames(q).positions  # (T, P, 3) [m]
-        hand = self.costmap_centres(clock)  # (T, 3) [m]
-        d = sphere_distance_only(pos, self.point_radii, hand, self.radius).distance  # (T, P)
+        centres = self.costmap_centres(clock)  # (T, S, 3) [m]
+        d = sphere_distance_only(pos, self.point_radii, centres, self.sphere_radii).distance
         min_static = None
         if self.sdf is not None:
             min_static = float(self._static(pos, None).distance.min())
