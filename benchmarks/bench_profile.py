@@ -5,7 +5,7 @@ radius sizes the costmap and its radial profile (:mod:`irl.profile`) is one cont
 default ε potential (``[planner] clearance``) the other. Then ``--scenarios`` fresh synthetic
 recordings of the same task are planned with both (the paper's scenario: home start, goal =
 r's terminal hand, retargeted initial trajectory, same seeds). Reported per contender: success
-(status COLLISION_FREE), max penetration, min clearance, plan time, mean squared jerk and
+(status SUCCESS: goal, costmap, obstacles and limits at the executed timing), max penetration, min clearance, plan time, mean squared jerk and
 end-effector path length, medians over the scenarios, and the learned / ε ratios.
 
 Run by hand: ``.venv/bin/python benchmarks/bench_profile.py [--scenarios 20] [--seed 0]``.
@@ -64,7 +64,7 @@ def main() -> None:
             m = out.metrics["optimized"]
             rows[name].append(
                 {
-                    "success": float(m["status"] == "COLLISION_FREE"),
+                    "success": float(bool(m.get("success"))),
                     "penetration_mm": 1000 * m["max_penetration_m"],
                     "clearance_m": m["min_clearance_m"],
                     "time_s": wall,

@@ -44,6 +44,7 @@ def main(argv: list[str] | None = None) -> int:
         radii=(("A107", args.hand),),
         parts=(("HandRight", args.hand), ("Head", args.head)),
         placement="facing",
+        human_xy=(0.9, 0.0),  # h within the arm's reach of r's terminal hand
     )
     world = scenario.build(recording=rec)
     problem = world.problem()

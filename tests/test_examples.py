@@ -40,4 +40,4 @@ def test_multi_part_example_plans_around_hand_and_head(tmp_path) -> None:
     lines = dict(line.split(": ", 1) for line in proc.stdout.splitlines() if ": min" in line)
     assert set(lines) == {"HandRight", "Head"}
     assert all(float(v.split()[2]) >= 0 for v in lines.values())
-    assert "status COLLISION_FREE" in proc.stdout and out.stat().st_size > 1000
+    assert "status SUCCESS" in proc.stdout and out.stat().st_size > 1000

@@ -49,6 +49,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         "front of an arm at the origin (mjcost.scenario.Scenario.placement)",
     )
     p.add_argument(
+        "--human-xy",
+        type=finite_float,
+        nargs=2,
+        metavar=("X", "Y"),
+        help="with --placement facing: where h stands [m] (default: the scenario's, 1.2 0)",
+    )
+    p.add_argument(
         "--profile",
         help="penalty shape: epsilon (CHOMP's potential, the default) or learned (the radial "
         "profile stored in --radii by `mjcost learn`)",
@@ -145,6 +152,8 @@ def run(args: argparse.Namespace) -> int:
     from mjcost.plan_io import write_plan_dir
 
     placement = {} if args.placement is None else {"placement": args.placement}
+    if args.human_xy is not None:
+        placement["human_xy"] = tuple(args.human_xy)
     scenario = scenario_from_args(args, n_waypoints=args.waypoints, **placement)
     radius = scenario.radius
     if not args.goal_tolerance > 0:

@@ -138,13 +138,20 @@ def test_learn_parts_then_plan_avoids_hand_and_head(tmp_path, capsys) -> None:
     parts = json.loads(radii.read_text())["tasks"]["A107"]["parts"]
     assert abs(parts["HandRight"]["radius_m"] - 0.2) <= 0.05
     assert abs(parts["Head"]["radius_m"] - 0.5) <= 0.05
-    out = tmp_path / "plan"
-    rec = sorted(files)[0]
-    argv = ["plan", "--recording", str(rec), "--radii", str(radii), "--placement", "facing"]
-    assert main([*argv, "--out", str(out)]) == 0
-    plan = read_plan_dir(out)
-    assert [p for p, _ in plan.scenario.parts] == ["HandRight", "Head"]
-    problem = plan.scenario.build().problem()
-    assert _part_clearance(problem, plan.initial).max() < 0  # r's path enters both spheres
+    # h 0.9 m in front of the arm: r's terminal hand is within its reach (at the default 1.2 m
+    # the plans honestly end GOAL_UNREACHABLE). The first recording whose retargeted path
+    # enters both spheres is the test case.
+    facing = ["--placement", "facing", "--human-xy", "0.9", "0"]
+    for i, rec in enumerate(sorted(files)[:4]):
+        out = tmp_path / f"plan{i}"
+        argv = ["plan", "--recording", str(rec), "--radii", str(radii), *facing]
+        assert main([*argv, "--out", str(out)]) == 0
+        plan = read_plan_dir(out)
+        assert [p for p, _ in plan.scenario.parts] == ["HandRight", "Head"]
+        problem = plan.scenario.build().problem()
+        if _part_clearance(problem, plan.initial).max() < 0:  # r's path enters both spheres
+            break
+    else:
+        pytest.fail("no recording's retargeted path enters both the hand and the head sphere")
     assert _part_clearance(problem, plan.optimized).min() >= 0
-    assert plan.metrics["optimized"]["status"] == "COLLISION_FREE"
+    assert plan.metrics["optimized"]["status"] == "SUCCESS"
