@@ -150,9 +150,10 @@ def scenario_from_args(args: argparse.Namespace, **kwargs: Any) -> Any:
         arm_path=None if args.robot is None else str(args.robot),
         ee_site=args.ee_site,
         arm_joints=None if args.joints is None else tuple(args.joints),
-        velocity_limit=args.velocity_limit,
-        acceleration_limit=args.acceleration_limit,
-        jerk_limit=args.jerk_limit,
+        # commands without the limit overrides (export) keep the arm model's limits
+        velocity_limit=getattr(args, "velocity_limit", None),
+        acceleration_limit=getattr(args, "acceleration_limit", None),
+        jerk_limit=getattr(args, "jerk_limit", None),
         **kwargs,
     )
 

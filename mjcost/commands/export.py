@@ -48,27 +48,13 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _world(args: argparse.Namespace):
     """(world, plan files or None) from the command's source options."""
-    from mjcost.commands._inputs import costmap_parts, plan_dir_scenario
-    from mjcost.errors import InvalidParameterError
-    from mjcost.scenario import Scenario
+    from mjcost.commands._inputs import plan_dir_scenario, scenario_from_args
 
     if args.plan_dir is not None:
         names = ("radius", "radii", "action", "part", "robot", "ee_site", "joints", "robot_body")
         files, scenario = plan_dir_scenario(args, "--recording", names)
         return scenario.build(), files
-    task, radius, parts = costmap_parts(args)
-    if args.robot is not None and (args.ee_site is None or not args.joints):
-        raise InvalidParameterError("--robot needs --ee-site NAME and --joints J1 J2 ...")
-    scenario = Scenario(
-        recording=str(args.recording),
-        radii=((task, radius),),
-        parts=parts,
-        robot_body=args.robot_body,
-        arm_path=None if args.robot is None else str(args.robot),
-        ee_site=args.ee_site,
-        arm_joints=None if args.joints is None else tuple(args.joints),
-    )
-    return scenario.build(), None
+    return scenario_from_args(args).build(), None
 
 
 def run(args: argparse.Namespace) -> int:
