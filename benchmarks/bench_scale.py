@@ -30,8 +30,8 @@ from pathlib import Path
 import numpy as np
 
 from irl.executors import fan_out, open_executor, task_seed
-from irl.learn import LearnConfig, _extract, learn_radius
-from irl.maxent import MaxEntIRL
+from irl.learn import LearnConfig, learn_radius
+from irl.learn import _refit as learn_refit
 from irl.synth import write_synthetic_corpus
 
 NTU120_TWO_PERSON_CLIPS = 25_000
@@ -42,10 +42,9 @@ def _noop(x: int) -> int:
 
 
 def _refit(job: tuple) -> float:
-    """One bootstrap refit exactly as learn_radius does it (warm start from the full fit)."""
-    mdp, grid, config, theta, sample = job
-    warm = MaxEntIRL(mdp, l2=config.l2, optimizer=config.optimizer, max_iter=config.boot_max_iter)
-    return _extract(warm.fit(sample, theta0=theta), grid, config).radius_m
+    """One bootstrap refit: learn_radius's own (warm start from the full fit)."""
+    _mdp, grid, config, theta, sample = job
+    return learn_refit(grid, config, theta, sample)[0]
 
 
 def _task_file(root: Path) -> Path:
@@ -61,7 +60,14 @@ def _task_file(root: Path) -> Path:
 
 def _results(report) -> list[str]:
     return [
-        json.dumps({k: v for k, v in r.optimized.items() if k != "plan_time_s"}, sort_keys=True)
+        json.dumps(
+            {
+                k: v
+                for k, v in r.optimized.items()
+                if not (k.endswith("_time_s") or k.endswith("_seconds"))  # wall-clock only
+            },
+            sort_keys=True,
+        )
         for r in report.recordings
     ]
 
