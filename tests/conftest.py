@@ -29,7 +29,8 @@ def dask_executor(dask_cache):
     """A Dask executor on a LocalCluster of 2 worker processes (dashboard off), shared by the
     Dask tests and closed at the end; a dead worker's task is retried once (Dask's default is 3,
     which only makes the exhaustion test slower)."""
-    pytest.importorskip("distributed")
+    # `make test` installs the dask extra (dev includes it): a missing Dask is a broken
+    # environment, so the import fails loudly instead of skipping the Dask tests.
     import dask
 
     from irl.executors import open_executor

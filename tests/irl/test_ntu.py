@@ -182,7 +182,7 @@ def test_synth_round_trip_equals_to_printed_precision(tmp_path, rng):
 
 
 # Both token scanners: the numba kernel (the default when numba is installed) and numpy's.
-_SCANNERS = [False] + ([True] if _ntu_kernel.AVAILABLE else [])
+_SCANNERS = [False, True]  # numpy scan, numba kernel (numba is a dependency: no silent skip)
 
 
 @pytest.fixture(params=_SCANNERS, ids=lambda k: "kernel" if k else "numpy")
@@ -373,7 +373,6 @@ def test_fuzz_reader_raises_only_its_own_error(data):
 _TOKEN_BYTES = b"0123456789" * 3 + b"..--++eE \t\r\n\x00\xff9"
 
 
-@pytest.mark.skipif(not _ntu_kernel.AVAILABLE, reason="numba is not installed")
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     st.one_of(
@@ -392,6 +391,7 @@ _TOKEN_BYTES = b"0123456789" * 3 + b"..--++eE \t\r\n\x00\xff9"
 def test_kernel_scan_equals_numpy_scan(data):
     """The numba scanner finds the same tokens as the numpy one and converts the same ones to
     the same doubles (bit for bit), leaving the same ones to the per-token rules."""
+    assert _ntu_kernel.AVAILABLE, "numba is a dependency of mjcost; the kernel must compile"
     got = _ntu_kernel.scan_tokens(data)
     want = ntu._scan_numpy(data)
     starts, ends, values, ok, is_int, exact, exact_ok = got
