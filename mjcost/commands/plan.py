@@ -72,12 +72,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(run=run)
 
 
-def radius_from_radii(path: Path, action: str | None) -> tuple[str, float]:
-    """(task, radius) for ``action`` from a radii.json file."""
-    task, radius, _ = task_from_radii(path, action)
-    return task, radius
-
-
 def task_from_radii(
     path: Path, action: str | None
 ) -> tuple[str, float, tuple[tuple[str, float], ...]]:
