@@ -33,7 +33,7 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 
 from irl.demos import feature_trajectory, two_person_demo
-from irl.errors import IrlError
+from irl.errors import MjcostError
 from irl.learn import LearnConfig, learn_radius
 from irl.synth import SynthOptions, synth_recording
 
@@ -56,7 +56,7 @@ def corpus_features(radius: float, opts: SynthOptions, n: int, rng: np.random.Ge
         rec = synth_recording(opts.kept_distance(radius, rng), rng, action=58, options=opts)
         try:
             d = two_person_demo(rec)
-        except IrlError:
+        except MjcostError:
             rejected += 1
             continue
         feats.append(feature_trajectory(d.r_hand, d.h_hand, d.goal))
@@ -97,7 +97,7 @@ def run(args: argparse.Namespace) -> None:
                     res = learn_radius(
                         feats, config, np.random.default_rng(seed), jobs=args.jobs, executor=pool
                     )
-                except IrlError as exc:
+                except MjcostError as exc:
                     failed += 1
                     print(f"  {name} seed {seed}: no radius ({exc})")
                     continue

@@ -20,7 +20,7 @@ import numpy as np
 
 from irl.actions import TWO_PERSON_ACTIONS, action_name, is_two_person
 from irl.demos import TwoPersonDemo, feature_trajectory, two_person_demo
-from irl.errors import InvalidParameterError, IrlError
+from irl.errors import InvalidParameterError, MjcostError
 from irl.executors import open_executor, task_seed
 from irl.formats import DataFormat, load_recordings
 from irl.io import atomic_write_json
@@ -83,7 +83,7 @@ def demonstrations(
     for rec in recordings:
         try:
             demos.append(two_person_demo(rec, ee_joint=ee_joint))
-        except IrlError as exc:
+        except MjcostError as exc:
             if strict:
                 raise
             skipped.append(SkippedFile(rec.path if rec.path else Path("<memory>"), str(exc)))
@@ -239,7 +239,7 @@ def _learn_corpus(
                 )
                 skipped.extend(SkippedFile(Path(f), why) for f, why in left_out)
                 tasks[key] = next(iter(by_part[key].values()))
-        except IrlError as exc:
+        except MjcostError as exc:
             if strict:
                 raise
             skipped.append(SkippedFile(Path(key), f"task {key} not learned: {exc}"))

@@ -1,7 +1,10 @@
-"""Exception hierarchy of the :mod:`irl` package.
+"""The project's one exception hierarchy, rooted at :class:`MjcostError`.
 
-Every error raised on bad input derives from :class:`IrlError`, so callers can catch one type.
-Messages name the offending file, line or parameter and say how to fix it.
+Every error that :mod:`irl` or :mod:`mjcost` raises on bad input derives from
+:class:`MjcostError`, so a caller catches one type. The root lives here, in the lower layer,
+because :mod:`irl` never imports :mod:`mjcost`; :mod:`mjcost.errors` re-exports it and adds the
+scene, model and task-file errors. Messages name the offending file, line or parameter and say
+how to fix it.
 """
 
 from __future__ import annotations
@@ -9,6 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 
 __all__ = [
+    "MjcostError",
     "IrlError",
     "InvalidParameterError",
     "DemonstrationError",
@@ -18,12 +22,16 @@ __all__ = [
 ]
 
 
-class IrlError(Exception):
-    """Base class of every error raised by :mod:`irl`."""
+class MjcostError(Exception):
+    """Base class of every error raised by :mod:`irl` and :mod:`mjcost` on bad input."""
 
 
-class InvalidParameterError(IrlError, ValueError):
-    """A parameter is out of range, of the wrong shape or not finite."""
+class InvalidParameterError(MjcostError, ValueError):
+    """A parameter is out of range, of the wrong shape or not finite (both packages raise it)."""
+
+
+class IrlError(MjcostError):
+    """Base class of the errors of the learning stages (mocap data, demonstrations, the fit)."""
 
 
 class DemonstrationError(IrlError, ValueError):

@@ -31,7 +31,7 @@ from concurrent.futures import Executor
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from irl.errors import InvalidParameterError, IrlError
+from irl.errors import InvalidParameterError, MjcostError
 from irl.recording import JOINT_NAMES, UNITS, UP_AXES, NtuName, Recording, joint_index
 
 if TYPE_CHECKING:
@@ -445,10 +445,10 @@ def load_recordings(
     for f, partner in jobs_list:
         try:
             recordings.append(read_recording(f, data, partner=partner))
-        except (IrlError, OSError) as exc:
+        except (MjcostError, OSError) as exc:
             if strict:
                 raise
-            reason = str(exc) if isinstance(exc, IrlError) else f"{f}: cannot read: {exc}"
+            reason = str(exc) if isinstance(exc, MjcostError) else f"{f}: cannot read: {exc}"
             skipped.append(SkippedFile(f, reason))
     if rate is not None:
         recordings = [resample_recording(r, rate) for r in recordings]

@@ -27,7 +27,7 @@ from irl.errors import DemonstrationError, InvalidParameterError
 from irl.grid import FeatureGrid, StateActionSequence
 from irl.maxent import IrlResult, MaxEntIRL
 from irl.mdp import DeterministicMDP, goal_row_terminals, grid_mdp
-from irl.optimize import OPTIMIZERS, Status
+from irl.optimize import OPTIMIZERS
 from irl.radius import (
     MIN_SUPPORT,
     PSI_METHODS,
@@ -39,6 +39,7 @@ from irl.radius import (
     extract_radius_robust,
     visited_rows,
 )
+from irl.status import Status
 
 __all__ = ["LearnConfig", "TaskRadius", "closest_bins", "learn_radius"]
 

@@ -40,7 +40,8 @@ from irl import _kernels
 from irl.errors import DemonstrationError, InvalidParameterError
 from irl.grid import StateActionSequence
 from irl.mdp import DeterministicMDP
-from irl.optimize import OptimizeResult, Status, minimize
+from irl.optimize import OptimizeResult, minimize
+from irl.status import Status
 
 __all__ = [
     "BACKENDS",

@@ -7,7 +7,6 @@ raising when they do not converge (the style of ``mujoco.minimize``).
 from __future__ import annotations
 
 import dataclasses
-import enum
 import time
 from collections.abc import Callable
 
@@ -15,44 +14,14 @@ import numpy as np
 import scipy.optimize
 
 from irl.errors import InvalidParameterError
+from irl.status import IterLog, Status
 
-__all__ = ["Status", "IterLog", "OptimizeResult", "minimize", "OPTIMIZERS"]
+__all__ = ["OptimizeResult", "minimize", "OPTIMIZERS"]
 
 #: Names accepted by :func:`minimize`.
 OPTIMIZERS = ("lbfgs", "adam", "eg")
 
 FunGrad = Callable[[np.ndarray], tuple[float, np.ndarray]]
-
-
-class Status(enum.Enum):
-    """Why an optimizer stopped."""
-
-    GRADIENT_TOL = "gradient norm below gtol"
-    NLL_TOL = "relative NLL change below ftol"
-    MAX_ITER = "reached max_iter"
-    FAILED = "line search or evaluation failed"
-
-    @property
-    def converged(self) -> bool:
-        """True for the two convergence criteria."""
-        return self in (Status.GRADIENT_TOL, Status.NLL_TOL)
-
-
-@dataclasses.dataclass(frozen=True)
-class IterLog:
-    """One optimizer iteration.
-
-    Attributes:
-        iteration: 1-based iteration number.
-        nll: Objective after the iteration.
-        grad_norm: Max-norm of the gradient after the iteration.
-        seconds: Wall-clock time since the start [s].
-    """
-
-    iteration: int
-    nll: float
-    grad_norm: float
-    seconds: float
 
 
 @dataclasses.dataclass(frozen=True, eq=False)

@@ -20,7 +20,7 @@ from concurrent.futures import Executor
 import numpy as np
 
 from irl.demos import TwoPersonDemo, feature_trajectory
-from irl.errors import DemonstrationError, InvalidParameterError, IrlError
+from irl.errors import DemonstrationError, InvalidParameterError, MjcostError
 from irl.learn import LearnConfig, TaskRadius, learn_radius
 from irl.recording import JOINT_NAMES, joint_index
 
@@ -49,7 +49,7 @@ def part_index(part: str | int) -> int:
         part = part.strip().replace("_", "").replace("-", "")
     try:
         return joint_index(part)
-    except IrlError as exc:
+    except MjcostError as exc:
         snake = ", ".join(
             "".join("_" + c.lower() if c.isupper() else c for c in n).lstrip("_")
             for n in JOINT_NAMES

@@ -17,7 +17,7 @@ import numpy.typing as npt  # noqa: E402
 
 from irl.grid import FeatureGrid  # noqa: E402
 from irl.io import atomic_path  # noqa: E402
-from irl.optimize import IterLog  # noqa: E402
+from irl.status import IterLog  # noqa: E402
 
 __all__ = [
     "plot_feature_map",
@@ -88,7 +88,7 @@ def save_training_curves(
     fig, ax = plt.subplots(figsize=(5.2, 3.6), dpi=110)
     for name, log in logs.items():
         if len(log):
-            ax.plot([e.iteration for e in log], [e.nll for e in log], label=name)
+            ax.plot([e.iteration for e in log], [e.objective for e in log], label=name)
     ax.set_xlabel("iteration")
     ax.set_ylabel("negative log-likelihood per demonstration")
     ax.set_title(title, fontsize=10)

@@ -41,7 +41,7 @@ from typing import TypeVar
 import numpy as np
 import numpy.typing as npt
 
-from irl.errors import InvalidParameterError, IrlError, NoBoundaryError
+from irl.errors import InvalidParameterError, MjcostError, NoBoundaryError
 from irl.grid import FeatureGrid
 
 __all__ = [
@@ -305,7 +305,7 @@ def _run_chunk(
     for pick in picks:
         try:
             r = estimate([demonstrations[i] for i in pick])
-        except IrlError as exc:
+        except MjcostError as exc:
             out.append(
                 (
                     float("nan"),
@@ -337,7 +337,7 @@ def bootstrap_radius(
     Args:
         demonstrations: The demonstrations of one task.
         estimate: Maps a list of demonstrations to a radius [m], or to (radius, status name);
-            may raise :class:`IrlError` (e.g. :class:`NoBoundaryError`) for a resample, which
+            may raise :class:`MjcostError` (e.g. :class:`NoBoundaryError`) for a resample, which
             is then counted as failed. Must be picklable when ``executor`` runs processes.
         rng: Source of the resampling seed.
         n_boot: Number of resamples (>= 2).

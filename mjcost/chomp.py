@@ -24,7 +24,6 @@ are enforced after each step by CHOMP's smooth projection along the columns of `
 from __future__ import annotations
 
 import dataclasses
-import enum
 import time
 from collections.abc import Callable
 from typing import Any
@@ -33,12 +32,12 @@ import numpy as np
 import numpy.typing as npt
 import scipy.linalg
 
+from irl.status import IterLog, Status
 from mjcost.errors import InvalidParameterError
 
 __all__ = [
     "ChompConfig",
-    "Status",
-    "IterLog",
+    "ChompIterLog",
     "ChompResult",
     "FieldDistances",
     "Evaluation",
@@ -50,18 +49,6 @@ __all__ = [
     "project_joint_limits",
     "optimize",
 ]
-
-
-class Status(enum.Enum):
-    """Why the optimizer stopped, or what it could not fix."""
-
-    COLLISION_FREE = "no penetration, stopped after the extra iterations"
-    CONVERGED = "cost converged"
-    MAX_ITER = "reached max_iter"
-    TIME_LIMIT = "stopped before an iteration that would have exceeded time_limit"
-    START_IN_COSTMAP = "the fixed start configuration penetrates a costmap"
-    GOAL_IN_COSTMAP = "the fixed goal configuration penetrates a costmap"
-    FAILED = "the cost became non-finite"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -189,29 +176,24 @@ Evaluator = Callable[[np.ndarray], Evaluation]
 
 
 @dataclasses.dataclass(frozen=True)
-class IterLog:
-    """One CHOMP iteration.
+class ChompIterLog(IterLog):
+    """One CHOMP iteration: the shared :class:`irl.status.IterLog` (``objective`` is the total
+    cost of the current trajectory, ``grad_norm`` the max-norm of its gradient) and CHOMP's terms.
 
     Attributes:
-        iteration: 1-based iteration number.
-        cost: Total objective of the current trajectory.
         smoothness: Weighted smoothness term.
         obstacle: Weighted obstacle term of each field.
         max_penetration: [m] deepest penetration of any field (0 when none).
         step_scale: Step scale α used for the proposal.
         accepted: Whether the proposal lowered the cost.
         penalty: Multiplier of the obstacle weights in force (see ``penalty_growth``).
-        seconds: Time since the start [s].
     """
 
-    iteration: int
-    cost: float
     smoothness: float
     obstacle: dict[str, float]
     max_penetration: float
     step_scale: float
     accepted: bool
-    seconds: float
     penalty: float = 1.0
 
 
@@ -235,7 +217,7 @@ class ChompResult:
     iterations: int
     cost: float
     max_penetration: float
-    log: tuple[IterLog, ...]
+    log: tuple[ChompIterLog, ...]
     seconds: float
     evaluations: int
 
@@ -405,7 +387,7 @@ def optimize(
     upper: npt.ArrayLike,
     config: ChompConfig = ChompConfig(),
     *,
-    iter_callback: Callable[[IterLog], None] | None = None,
+    iter_callback: Callable[[ChompIterLog], None] | None = None,
     time_limit: float | None = None,
 ) -> ChompResult:
     """Optimize the interior of a trajectory with covariant gradient descent.
@@ -492,7 +474,7 @@ def optimize(
     pen_all = _max_penetration(ev)  # endpoints included: reported when they are in a field
     best = (cost, Q.copy(), pen, pen_all)
     best_free = (cost, Q.copy(), pen_all) if pen <= 0 else None
-    log: list[IterLog] = []
+    log: list[ChompIterLog] = []
     direction = A_inv @ grad
     alpha = config.max_step / max(float(np.max(np.abs(direction))), 1e-12)
     status = Status.MAX_ITER
@@ -539,9 +521,10 @@ def optimize(
         else:
             alpha *= config.shrink
             small_steps += 1 if np.max(np.abs(alpha * direction)) < 1e-7 else 0
-        entry = IterLog(
+        entry = ChompIterLog(
             iteration=it,
-            cost=cost,
+            objective=cost,
+            grad_norm=float(np.max(np.abs(grad), initial=0.0)),
             smoothness=smooth,
             obstacle=dict(parts),
             max_penetration=pen,

@@ -13,7 +13,6 @@ import logging
 import sys
 from collections.abc import Sequence
 
-from irl.errors import IrlError
 from mjcost.errors import MjcostError
 
 __all__ = ["main", "build_parser"]
@@ -57,7 +56,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     try:
         return int(args.run(args) or 0)
-    except (IrlError, MjcostError) as exc:
+    except MjcostError as exc:
         print(f"mjcost {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -1,12 +1,16 @@
-"""Exception hierarchy of the :mod:`mjcost` package.
+"""The errors of the :mod:`mjcost` package, on the project's one hierarchy.
 
-Errors on bad input derive from :class:`MjcostError`; messages name the file, key or parameter,
-list the valid choices where there are any and say how to fix the problem.
+:class:`MjcostError` and :class:`InvalidParameterError` are :mod:`irl.errors`' classes (one of
+each concept): ``except MjcostError`` catches everything either package raises on bad input,
+learning errors included. Messages name the file, key or parameter, list the valid choices where
+there are any and say how to fix the problem.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable
+
+from irl.errors import InvalidParameterError, MjcostError
 
 __all__ = [
     "MjcostError",
@@ -16,14 +20,6 @@ __all__ = [
     "RenderBackendError",
     "TaskFileError",
 ]
-
-
-class MjcostError(Exception):
-    """Base class of every error raised by :mod:`mjcost`."""
-
-
-class InvalidParameterError(MjcostError, ValueError):
-    """A parameter is out of range, of the wrong shape or not finite."""
 
 
 class ModelError(MjcostError):

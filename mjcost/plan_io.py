@@ -98,7 +98,7 @@ def write_plan_dir(out: str | Path, scenario: Scenario, outcome: PlanOutcome) ->
         "chomp_log": [
             {
                 "iteration": e.iteration,
-                "cost": e.cost,
+                "cost": e.objective,
                 "smoothness": e.smoothness,
                 "obstacle": e.obstacle,
                 "max_penetration_m": e.max_penetration,

@@ -27,7 +27,8 @@ import numpy.typing as npt
 import scipy.ndimage
 
 from irl.recording import JOINT_NAMES
-from mjcost.chomp import ChompConfig, ChompResult, Evaluation, FieldDistances, Status, optimize
+from irl.status import Status
+from mjcost.chomp import ChompConfig, ChompResult, Evaluation, FieldDistances, optimize
 from mjcost.distance import ArmDistance, sphere_signed_distance, spheres_signed_distance
 from mjcost.errors import InvalidParameterError
 from mjcost.ik import PositionIK

@@ -36,7 +36,8 @@ import time
 import numpy as np
 import numpy.typing as npt
 
-from mjcost.chomp import Status, chomp_potential, optimize
+from irl.status import Status
+from mjcost.chomp import chomp_potential, optimize
 from mjcost.errors import InvalidParameterError
 from mjcost.planner import PlanningProblem, sphere_distance_only
 from mjcost.playback import interpolate_joints

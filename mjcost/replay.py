@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from irl.errors import IrlError
+from irl.errors import MjcostError
 from irl.level import estimate_up, level_points
 from irl.recording import N_JOINTS, Recording, joint_index
 from mjcost.errors import InvalidParameterError
@@ -129,7 +129,7 @@ def levelled(recording: Recording, bodies: Sequence[int]) -> tuple[Recording, np
     """
     try:
         rot = estimate_up(recording, list(bodies)).rotation
-    except IrlError:
+    except MjcostError:
         return recording, np.eye(3)
     return dataclasses.replace(recording, xyz=level_points(recording.xyz, rot)), rot
 

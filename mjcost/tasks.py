@@ -88,7 +88,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from irl.errors import IrlError
+from irl.errors import MjcostError
 from irl.formats import FORMATS, DataFormat
 from irl.learn import LearnConfig
 from irl.radius import PSI_METHODS
@@ -464,7 +464,7 @@ def _build_section(klass: type, name: str, raw: Mapping[str, Any], where: str) -
             ) from None
     try:
         return klass(**kw)
-    except IrlError as exc:
+    except MjcostError as exc:
         raise TaskFileError(f"{where}: [{name}] {exc}") from None
 
 

@@ -10,6 +10,7 @@ import sys
 import pytest
 
 import irl
+import irl.errors
 import mjcost
 
 
@@ -46,3 +47,51 @@ def test_models_found_as_package_resources() -> None:
 
     names = {p.name for p in resources.files("mjcost.models").iterdir()}
     assert any(n.endswith(".xml") for n in names), names
+
+
+def _all_modules() -> list[str]:
+    names = []
+    for pkg in (irl, mjcost):
+        names.append(pkg.__name__)
+        for m in pkgutil.walk_packages(pkg.__path__, prefix=pkg.__name__ + "."):
+            if not m.name.endswith("__main__"):
+                names.append(m.name)
+    return names
+
+
+def test_one_error_hierarchy() -> None:
+    """Every exception class either package defines derives from the one root, MjcostError."""
+    from irl.errors import MjcostError
+
+    found = []
+    for name in _all_modules():
+        module = importlib.import_module(name)
+        for obj in vars(module).values():
+            if (
+                isinstance(obj, type)
+                and issubclass(obj, BaseException)
+                and obj.__module__ == module.__name__
+                and not obj.__name__.startswith("_")  # private control flow never escapes
+            ):
+                found.append(obj)
+                assert issubclass(obj, MjcostError), f"{name}.{obj.__name__} is not a MjcostError"
+    assert len(found) >= 10, found  # the walk really saw both packages' errors
+    import mjcost.errors
+
+    assert mjcost.errors.MjcostError is MjcostError
+    assert mjcost.errors.InvalidParameterError is irl.errors.InvalidParameterError
+
+
+def test_one_status_vocabulary() -> None:
+    """ME-IRL and CHOMP share one Status enum and one iteration-log base."""
+    import irl.optimize
+    import irl.status
+    import mjcost.chomp
+
+    assert not any(
+        isinstance(v, type) and issubclass(v, __import__("enum").Enum) and v.__name__ == "Status"
+        for m in (irl.optimize, mjcost.chomp)
+        for v in vars(m).values()
+        if getattr(v, "__module__", "") == m.__name__
+    )
+    assert issubclass(mjcost.chomp.ChompIterLog, irl.status.IterLog)

@@ -13,7 +13,7 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
-from irl.errors import IrlError
+from irl.errors import MjcostError
 
 __all__ = [
     "Inputs",
@@ -107,7 +107,7 @@ def costmap_parts(args: argparse.Namespace) -> tuple[str, float, tuple[tuple[str
         try:
             j = joint_index(name.strip())
             r = float(value)
-        except (ValueError, LookupError, IrlError) as exc:
+        except (ValueError, LookupError, MjcostError) as exc:
             raise InvalidParameterError(
                 f"--part {item!r}: expected JOINT=R with R in metres and JOINT one of "
                 f"{', '.join(JOINT_NAMES)}"

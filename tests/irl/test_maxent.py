@@ -18,7 +18,7 @@ from irl.maxent import (
     state_visitation,
 )
 from irl.mdp import DeterministicMDP, goal_row_terminals, grid_mdp
-from irl.optimize import Status
+from irl.status import Status
 
 
 def _random_mdp(rng, S=25, A=5, p_term=0.2) -> DeterministicMDP:

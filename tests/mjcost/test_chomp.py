@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from irl.status import Status
 from mjcost.chomp import (
     ChompConfig,
     Evaluation,
     FieldDistances,
-    Status,
     chomp_potential,
     obstacle_cost,
     optimize,

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mjcost.chomp import ChompConfig, Status, obstacle_cost, smoothness_cost, smoothness_matrix
+from irl.status import Status
+from mjcost.chomp import ChompConfig, obstacle_cost, smoothness_cost, smoothness_matrix
 from mjcost.planner import PlanningProblem, trajectory_metrics
 from mjcost.replay import HumanReplay, Placement
 from mjcost.scene import build_scene
