@@ -24,13 +24,13 @@ import time
 import mujoco
 import numpy as np
 
+from irl.synth import reach_recording
 from mjcost.distance import cylinder_distance
 from mjcost.planner import PlanningProblem, sphere_distance_only
 from mjcost.playback import interpolate_joints, substep_times
 from mjcost.replay import HumanReplay, Placement
 from mjcost.scene import build_scene
 from mjcost.skeleton import spine_cylinder
-from mjcost.toy import toy_two_person_recording
 from mjcost.validate import (
     _GEOM_DISTMAX,
     ValidationConfig,
@@ -46,7 +46,7 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=7, help="rounds, the same for every contender")
     args = ap.parse_args()
 
-    rec = toy_two_person_recording(n_frames=60)
+    rec = reach_recording(n_frames=60)
     placement = Placement.default(rec, 0, 1, base_height_offset=-0.333)
     replay = HumanReplay(rec, 0, 1, placement)
     scene = build_scene(_RADIUS, placement=placement)

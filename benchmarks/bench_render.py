@@ -30,16 +30,16 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported
 import mujoco
 import numpy as np
 
+from irl.synth import reach_recording
 from mjcost.planner import PlanningProblem
 from mjcost.playback import frame_times, interpolate_joints
 from mjcost.render import RenderConfig, render_video
 from mjcost.replay import HumanReplay, Placement
 from mjcost.scene import build_scene
-from mjcost.toy import toy_two_person_recording
 
 
 def _problem() -> tuple[PlanningProblem, dict[str, np.ndarray]]:
-    rec = toy_two_person_recording(n_frames=90)
+    rec = reach_recording(n_frames=90)
     placement = Placement.default(rec, 0, 1, base_height_offset=-0.333)
     replay = HumanReplay(rec, 0, 1, placement)
     scene = build_scene(0.6, placement=placement)

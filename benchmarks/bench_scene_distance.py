@@ -14,10 +14,10 @@ from collections.abc import Callable
 
 import numpy as np
 
+from irl.synth import reach_recording
 from mjcost.distance import ArmDistance
 from mjcost.replay import HumanReplay
 from mjcost.scene import build_scene
-from mjcost.toy import toy_two_person_recording
 
 _T = 100  # waypoints, as in MoveIt's CHOMP (3 s at 0.03 s)
 
@@ -57,7 +57,7 @@ def main() -> None:
     ratio = rows["to_sphere (mujoco mj_jacBody)"] / rows["to_sphere (axes)"]
     print(f"  ratio mujoco/axes: {ratio:.2f}")
 
-    rec = toy_two_person_recording(n_frames=90)
+    rec = reach_recording(n_frames=90)
     traj = HumanReplay(rec, 0, 1).sample(rec.times)
 
     def replay_all() -> None:

@@ -26,11 +26,11 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # off-screen rendering; must precede 
 import numpy as np
 
 from irl.io import atomic_path
+from irl.synth import reach_recording
 from mjcost.planner import PlanningProblem
 from mjcost.render import RenderConfig, render_video
 from mjcost.replay import HumanReplay, Placement
 from mjcost.scene import build_scene
-from mjcost.toy import toy_two_person_recording
 from mjcost.validate import validate_trajectories, write_validation
 
 HUMAN_BODY, ROBOT_BODY = 0, 1
@@ -51,9 +51,7 @@ def main(argv: list[str] | None = None) -> int:
     width, height = (int(v) for v in args.size.lower().split("x"))
 
     rng = np.random.default_rng(args.seed)
-    recording = toy_two_person_recording(
-        n_frames=args.frames, noise=0.002, rng=rng, human_body=HUMAN_BODY
-    )
+    recording = reach_recording(n_frames=args.frames, noise=0.002, rng=rng, human_body=HUMAN_BODY)
     placement = Placement.default(recording, HUMAN_BODY, ROBOT_BODY, base_height_offset=-0.333)
     replay = HumanReplay(recording, HUMAN_BODY, ROBOT_BODY, placement)
     scene = build_scene({"task": args.radius}, placement=placement)

@@ -11,21 +11,21 @@ import numpy as np
 import pytest
 
 from irl.recording import Recording
+from irl.synth import reach_recording
 from mjcost.scene import Scene, build_scene
-from mjcost.toy import toy_two_person_recording
 
 
 def _make_recording(**kwargs) -> Recording:
     kwargs.setdefault("n_frames", 60)
     kwargs.setdefault("human_body", 0)
-    return toy_two_person_recording(**kwargs)
+    return reach_recording(**kwargs)
 
 
 @pytest.fixture
 def make_recording() -> Callable[..., Recording]:
     """Factory of two-person recordings: 25 joints per body, camera frame (y up, z away from the
     camera), 30 Hz, h = body 0, r = body 1, r's right hand (joint 11) moving towards h.
-    Keywords go to :func:`mjcost.toy.toy_two_person_recording`."""
+    Keywords go to :func:`mjcost.toy.reach_recording`."""
     return _make_recording
 
 

@@ -11,15 +11,15 @@ import numpy as np
 import pytest
 
 from irl.ntu import write_skeleton
+from irl.synth import reach_recording
 from mjcost.cli import main
-from mjcost.toy import toy_two_person_recording
 
 
 @pytest.fixture(scope="module")
 def plan_dir(tmp_path_factory) -> Path:
     root = tmp_path_factory.mktemp("cli")
     recording = root / "S001C001P001R001A058.skeleton"
-    write_skeleton(recording, toy_two_person_recording(n_frames=45))
+    write_skeleton(recording, reach_recording(n_frames=45))
     out = root / "plan"
     assert main(["plan", "--recording", str(recording), "--radius", "0.6",
                  "--waypoints", "12", "--out", str(out)]) == 0  # fmt: skip

@@ -9,13 +9,12 @@ import pytest
 
 from irl.ntu import write_skeleton
 from irl.recording import Recording
-from irl.synth import synth_recording
+from irl.synth import reach_recording, synth_recording
 from mjcost.cli import main
 from mjcost.planner import PlanningProblem
 from mjcost.replay import HumanReplay, Placement
 from mjcost.scenario import DEFAULT_BASE_HEIGHT_OFFSET
 from mjcost.scene import build_scene
-from mjcost.toy import toy_two_person_recording
 
 _SHOULDER_R, _HAND_R, _HAND_L = 8, 11, 7
 
@@ -29,7 +28,7 @@ def _problem(rec: Recording, radius: float, n: int = 32) -> PlanningProblem:
 def hug_recording(n_frames: int = 60) -> Recording:
     """A hug: h (body 0) steps in and closes both hands around r's right shoulder and upper
     back, where the arm stands in r's place; r (body 1) reaches past h as before."""
-    rec = toy_two_person_recording(n_frames=n_frames, distance=0.55, reach=0.45, human_body=0)
+    rec = reach_recording(n_frames=n_frames, distance=0.55, reach=0.45, human_body=0)
     xyz = rec.xyz.copy()
     ramp = np.clip(np.linspace(-0.5, 1.5, n_frames), 0, 1)[:, None]  # hands close mid-clip
     shoulder = xyz[:, 1, _SHOULDER_R]
@@ -54,7 +53,7 @@ def test_a_hug_around_where_the_arm_stands_is_infeasible_with_the_reason() -> No
 
 
 def test_a_short_clip_is_slowed_to_the_limits_and_still_succeeds() -> None:
-    rec = toy_two_person_recording(n_frames=12, reach=0.6)  # 0.4 s of reaching
+    rec = reach_recording(n_frames=12, reach=0.6)  # 0.4 s of reaching
     p = _problem(rec, radius=0.2, n=64)
     goal = p.scene.home_q + np.array([1.2, 0.3, 0.0, 0.4, 0.0, 0.0, 0.0])
     out = p.plan(init="line", goal_q=goal)
@@ -68,14 +67,14 @@ def test_a_short_clip_is_slowed_to_the_limits_and_still_succeeds() -> None:
 
 
 def test_an_unreachable_goal_is_a_failure_not_a_success() -> None:
-    p = _problem(toy_two_person_recording(n_frames=40), radius=0.2)
+    p = _problem(reach_recording(n_frames=40), radius=0.2)
     out = p.plan(goal_xyz=[100.0, 100.0, 100.0], init="line")
     assert out.verdict.status.name == "GOAL_UNREACHABLE"
     assert out.metrics["optimized"]["checks"]["goal_error_m"] > 100
 
 
 def test_tight_limits_from_the_caller_are_the_ones_judged() -> None:
-    rec = toy_two_person_recording(n_frames=40)
+    rec = reach_recording(n_frames=40)
     p = _problem(rec, radius=0.2)
     slow = PlanningProblem(p.scene, p.replay, p.times, limits=p.limits.override(velocity=0.2))
     fast_out, slow_out = p.plan(init="line"), slow.plan(init="line")
@@ -120,7 +119,7 @@ def test_bad_command_line_input_is_one_line_exit_2_and_writes_nothing(
 
 
 def test_a_recording_shorter_than_3_frames_is_exit_2(tmp_path, capsys) -> None:
-    rec = toy_two_person_recording(n_frames=2)
+    rec = reach_recording(n_frames=2)
     path = tmp_path / "S001C001P001R001A107.skeleton"
     write_skeleton(path, rec)
     assert (
@@ -170,7 +169,7 @@ def test_an_unreachable_goal_writes_its_outputs_and_exits_3(rec_file, tmp_path, 
 def test_bad_task_file_values_name_the_key(tmp_path, capsys, line, message) -> None:
     task = tmp_path / "t.toml"
     rec = tmp_path / "r.skeleton"
-    write_skeleton(rec, toy_two_person_recording(n_frames=10))
+    write_skeleton(rec, reach_recording(n_frames=10))
     task.write_text(f'[task]\nname = "x"\nrecordings = ["r.skeleton"]\n[planner]\n{line}\n')
     assert main(["run", str(task), "--check"]) == 2
     err = capsys.readouterr().err.strip()
@@ -180,7 +179,7 @@ def test_bad_task_file_values_name_the_key(tmp_path, capsys, line, message) -> N
 def test_non_finite_robot_values_in_a_task_file_are_refused(tmp_path, capsys) -> None:
     task = tmp_path / "t.toml"
     rec = tmp_path / "r.skeleton"
-    write_skeleton(rec, toy_two_person_recording(n_frames=10))
+    write_skeleton(rec, reach_recording(n_frames=10))
     for body in ("start = [0, 0, 0, -1.5, 0, inf, 0]", "velocity_limit = -2.0"):
         task.write_text(f'[task]\nname = "x"\nrecordings = ["r.skeleton"]\n[robot]\n{body}\n')
         assert main(["run", str(task), "--check"]) == 2

@@ -6,15 +6,15 @@ import numpy as np
 import pytest
 
 from irl.status import Status
+from irl.synth import reach_recording
 from mjcost.chomp import ChompConfig, obstacle_cost, smoothness_cost, smoothness_matrix
 from mjcost.planner import PlanningProblem, trajectory_metrics
 from mjcost.replay import HumanReplay, Placement
 from mjcost.scene import build_scene
-from mjcost.toy import toy_two_person_recording
 
 
 def _problem(radius=0.3, n=24, **rec_kwargs) -> PlanningProblem:
-    rec = toy_two_person_recording(n_frames=60, **rec_kwargs)
+    rec = reach_recording(n_frames=60, **rec_kwargs)
     placement = Placement.default(rec, 0, 1, base_height_offset=-0.333)
     replay = HumanReplay(rec, 0, 1, placement)
     scene = build_scene(radius, placement=placement)

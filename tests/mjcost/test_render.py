@@ -13,6 +13,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from irl.synth import reach_recording
 from mjcost.errors import InvalidParameterError, NameNotFoundError, RenderBackendError
 from mjcost.glbackend import (
     check_gl_backend,
@@ -29,14 +30,13 @@ from mjcost.render import (
 )
 from mjcost.replay import HumanReplay, Placement
 from mjcost.scene import build_scene
-from mjcost.toy import toy_two_person_recording
 
 _RADIUS = 0.6  # [m] the initial (retargeted) trajectory enters it, the optimized one does not
 
 
 @pytest.fixture(scope="module")
 def planned() -> tuple[PlanningProblem, dict[str, np.ndarray]]:
-    rec = toy_two_person_recording(n_frames=45)
+    rec = reach_recording(n_frames=45)
     placement = Placement.default(rec, 0, 1, base_height_offset=-0.333)
     replay = HumanReplay(rec, 0, 1, placement)
     scene = build_scene(_RADIUS, placement=placement)

@@ -11,7 +11,7 @@ from mjcost.replay import HumanReplay, Placement, Sample, facing_direction, inte
 from mjcost.scene import Scene, build_scene
 from mjcost.skeleton import JOINT_BODY_NAMES
 
-H, R = 0, 1  # toy recordings: partner h = body 0, demonstrator r = body 1
+H, R = 0, 1  # reach recordings: partner h = body 0, demonstrator r = body 1
 _PANDA_REACH = 0.855  # [m] from the shoulder joint (joint2)
 
 

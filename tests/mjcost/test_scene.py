@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 from irl.recording import JOINT_NAMES
+from irl.synth import standing_pose
 from mjcost.distance import ArmDistance
 from mjcost.errors import InvalidParameterError, ModelError, NameNotFoundError
 from mjcost.scene import ARM_COLLISION, ArmConfig, Scene, build_scene, model_path
 from mjcost.skeleton import BONE_BODY_NAMES, BONES, JOINT_BODY_NAMES, SpineCylinder
-from mjcost.toy import STANDING_POSE
 
 _USER_ARM = """
 <mujoco model="user_arm">
@@ -160,7 +160,7 @@ def test_costmap_geoms_touch_the_arm_and_nothing_else(fresh_scene: Scene) -> Non
 def test_cylinder_baseline_toggles(fresh_scene: Scene) -> None:
     s = fresh_scene
     s.set_active(None)
-    joints = STANDING_POSE + (0.7, 0.0, 0.0)  # a person 0.7 m in front of the base
+    joints = standing_pose() + (0.7, 0.0, 0.0)  # a person 0.7 m in front of the base
     s.set_human_pose(joints)
     s.forward()
     assert not _contacts(s)  # disabled: no contact although it overlaps the arm
@@ -182,7 +182,7 @@ def test_human_pose_puts_joints_and_bones_in_place(
     fresh_scene: Scene, rng: np.random.Generator
 ) -> None:
     s = fresh_scene
-    joints = STANDING_POSE + (1.2, 0.1, 0.0) + rng.normal(0, 0.02, size=STANDING_POSE.shape)
+    joints = standing_pose() + (1.2, 0.1, 0.0) + rng.normal(0, 0.02, size=standing_pose().shape)
     s.set_human_pose(joints)
     s.forward()
     m, d = s.model, s.data
@@ -299,7 +299,7 @@ def test_bad_radii_are_refused() -> None:
 
 def test_render_draws_the_scene_from_named_cameras(fresh_scene: Scene) -> None:
     s = fresh_scene
-    s.set_human_pose(STANDING_POSE @ np.diag([-1.0, -1.0, 1.0]) + (1.1, 0.0, 0.0))  # facing -x
+    s.set_human_pose(standing_pose() @ np.diag([-1.0, -1.0, 1.0]) + (1.1, 0.0, 0.0))  # facing -x
     s.data.mocap_pos[s.hand_mocap_id] = (0.8, 0.0, 1.2)
     s.forward()
     try:

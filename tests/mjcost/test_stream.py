@@ -9,6 +9,7 @@ import pytest
 
 from irl.ntu import write_skeleton
 from irl.recording import N_JOINTS
+from irl.synth import reach_recording
 from mjcost.cli import main
 from mjcost.errors import InvalidParameterError
 from mjcost.planner import PlanningProblem
@@ -18,9 +19,8 @@ from mjcost.replay import HumanReplay, Placement
 from mjcost.scene import build_scene
 from mjcost.stream_source import HAND_JOINT, Frame, FrameSource, RecordingStream
 from mjcost.streaming import StreamStatus, oracle_comparison, run_stream
-from mjcost.toy import toy_two_person_recording
 
-# h (body 0) loses its right hand for frames 20..25 of the toy recording.
+# h (body 0) loses its right hand for frames 20..25 of the reach recording.
 _DROPOUT = ((0, HAND_JOINT, 20, 26),)
 
 
@@ -36,7 +36,7 @@ def _frames(positions: np.ndarray, dt: float = 1 / 30, untracked=()) -> list[Fra
 
 
 def test_recording_stream_delivers_world_frames_in_order_with_untracked_hands() -> None:
-    rec = toy_two_person_recording(n_frames=40, dropouts=_DROPOUT)
+    rec = reach_recording(n_frames=40, dropouts=_DROPOUT)
     replay = HumanReplay(rec, 0, 1, Placement.default(rec, 0, 1))
     stream = RecordingStream(replay, start_s=0.1)
     assert isinstance(stream, FrameSource) and stream.rate_hz == 30.0
@@ -117,7 +117,7 @@ def test_limit_step_never_commands_a_jump(rng) -> None:
 
 @pytest.fixture(scope="module")
 def toy_problem() -> PlanningProblem:
-    rec = toy_two_person_recording(n_frames=45, dropouts=_DROPOUT)
+    rec = reach_recording(n_frames=45, dropouts=_DROPOUT)
     placement = Placement.default(rec, 0, 1, base_height_offset=-0.333)
     replay = HumanReplay(rec, 0, 1, placement)
     scene = build_scene(0.3, placement=placement)
@@ -177,7 +177,7 @@ def test_a_budget_below_one_iteration_is_an_error_naming_the_flag(toy_problem) -
 
 
 def test_cli_stream_on_a_recording_shorter_than_the_horizon(tmp_path, capsys) -> None:
-    rec = toy_two_person_recording(n_frames=24)  # 0.8 s < the 1 s horizon
+    rec = reach_recording(n_frames=24)  # 0.8 s < the 1 s horizon
     path = write_skeleton(tmp_path / "S001C001P001R001A107.skeleton", rec)
     out = tmp_path / "stream"
     args = ["stream", "--recording", str(path), "--radius", "0.3", "--out", str(out)]
@@ -202,7 +202,7 @@ def test_task_mode_stream_streams_every_planned_recording(tmp_path, monkeypatch)
     from mjcost.tasks import load_task
 
     monkeypatch.setenv("MJCOST_CACHE_DIR", str(tmp_path / "cache"))
-    rec = toy_two_person_recording(n_frames=30)
+    rec = reach_recording(n_frames=30)
     path = write_skeleton(tmp_path / "S001C001P001R001A107.skeleton", rec)
     text = (
         f'[task]\nname = "toy"\nrecordings = ["{path.name}"]\n[costmap]\nradius = 0.3\n'

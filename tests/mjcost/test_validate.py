@@ -9,11 +9,11 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
+from irl.synth import reach_recording
 from mjcost.errors import InvalidParameterError
 from mjcost.planner import PlanningProblem, trajectory_metrics
 from mjcost.replay import HumanReplay, Placement
 from mjcost.scene import ArmConfig, build_scene, model_path
-from mjcost.toy import toy_two_person_recording
 from mjcost.validate import (
     QUERY_NAMES,
     ValidationConfig,
@@ -28,7 +28,7 @@ _RADIUS = 0.6  # [m] large enough that r's retargeted reach (the initial traject
 
 
 def _problem(arm: ArmConfig | None = None, n: int = 16) -> PlanningProblem:
-    rec = toy_two_person_recording(n_frames=60)
+    rec = reach_recording(n_frames=60)
     placement = Placement.default(rec, 0, 1, base_height_offset=-0.333)
     replay = HumanReplay(rec, 0, 1, placement)
     scene = build_scene(_RADIUS, placement=placement, arm=arm)
