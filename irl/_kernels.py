@@ -17,7 +17,7 @@ try:  # numba is a declared dependency, but the numpy path must keep working wit
 
     AVAILABLE = True
 except ImportError:  # pragma: no cover - exercised only where numba cannot be installed
-    numba = None
+    numba = None  # type: ignore[assignment]
     AVAILABLE = False
 
 __all__ = ["AVAILABLE", "scaled_backward", "scaled_forward"]
@@ -115,5 +115,5 @@ if AVAILABLE:
     scaled_backward = numba.njit(cache=True, nogil=True)(_scaled_backward)
     scaled_forward = numba.njit(cache=True, nogil=True)(_scaled_forward)
 else:  # pragma: no cover
-    scaled_backward = None
-    scaled_forward = None
+    scaled_backward = None  # type: ignore[assignment]
+    scaled_forward = None  # type: ignore[assignment]

@@ -21,6 +21,7 @@ import os
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -93,14 +94,14 @@ def read_bvh(path: str | os.PathLike[str]) -> tuple[dict[str, np.ndarray], float
     if not frame_time > 0:
         raise SkeletonFormatError(p, None, f"'Frame Time' must be > 0 s, got {frame_time}")
     out: dict[str, np.ndarray] = {}
-    stack = [(bvh.Root, None, None)]
+    stack: list[tuple[Any, np.ndarray | None, np.ndarray | None]] = [(bvh.Root, None, None)]
     while stack:
         joint, p_par, r_par = stack.pop()
         keys = joint.Keyframes[:n_frames]
         t = np.array([tuple(k.Position) for k in keys], dtype=np.float64)  # (F, 3)
         q = np.array([(k.Rotation.w, k.Rotation.x, k.Rotation.y, k.Rotation.z) for k in keys])
         rot = _quat_matrix(q)  # (F, 3, 3)
-        if p_par is None:
+        if p_par is None or r_par is None:
             pos, glob = t, rot
         else:
             pos = p_par + np.einsum("fij,fj->fi", r_par, t)
@@ -210,7 +211,7 @@ def read_bvh_pair(
         good[: x.shape[0], b] = v
     xyz = to_camera_frame(xyz, units=units, up=up)
     xyz[~good] = np.nan
-    present = good.any(axis=2)
+    present = np.asarray(good.any(axis=2))  # (F, B)
     tracking = np.where(good, 2, 0).astype(np.int8)
     tracking[~present] = -1
     p = Path(path_a)

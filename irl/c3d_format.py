@@ -158,9 +158,9 @@ def read_c3d(path: str | os.PathLike[str], data: DataFormat | None = None) -> Re
         markers = found[subject]
         for joint, names in table.items():
             j = JOINT_NAMES.index(joint)
-            cols = [markers.get(n) for n in names]
-            if any(c is None for c in cols):
-                absent = [n for n, c in zip(names, cols, strict=True) if c is None]
+            idx = [markers.get(n) for n in names]
+            if any(c is None for c in idx):
+                absent = [n for n, c in zip(names, idx, strict=True) if c is None]
                 if joint in explicit or joint == "HandRight":
                     what = "end effector" if j == 11 else f"joint {joint}"
                     raise SkeletonFormatError(
@@ -171,12 +171,13 @@ def read_c3d(path: str | os.PathLike[str], data: DataFormat | None = None) -> Re
                     )
                 _log.debug("%s: subject %s lacks %s; %s left invalid", p, subject, absent, joint)
                 continue
+            cols = [int(c) for c in idx if c is not None]
             ok = marker_ok[:, cols].all(axis=1)
             out[:, b, j] = xyz_all[:, cols].mean(axis=1)
             good[:, b, j] = ok
     out = to_camera_frame(out, units=units, up=up)
     out[~good] = np.nan
-    present = good.any(axis=2)
+    present = np.asarray(good.any(axis=2))  # (F, B)
     tracking = np.where(good, 2, 0).astype(np.int8)
     tracking[~present] = -1
     return Recording(

@@ -203,7 +203,7 @@ def select_actors(recording: Recording) -> ActorSelection:
     """
     rec = recording
     valid = _valid_joints(rec)  # (F, B, 25)
-    valid_any = valid.any(axis=2)  # (F, B)
+    valid_any = np.asarray(valid.any(axis=2))  # (F, B)
     usable = [b for b in range(rec.n_bodies) if valid_any[:, b].sum() >= 2]
     if len(usable) < 2:
         raise DemonstrationError(

@@ -9,6 +9,7 @@ how to fix it.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 __all__ = [
@@ -47,7 +48,9 @@ class SkeletonFormatError(IrlError, ValueError):
         expected: What the parser expected to find there.
     """
 
-    def __init__(self, path: str | Path | None, line: int | None, expected: str) -> None:
+    def __init__(
+        self, path: str | os.PathLike[str] | None, line: int | None, expected: str
+    ) -> None:
         self.path = None if path is None else Path(path)
         self.line = line
         self.expected = expected

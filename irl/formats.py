@@ -360,11 +360,11 @@ def _partner(path: Path, data: DataFormat) -> Path:
             if Path(x).resolve() == path.resolve():
                 return Path(y)
     pairs, _ = pair_files(collect_files(path.parent, dataclasses.replace(data, format="bvh")), data)
-    for a, b in pairs:
-        if a.resolve() == path.resolve():
-            return b
-        if b.resolve() == path.resolve():
-            return a
+    for pa, pb in pairs:
+        if pa.resolve() == path.resolve():
+            return pb
+        if pb.resolve() == path.resolve():
+            return pa
     raise InvalidParameterError(
         f"{path}: no partner BVH file (the other person of the demonstration) under the rule "
         f"{data.pair_rule!r} in {path.parent}; name the pair per the rule or list it in pairs"

@@ -810,7 +810,7 @@ def _save_cached(file: Path, rec: Recording) -> None:
     }
     arrays.update({f"extra__{k}": v for k, v in rec.extra.items()})
     with atomic_path(file) as tmp:
-        np.savez(tmp, **arrays)
+        np.savez(tmp, **arrays)  # type: ignore[arg-type]  # the stubs read **arrays as allow_pickle
 
 
 def _load_cached(file: Path, path: Path) -> Recording | None:

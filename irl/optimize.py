@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import scipy.optimize
@@ -87,7 +88,7 @@ def minimize(
 
 def _lbfgs(fun_grad: FunGrad, x0: np.ndarray, max_iter: int, gtol: float, ftol: float):
     t0 = time.perf_counter()
-    last: dict[str, object] = {}
+    last: dict[str, Any] = {}  # the latest evaluation: x, f, g
 
     def wrapped(x: np.ndarray) -> tuple[float, np.ndarray]:
         f, g = fun_grad(x)

@@ -49,11 +49,11 @@ def plot_feature_map(
         grid.lower[0] - z0 / 2,
         grid.upper[0] + z0 / 2,
     )
-    kw = {}
+    kw: dict[str, float] = {}
     if symmetric:
         lim = np.nanmax(np.abs(V)) if np.any(np.isfinite(V)) else 1.0
-        kw = {"vmin": -lim, "vmax": lim}
-    im = ax.imshow(V, origin="lower", extent=extent, aspect="auto", cmap=cmap, **kw)
+        kw = {"vmin": float(-lim), "vmax": float(lim)}
+    im = ax.imshow(V, origin="lower", extent=extent, aspect="auto", cmap=cmap, **kw)  # type: ignore[arg-type]
     ax.figure.colorbar(im, ax=ax, label=label)
     if radius is not None:
         ax.axvline(radius, color="red", lw=1.5, ls="--", label=f"learned radius {radius:.2f} m")

@@ -257,7 +257,7 @@ class Recording:
         good = np.zeros((n_f, n_b, N_JOINTS), dtype=bool)
         good[:, :, cols] = ok
         out[~good] = np.nan
-        present = good.any(axis=2)
+        present = np.asarray(good.any(axis=2))  # (F, B)
         tracking = np.where(good, 2, 0).astype(np.int8)
         tracking[~present] = -1
         p = None if path is None else Path(path)

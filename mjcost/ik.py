@@ -130,7 +130,7 @@ class PositionIK:
         """
         p = np.asarray(target, dtype=np.float64)
         if p.shape != (3,) or not np.all(np.isfinite(p)):
-            raise InvalidParameterError(f"IK target must be 3 finite numbers [m], got {target}")
+            raise InvalidParameterError(f"IK target must be 3 finite numbers [m], got {target!r}")
         q = np.array(self.model.qpos0)
         q[self._qadr] = np.asarray(q0, dtype=np.float64)
         self._conf.update(q)

@@ -115,7 +115,7 @@ class JointLimits:
                     f"{name}_limit must be finite and > 0, got {a.tolist()}"
                 )
             kw[name] = a
-        return dataclasses.replace(self, **kw)
+        return dataclasses.replace(self, **kw)  # type: ignore[arg-type]  # mypy reads **kw as names=
 
     def summary(self) -> dict[str, object]:
         """JSON-ready fields (``None`` for unlimited)."""

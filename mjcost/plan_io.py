@@ -112,7 +112,7 @@ def write_plan_dir(out: str | Path, scenario: Scenario, outcome: PlanOutcome) ->
     out.mkdir(parents=True, exist_ok=True)
     scenario.save(files["scenario"])
     with atomic_path(files["trajectory"]) as tmp:
-        np.savez(tmp, **arrays)
+        np.savez(tmp, **arrays)  # type: ignore[arg-type]  # the stubs read **arrays as allow_pickle
     atomic_write_json(files["metrics"], metrics)
     return files
 

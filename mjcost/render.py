@@ -395,7 +395,7 @@ def contact_sheet(
         y = title_h + gap + r * (th + cap_h + gap)
         tile = Image.fromarray(np.ascontiguousarray(frame))
         if (tw, th) != (w, h):
-            tile = tile.resize((tw, th), Image.LANCZOS)
+            tile = tile.resize((tw, th), Image.Resampling.LANCZOS)
         sheet.paste(tile, (x, y))
         for j, (text, colour) in enumerate(caption):
             draw.text((x + 2, y + th + 4 + j * (font_px + 4)), text, fill=tuple(colour), font=font)

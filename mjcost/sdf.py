@@ -90,7 +90,7 @@ class GridSDF:
             lo = self.boxes[:, 0] - max_distance  # (k, 3)
             hi = self.boxes[:, 1] + max_distance
             inside = (p[:, None, :] >= lo) & (p[:, None, :] <= hi)  # (N, k, 3)
-            near = inside.all(axis=2).any(axis=1)
+            near = np.any(np.all(inside, axis=2), axis=1)  # (N,)
             d = np.full(len(p), float(max_distance))
             g = np.zeros((len(p), 3))
             if near.any():
@@ -231,7 +231,7 @@ def build_static_sdf(
     if len(geoms) == 0:
         raise InvalidParameterError("no static geoms given: nothing to build an SDF of")
     meshes = [geom_mesh(model, data, int(g)) for g in geoms]
-    mesh = trimesh.util.concatenate(meshes)
+    mesh: trimesh.Trimesh = trimesh.util.concatenate(meshes)  # type: ignore[assignment]  # concatenate of meshes is a mesh
     n = np.ceil((hi - lo) / spacing).astype(int) + 1
     key = hashlib.sha256()
     key.update(np.ascontiguousarray(mesh.vertices, dtype=np.float64).tobytes())

@@ -553,24 +553,24 @@ def _validate(task: Task, where: str) -> None:
             raise TaskFileError(f"{where}: run.dask: {exc}") from None
     if min(task.render.size) < 16:
         raise TaskFileError(f"{where}: render.size must be [width, height] >= 16 pixels")
-    r = task.robot
-    if r.model != "builtin":
-        if not task.path(r.model).is_file():
-            raise TaskFileError(f"{where}: robot.model {task.path(r.model)} does not exist")
-        if not r.joints:
-            raise TaskFileError(f"{where}: robot.joints must name the arm joints of {r.model}")
-    if isinstance(r.start, str) and r.start != "home":
+    robot = task.robot
+    if robot.model != "builtin":
+        if not task.path(robot.model).is_file():
+            raise TaskFileError(f"{where}: robot.model {task.path(robot.model)} does not exist")
+        if not robot.joints:
+            raise TaskFileError(f"{where}: robot.joints must name the arm joints of {robot.model}")
+    if isinstance(robot.start, str) and robot.start != "home":
         raise TaskFileError(f'{where}: robot.start must be "home" or a list of joint values [rad]')
-    if isinstance(r.goal, str):
-        if r.goal != "demonstrator":
+    if isinstance(robot.goal, str):
+        if robot.goal != "demonstrator":
             raise TaskFileError(
                 f'{where}: robot.goal must be "demonstrator", {{xyz = [x, y, z]}} or {{q = [...]}}'
             )
     else:
-        if set(r.goal) not in ({"xyz"}, {"q"}):
+        if set(robot.goal) not in ({"xyz"}, {"q"}):
             raise TaskFileError(
                 f"{where}: robot.goal must be a table with exactly one of xyz, q; got "
-                f"{sorted(r.goal)}"
+                f"{sorted(robot.goal)}"
             )
-        if "xyz" in r.goal and len(r.goal["xyz"]) != 3:
+        if "xyz" in robot.goal and len(robot.goal["xyz"]) != 3:
             raise TaskFileError(f"{where}: robot.goal.xyz must have 3 numbers [m]")

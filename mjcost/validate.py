@@ -502,7 +502,9 @@ def validation_report(
         }
     first = next(iter(results.values()))
     pooled = {k: np.concatenate([r.query_us[k] for r in results.values()]) for k in first.query_us}
-    cost = {k: {"mean": float(v.mean()), "median": float(np.median(v))} for k, v in pooled.items()}
+    cost: dict[str, Any] = {
+        k: {"mean": float(v.mean()), "median": float(np.median(v))} for k, v in pooled.items()
+    }
     cost["cylinder_over_sphere_points"] = (
         cost["cylinder_points"]["median"] / cost["sphere_points"]["median"]
     )
