@@ -31,9 +31,10 @@ import mujoco
 import numpy as np
 
 from irl.synth import reach_recording
+from mjcost.check_config import RenderConfig
 from mjcost.planner import PlanningProblem
 from mjcost.playback import frame_times, interpolate_joints
-from mjcost.render import RenderConfig, render_video
+from mjcost.render import render_video
 from mjcost.replay import HumanReplay, Placement
 from mjcost.scene import build_scene
 

@@ -27,8 +27,9 @@ import numpy as np
 
 from irl.io import atomic_path
 from irl.synth import reach_recording
+from mjcost.check_config import RenderConfig
 from mjcost.planner import PlanningProblem
-from mjcost.render import RenderConfig, render_video
+from mjcost.render import render_video
 from mjcost.replay import HumanReplay, Placement
 from mjcost.scene import build_scene
 from mjcost.validate import validate_trajectories, write_validation

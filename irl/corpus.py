@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from irl.actions import TWO_PERSON_ACTIONS, action_name, is_two_person
-from irl.demos import TwoPersonDemo, feature_trajectory, two_person_demo
+from irl.demos import DEFAULT_EE_JOINT, TwoPersonDemo, feature_trajectory, two_person_demo
 from irl.errors import InvalidParameterError, MjcostError
 from irl.executors import open_executor, task_seed
 from irl.formats import DataFormat, load_recordings
@@ -74,7 +74,7 @@ class LearnedCorpus:
 def demonstrations(
     recordings: Sequence[Recording],
     *,
-    ee_joint: str | int = "HandRight",
+    ee_joint: str | int = DEFAULT_EE_JOINT,
     strict: bool = False,
 ) -> tuple[list[TwoPersonDemo], list[SkippedFile]]:
     """Turn recordings into demonstrations, skipping (or raising on) unusable ones."""
@@ -96,7 +96,7 @@ def learn_corpus(
     actions: Iterable[int] | None = None,
     config: LearnConfig | None = None,
     rng: np.random.Generator,
-    ee_joint: str | int = "HandRight",
+    ee_joint: str | int = DEFAULT_EE_JOINT,
     jobs: int = 1,
     strict: bool = False,
     cache_dir: str | os.PathLike[str] | None | bool = None,

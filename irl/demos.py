@@ -49,6 +49,7 @@ from irl.recording import Recording, joint_index
 
 __all__ = [
     "COVERAGE_SHARE",
+    "DEFAULT_EE_JOINT",
     "MAX_BODY_SPEED",
     "MAX_FAST_SHARE",
     "PROXIMITY_TIE_M",
@@ -62,6 +63,9 @@ __all__ = [
     "select_actors",
     "two_person_demo",
 ]
+
+#: The end effector of both people: the right hand, as in the paper.
+DEFAULT_EE_JOINT = "HandRight"
 
 _log = logging.getLogger(__name__)
 
@@ -338,7 +342,7 @@ class TwoPersonDemo:
 def two_person_demo(
     recording: Recording,
     *,
-    ee_joint: str | int = "HandRight",
+    ee_joint: str | int = DEFAULT_EE_JOINT,
     robot: int | None = None,
     goal: npt.ArrayLike | None = None,
 ) -> TwoPersonDemo:

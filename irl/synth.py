@@ -43,6 +43,8 @@ __all__ = ["synth_recording", "synth_name", "write_synthetic_corpus", "ROLE_DEMO
 ROLE_DEMONSTRATOR, ROLE_PARTNER, ROLE_SPURIOUS = 1, 0, -1
 
 _UP = np.array([0.0, 1.0, 0.0])
+#: Body height [m] of the scripted people of :func:`reach_recording` and :func:`standing_pose`.
+BODY_HEIGHT = 1.75
 _HAND_R, _HAND_L = 11, 7
 # Leaf joints carry a zero orientation quaternion in real files (Head, feet, hand tips, thumbs).
 _LEAVES = (3, 15, 19, 21, 22, 23, 24)
@@ -252,7 +254,7 @@ def _shoulder_offset(axes, height, lean: float) -> np.ndarray:
     return sh @ axes
 
 
-def standing_pose(height: float = 1.75) -> np.ndarray:
+def standing_pose(height: float = BODY_HEIGHT) -> np.ndarray:
     """(25, 3) [m] a person standing with hanging arms, in the z-up body frame (forward, left, up).
 
     The floor point below the pelvis is the origin; scenes place it with ``pose + offset``.
@@ -272,7 +274,7 @@ def reach_recording(
     pair_yaw: float = 0.35,
     floor_y: float = -0.9,
     depth: float = 3.2,
-    height: float = 1.75,
+    height: float = BODY_HEIGHT,
     noise: float = 0.0,
     rng: np.random.Generator | None = None,
     dropouts: Sequence[tuple[int, int, int, int]] = (),

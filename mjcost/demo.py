@@ -53,9 +53,9 @@ class DemoConfig:
     """
 
     n_demos: int = 50
-    recordings: int = 2
+    recordings: int = PlannerSection.recordings  # type: ignore[assignment]  # an int default
     bootstrap: int = 20
-    size: tuple[int, int] = (640, 480)
+    size: tuple[int, int] = RenderSection.size
     render: bool = True
     gridworld: bool = True
     gridworld_demos: int = 3000

@@ -33,6 +33,7 @@ from mjcost.distance import ArmDistance, sphere_signed_distance, spheres_signed_
 from mjcost.errors import InvalidParameterError
 from mjcost.ik import PositionIK
 from mjcost.limits import JointLimits, arm_joint_limits
+from mjcost.plan_options import GOAL_POLICIES, INIT_METHODS
 from mjcost.replay import HumanReplay, HumanTrajectory
 from mjcost.scene import Scene
 from mjcost.sdf import GridSDF, build_static_sdf, static_geom_ids
@@ -41,18 +42,11 @@ from mjcost.verdict import DEFAULT_GOAL_TOLERANCE, PlanChecks, PlanStatus, Verdi
 
 __all__ = [
     "DEFAULT_RETIME_ROUNDS",
-    "GOAL_POLICIES",
-    "INITS",
     "GoalInfo",
     "PlanningProblem",
     "PlanOutcome",
     "trajectory_metrics",
 ]
-
-#: Values of ``goal_policy``.
-GOAL_POLICIES = ("project", "keep")
-#: Values of ``init``.
-INITS = ("retarget", "line")
 
 # Static obstacles are those within this distance [m] of the arm's reach when the SDF is built.
 _SDF_MARGIN = 0.15
@@ -378,7 +372,7 @@ class PlanningProblem:
         target: npt.ArrayLike,
         q_seed: npt.ArrayLike,
         *,
-        policy: str = "project",
+        policy: str = GOAL_POLICIES[0],
         margin: float = 0.02,
         max_tries: int = 12,
         extra_seeds: tuple[np.ndarray, ...] = (),
@@ -552,8 +546,8 @@ class PlanningProblem:
         q_start: npt.ArrayLike | None = None,
         goal_q: npt.ArrayLike | None = None,
         goal_xyz: npt.ArrayLike | None = None,
-        init: str = "retarget",
-        goal_policy: str = "project",
+        init: str = INIT_METHODS[0],
+        goal_policy: str = GOAL_POLICIES[0],
         config: ChompConfig | None = None,
         rng: np.random.Generator | None = None,
         n_restarts: int = 3,
@@ -590,8 +584,10 @@ class PlanningProblem:
         Returns:
             The outcome; ``outcome.verdict`` says whether it succeeded and why not.
         """
-        if init not in INITS:
-            raise InvalidParameterError(f"unknown init {init!r}; valid choices: {', '.join(INITS)}")
+        if init not in INIT_METHODS:
+            raise InvalidParameterError(
+                f"unknown init {init!r}; valid choices: {', '.join(INIT_METHODS)}"
+            )
         if goal_q is not None and goal_xyz is not None:
             raise InvalidParameterError("give goal_q or goal_xyz, not both")
         if not (np.isfinite(goal_tolerance) and goal_tolerance > 0):

@@ -16,13 +16,13 @@ import numpy as np
 import numpy.typing as npt
 import scipy.interpolate
 
+from mjcost.check_config import INTERPOLATIONS
 from mjcost.distance import cylinder_distance
 from mjcost.errors import InvalidParameterError
 from mjcost.planner import PlanningProblem, sphere_distance_only
 from mjcost.skeleton import SpineCylinder
 
 __all__ = [
-    "INTERPOLATIONS",
     "cylinder_clearance",
     "frame_times",
     "interpolate_joints",
@@ -31,7 +31,6 @@ __all__ = [
 ]
 
 #: Values of ``interpolation``.
-INTERPOLATIONS = ("cubic", "linear")
 
 
 def _check_grid(times: npt.ArrayLike) -> np.ndarray:

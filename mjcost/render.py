@@ -33,10 +33,11 @@ import numpy as np
 import numpy.typing as npt
 
 from irl.io import atomic_path
+from mjcost.check_config import RenderConfig
 from mjcost.errors import InvalidParameterError, NameNotFoundError, RenderBackendError
 from mjcost.glbackend import RENDER_BACKEND_FIX
 from mjcost.planner import PlanningProblem
-from mjcost.playback import INTERPOLATIONS, frame_times, interpolate_joints, sphere_clearance
+from mjcost.playback import frame_times, interpolate_joints, sphere_clearance
 from mjcost.scene import Scene
 
 __all__ = [
@@ -89,57 +90,6 @@ def make_renderer(model: mujoco.MjModel, width: int, height: int) -> mujoco.Rend
             f"cannot create an off-screen OpenGL context with MUJOCO_GL={backend!r} "
             f"({type(exc).__name__}: {exc}). {RENDER_BACKEND_FIX}"
         ) from exc
-
-
-@dataclasses.dataclass(frozen=True)
-class RenderConfig:
-    """What the video looks like.
-
-    Attributes:
-        camera: Scene camera (``front``, ``side`` or ``top``).
-        width: Width of one panel [px] (even: yuv420p).
-        height: Height [px] (even).
-        fps: Frames per second; the video has ``round(duration * fps)`` frames.
-        shadows: Render shadows (about 3.5x slower with Mesa).
-        interpolation: ``"cubic"`` or ``"linear"`` between waypoints.
-        labels: Draw each panel's name, time and clearance.
-        contact_sheet_frames: Frames in the contact sheet (0: no sheet).
-        quality: imageio-ffmpeg quality 1..10 (H.264 CRF = 51 (1 - quality / 10)).
-        preset: x264 speed preset (``veryfast`` keeps encoding well below rendering cost).
-    """
-
-    camera: str = "front"
-    width: int = 640
-    height: int = 480
-    fps: float = 30.0
-    shadows: bool = False
-    interpolation: str = "cubic"
-    labels: bool = True
-    contact_sheet_frames: int = 12
-    quality: float = 6.0
-    preset: str = "veryfast"
-
-    def __post_init__(self) -> None:
-        for name in ("width", "height"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, np.integer)) and v >= 16 and v % 2 == 0):
-                raise InvalidParameterError(
-                    f"RenderConfig.{name} must be an even integer >= 16 [px] (H.264 yuv420p "
-                    f"needs even sizes), got {v!r}"
-                )
-        if not (np.isfinite(self.fps) and 0 < self.fps <= 240):
-            raise InvalidParameterError(f"RenderConfig.fps must be in (0, 240], got {self.fps}")
-        if self.interpolation not in INTERPOLATIONS:
-            raise InvalidParameterError(
-                f"unknown interpolation {self.interpolation!r}; valid choices: "
-                + ", ".join(INTERPOLATIONS)
-            )
-        if self.contact_sheet_frames < 0:
-            raise InvalidParameterError("RenderConfig.contact_sheet_frames must be >= 0")
-        if not 1 <= self.quality <= 10:
-            raise InvalidParameterError(
-                f"RenderConfig.quality must be in 1..10, got {self.quality}"
-            )
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -203,10 +153,10 @@ class FrameRenderer:
         self,
         scene: Scene,
         *,
-        width: int = 640,
-        height: int = 480,
-        camera: str = "front",
-        shadows: bool = False,
+        width: int = RenderConfig.width,
+        height: int = RenderConfig.height,
+        camera: str = RenderConfig.camera,
+        shadows: bool = RenderConfig.shadows,
     ) -> None:
         if camera not in scene.cameras:
             raise NameNotFoundError("camera", camera, scene.cameras, where="the scene")

@@ -35,6 +35,8 @@ from mjcost.skeleton import JOINT_PARENTS, BonePoses, SpineCylinder, bone_poses,
 
 __all__ = [
     "CAMERA_TO_ZUP",
+    "FACING_HUMAN_XY",
+    "PEDESTAL_HEIGHT",
     "HumanReplay",
     "HumanTrajectory",
     "JointTrack",
@@ -46,6 +48,11 @@ __all__ = [
     "interpolate_valid",
     "levelled",
 ]
+
+#: Where h stands [m] when placed facing the arm (placement "facing"); cameras look there too.
+FACING_HUMAN_XY: tuple[float, float] = (1.2, 0.0)
+#: Height of the arm's pedestal [m] when nothing else sets it.
+PEDESTAL_HEIGHT = 0.8
 
 #: Rotation of Kinect camera coordinates (y up, z away) into a z-up frame: (x, y, z) -> (x, -z, y).
 CAMERA_TO_ZUP: np.ndarray = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
@@ -164,9 +171,9 @@ class Placement:
 
     yaw: float
     translation: tuple[float, float, float]
-    base_pos: tuple[float, float, float] = (0.0, 0.0, 0.8)
+    base_pos: tuple[float, float, float] = (0.0, 0.0, PEDESTAL_HEIGHT)
     base_yaw: float = 0.0
-    human_xy: tuple[float, float] = (1.2, 0.0)
+    human_xy: tuple[float, float] = FACING_HUMAN_XY
     level: tuple[float, ...] = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
 
     def __post_init__(self) -> None:
@@ -265,8 +272,8 @@ class Placement:
         recording: Recording,
         human_body: int,
         *,
-        human_xy: npt.ArrayLike = (1.2, 0.0),
-        base_pos: npt.ArrayLike = (0.0, 0.0, 0.8),
+        human_xy: npt.ArrayLike = FACING_HUMAN_XY,
+        base_pos: npt.ArrayLike = (0.0, 0.0, PEDESTAL_HEIGHT),
         base_yaw: float | None = None,
     ) -> Placement:
         """Put h at a chosen spot, facing the arm base.

@@ -411,7 +411,8 @@ def _stream(world: Any, problem: Any, outcome: Any, plan_dir: Path) -> dict[str,
 def _validate_and_render(
     task: Task, problem: Any, trajs: dict[str, np.ndarray], plan_dir: Path, do_render: bool
 ) -> tuple[dict[str, dict[str, Any]], dict[str, Path], Path | None, Path | None]:
-    from mjcost.render import RenderConfig, render_video
+    from mjcost.check_config import RenderConfig
+    from mjcost.render import render_video
     from mjcost.validate import validate_trajectories, write_validation
 
     results = validate_trajectories(problem, trajs)

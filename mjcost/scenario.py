@@ -12,14 +12,17 @@ import dataclasses
 import json
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from irl.demos import DEFAULT_EE_JOINT
 from irl.recording import Recording
 from mjcost.errors import InvalidParameterError
-from mjcost.replay import HumanReplay, Placement
-from mjcost.scene import ArmConfig, Scene, build_scene
+from mjcost.replay import FACING_HUMAN_XY, PEDESTAL_HEIGHT, HumanReplay, Placement
+
+if TYPE_CHECKING:  # the scene imports MuJoCo; the CLI and task files read Scenario's defaults
+    from mjcost.scene import ArmConfig, Scene
 
 __all__ = [
     "Scenario",
@@ -101,15 +104,15 @@ class Scenario:
     active: str | None = None
     robot_body: int | None = None
     human_body: int | None = None
-    ee_joint: str = "HandRight"
+    ee_joint: str = DEFAULT_EE_JOINT
     arm_path: str | None = None
     ee_site: str | None = None
     arm_joints: tuple[str, ...] | None = None
     n_waypoints: int = 64
     base_height_offset: float = DEFAULT_BASE_HEIGHT_OFFSET
-    placement: str = "demonstrator"
-    human_xy: tuple[float, float] = (1.2, 0.0)
-    base_height: float = 0.8
+    placement: str = PLACEMENTS[0]
+    human_xy: tuple[float, float] = FACING_HUMAN_XY
+    base_height: float = PEDESTAL_HEIGHT
     velocity_limit: tuple[float, ...] | None = None
     acceleration_limit: tuple[float, ...] | None = None
     jerk_limit: tuple[float, ...] | None = None
@@ -187,6 +190,8 @@ class Scenario:
         """The user arm, or None for the built-in one."""
         if self.arm_path is None:
             return None
+        from mjcost.scene import ArmConfig
+
         return ArmConfig(path=Path(self.arm_path), ee_site=self.ee_site, joints=self.arm_joints)
 
     def to_dict(self) -> dict[str, Any]:
@@ -261,6 +266,8 @@ class Scenario:
             placement = Placement.default(
                 rec, human, robot, base_height_offset=self.base_height_offset
             )
+        from mjcost.scene import build_scene
+
         replay = HumanReplay(rec, human, robot, placement, ee_joint=self.ee_joint)
         scene = build_scene(
             dict(self.radii),

@@ -35,7 +35,9 @@ import numpy as np
 import numpy.typing as npt
 
 from irl.recording import JOINT_NAMES, N_JOINTS, joint_index
+from mjcost.check_config import RenderConfig
 from mjcost.errors import InvalidParameterError, ModelError, NameNotFoundError
+from mjcost.replay import FACING_HUMAN_XY
 from mjcost.skeleton import (
     BONE_BODY_NAMES,
     JOINT_BODY_NAMES,
@@ -79,7 +81,7 @@ _ARM_OPTIONS = ("timestep", "integrator", "cone", "impratio", "solver", "iterati
 _ONE_DOF_JOINTS = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
 _PEDESTAL_RADIUS = 0.11  # [m]
 _TABLE_OFFSET = (0.35, 0.75)  # [m] table centre in the base frame (forward, left)
-_DEFAULT_HUMAN_DISTANCE = 1.2  # [m] where cameras look when no placement is given
+_DEFAULT_HUMAN_DISTANCE = FACING_HUMAN_XY[0]  # [m] where cameras look without a placement
 
 
 def model_path(name: str) -> Path:
@@ -598,8 +600,8 @@ class Scene:
         self,
         camera: str,
         *,
-        width: int = 640,
-        height: int = 480,
+        width: int = RenderConfig.width,
+        height: int = RenderConfig.height,
         scene_option: mujoco.MjvOption | None = None,
     ) -> np.ndarray:
         """Render :attr:`data` from a named camera (call :meth:`forward` first).

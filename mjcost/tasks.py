@@ -92,7 +92,11 @@ from irl.errors import MjcostError
 from irl.formats import FORMATS, DataFormat
 from irl.learn import LearnConfig
 from irl.radius import PSI_METHODS
+from mjcost.check_config import CAMERAS, RenderConfig
+from mjcost.chomp import ChompConfig
 from mjcost.errors import TaskFileError
+from mjcost.plan_options import GOAL_POLICIES, INIT_METHODS
+from mjcost.scenario import PLACEMENTS, Scenario
 from mjcost.verdict import DEFAULT_GOAL_TOLERANCE
 
 if sys.version_info >= (3, 11):
@@ -131,8 +135,8 @@ class TaskSection:
 class FeaturesSection:
     """``[features]``: the feature space of the IRL problem."""
 
-    z: float = 0.05
-    ee_joint: str = "HandRight"
+    z: float = LearnConfig.z
+    ee_joint: str = Scenario.ee_joint
 
 
 @dataclasses.dataclass(frozen=True)
@@ -176,25 +180,25 @@ class RobotSection:
 class HumanSection:
     """``[human]``: where the replayed person and the arm stand."""
 
-    placement: str = "demonstrator"
-    base_height_offset: float = -0.333
-    human_xy: tuple[float, float] = (1.2, 0.0)
-    base_height: float = 0.8
+    placement: str = Scenario.placement
+    base_height_offset: float = Scenario.base_height_offset
+    human_xy: tuple[float, float] = Scenario.human_xy
+    base_height: float = Scenario.base_height
 
 
 @dataclasses.dataclass(frozen=True)
 class PlannerSection:
     """``[planner]``: trajectory optimization."""
 
-    waypoints: int = 64
-    init: str = "retarget"
-    goal_policy: str = "project"
+    waypoints: int = Scenario.n_waypoints
+    init: str = INIT_METHODS[0]
+    goal_policy: str = GOAL_POLICIES[0]
     recordings: int | str = 2
-    smoothness_weight: float = 1.0
-    costmap_weight: float = 100.0
-    static_weight: float = 100.0
-    clearance: float = 0.03
-    max_iter: int = 200
+    smoothness_weight: float = ChompConfig.w_smooth
+    costmap_weight: float = ChompConfig.default_obstacle_weight
+    static_weight: float = ChompConfig.default_obstacle_weight
+    clearance: float = ChompConfig.epsilon
+    max_iter: int = ChompConfig.max_iter
     seed: int = 0
     goal_tolerance: float = DEFAULT_GOAL_TOLERANCE
     mode: str = "offline"
@@ -205,9 +209,9 @@ class RenderSection:
     """``[render]``: validation videos."""
 
     enabled: bool = True
-    camera: str = "front"
-    size: tuple[int, int] = (640, 480)
-    fps: int = 30
+    camera: str = RenderConfig.camera
+    size: tuple[int, int] = (RenderConfig.width, RenderConfig.height)
+    fps: float = RenderConfig.fps
     side_by_side: bool = True
 
 
@@ -233,11 +237,11 @@ _SECTIONS: dict[str, type] = {
 }
 
 _CHOICES: dict[tuple[str, str], tuple[str, ...]] = {
-    ("planner", "init"): ("retarget", "line"),
-    ("planner", "goal_policy"): ("project", "keep"),
+    ("planner", "init"): INIT_METHODS,
+    ("planner", "goal_policy"): GOAL_POLICIES,
     ("planner", "mode"): ("offline", "stream"),
-    ("render", "camera"): ("front", "side", "top"),
-    ("human", "placement"): ("demonstrator", "facing"),
+    ("render", "camera"): CAMERAS,
+    ("human", "placement"): PLACEMENTS,
     ("irl", "psi"): PSI_METHODS,
     ("costmap", "profile"): ("epsilon", "learned"),
 }

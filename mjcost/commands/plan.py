@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from mjcost.plan_options import GOAL_POLICIES, INIT_METHODS
+from mjcost.scenario import Scenario
 from mjcost.verdict import DEFAULT_GOAL_TOLERANCE
 
 __all__ = ["register", "run"]
@@ -41,8 +43,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     g.add_argument(
         "--goal-q", type=finite_float, nargs="+", metavar="Q", help="goal configuration [rad]"
     )
-    p.add_argument("--init", choices=("retarget", "line"), default="retarget")
-    p.add_argument("--goal-policy", choices=("project", "keep"), default="project")
+    p.add_argument("--init", choices=INIT_METHODS, default=INIT_METHODS[0])
+    p.add_argument("--goal-policy", choices=GOAL_POLICIES, default=GOAL_POLICIES[0])
     p.add_argument(
         "--placement",
         help="demonstrator: the arm stands where r stood (the default); facing: h stands in "
@@ -60,7 +62,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="penalty shape: epsilon (CHOMP's potential, the default) or learned (the radial "
         "profile stored in --radii by `mjcost learn`)",
     )
-    p.add_argument("--waypoints", type=int, default=64)
+    p.add_argument("--waypoints", type=int, default=Scenario.n_waypoints)
     p.add_argument(
         "--goal-tolerance",
         type=finite_float,

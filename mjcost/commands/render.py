@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from mjcost.check_config import CAMERAS, INTERPOLATIONS, RenderConfig
 from mjcost.commands._inputs import add_input_arguments
 
 __all__ = ["parse_size", "register", "run"]
@@ -46,15 +47,18 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     add_input_arguments(p)
     p.add_argument("--out", type=Path, default=Path("video.mp4"), help="video file (.mp4)")
-    p.add_argument("--camera", default="front", choices=("front", "side", "top"))
+    d = RenderConfig()
+    p.add_argument("--camera", default=d.camera, choices=CAMERAS)
     p.add_argument(
         "--size",
         type=parse_size,
-        default=(640, 480),
+        default=(d.width, d.height),
         metavar="WxH",
-        help="size of one view [px] (default 640x480)",
+        help=f"size of one view [px] (default {d.width}x{d.height})",
     )
-    p.add_argument("--fps", type=float, default=30.0, help="frames per second (default 30)")
+    p.add_argument(
+        "--fps", type=float, default=d.fps, help=f"frames per second (default {d.fps:g})"
+    )
     p.add_argument(
         "--side-by-side",
         action="store_true",
@@ -65,10 +69,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--sheet-frames",
         type=int,
-        default=12,
-        help="frames in the contact sheet (0: none; default 12)",
+        default=d.contact_sheet_frames,
+        help=f"frames in the contact sheet (0: none; default {d.contact_sheet_frames})",
     )
-    p.add_argument("--interpolation", choices=("cubic", "linear"), default="cubic")
+    p.add_argument("--interpolation", choices=INTERPOLATIONS, default=d.interpolation)
     p.set_defaults(run=run)
 
 
@@ -80,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
 
     from mjcost.commands._inputs import load_inputs
     from mjcost.errors import InvalidParameterError
-    from mjcost.render import RenderConfig, render_video
+    from mjcost.render import render_video
 
     config = RenderConfig(
         camera=args.camera,

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from mjcost.check_config import CAMERAS, RenderConfig
+
 __all__ = ["register", "run"]
 
 
@@ -37,7 +39,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--out", type=Path, default=Path("stream_out"), help="output directory")
     p.add_argument("--video", type=Path, help="also render a video (.mp4) to this file")
-    p.add_argument("--camera", choices=("front", "side", "top"), default="front")
+    p.add_argument("--camera", choices=CAMERAS, default=RenderConfig.camera)
     p.set_defaults(run=run)
 
 
@@ -63,7 +65,6 @@ def run(args: argparse.Namespace) -> int:
     oracle = oracle_comparison(problem, offline, result, config.goal_tolerance_m)
     files = write_stream_dir(args.out, result, oracle=oracle, scenario=scenario.to_dict())
     if args.video is not None:
-        from mjcost.render import RenderConfig
         from mjcost.stream_render import render_stream_video
 
         render_stream_video(

@@ -127,7 +127,7 @@ def toy_problem() -> PlanningProblem:
 def test_streamed_run_reaches_the_goal_within_the_limits_and_clear_of_the_true_sphere(
     toy_problem, tmp_path
 ) -> None:
-    from mjcost.render import RenderConfig
+    from mjcost.check_config import RenderConfig
     from mjcost.stream_render import render_stream_video
 
     p = toy_problem
