@@ -6,55 +6,29 @@ hands. With several parts, phi1 of part p is the distance from r's end effector 
 radius (:func:`learn_parts`). Parts are Kinect joints, named as in
 :data:`irl.recording.JOINT_NAMES` in any case or in snake case (``hand_right``, ``head``,
 ``spine_mid``).
-
-:func:`keep_away` is the synthetic demonstrator's rule for several parts (used by
-:func:`irl.synth.synth_recording` with ``keep_m``): its hand never comes closer to a kept part
-than that part's distance.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Sequence
 from concurrent.futures import Executor
 
 import numpy as np
 
 from irl.demos import TwoPersonDemo, feature_trajectory
-from irl.errors import DemonstrationError, InvalidParameterError, MjcostError
+from irl.errors import DemonstrationError, InvalidParameterError
 from irl.learn import LearnConfig, TaskRadius, learn_radius
 from irl.recording import JOINT_NAMES, joint_index
 
 __all__ = [
     "DEFAULT_PARTS",
-    "keep_away",
     "learn_parts",
     "parse_parts",
     "part_features",
-    "part_index",
 ]
 
 #: The paper's costmap: h's right hand only.
 DEFAULT_PARTS: tuple[str, ...] = ("HandRight",)
-
-_KEEP_ROUNDS = 20  # alternating projections out of the kept spheres
-
-
-def part_index(part: str | int) -> int:
-    """0-based Kinect joint index of a body part: ``"HandRight"``, ``"hand_right"``, ``11``.
-
-    Raises:
-        InvalidParameterError: Unknown part; the message lists the valid names.
-    """
-    if isinstance(part, str):
-        part = part.strip().replace("_", "").replace("-", "")
-    try:
-        return joint_index(part)
-    except MjcostError as exc:
-        snake = ", ".join(
-            "".join("_" + c.lower() if c.isupper() else c for c in n).lstrip("_")
-            for n in JOINT_NAMES
-        )
-        raise InvalidParameterError(f"unknown body part {part!r}; valid choices: {snake}") from exc
 
 
 def parse_parts(parts: str | Iterable[str | int]) -> tuple[str, ...]:
@@ -64,7 +38,7 @@ def parse_parts(parts: str | Iterable[str | int]) -> tuple[str, ...]:
         InvalidParameterError: Empty list, unknown or repeated part.
     """
     items = parts.split(",") if isinstance(parts, str) else list(parts)
-    names = [JOINT_NAMES[part_index(p)] for p in items if str(p).strip()]
+    names = [JOINT_NAMES[joint_index(p)] for p in items if str(p).strip()]
     if not names:
         raise InvalidParameterError("--parts needs at least one body part, e.g. hand_right,head")
     seen = set()
@@ -85,7 +59,7 @@ def part_features(demo: TwoPersonDemo, part: str | int) -> np.ndarray:
     Raises:
         DemonstrationError: Fewer than two frames with the joint tracked.
     """
-    j = part_index(part)
+    j = joint_index(part)
     rec = demo.recording
     ok = rec.valid_joint(j, min_tracking=1)[demo.frames, demo.human_body]  # (T,)
     if ok.sum() < 2:
@@ -134,45 +108,3 @@ def learn_parts(
                 skipped.append((str(d.recording.path or "<memory>"), f"part {part}: {exc}"))
         out[part] = learn_radius(feats, config, rng, jobs=jobs, executor=executor)
     return out, skipped
-
-
-def keep_away(
-    r_hand: np.ndarray,
-    h_hand: np.ndarray,
-    radius: float,
-    h_joints: np.ndarray,
-    keep_m: Mapping[str | int, float],
-) -> np.ndarray:
-    """r's hand path pushed radially out of every kept sphere of h (the hand's and the others').
-
-    Args:
-        r_hand: (T, 3) [m] r's hand path.
-        h_hand: (T, 3) [m] h's right hand.
-        radius: [m] kept distance from h's right hand.
-        h_joints: (T, 25, 3) [m] h's joints.
-        keep_m: Joint (name or index) -> kept distance [m], in (0, 1].
-
-    Returns:
-        (T, 3) [m] the path, outside every sphere (alternating radial projections).
-
-    Raises:
-        InvalidParameterError: Unknown joint or a distance outside (0, 1].
-    """
-    spheres = [(np.asarray(h_hand, dtype=float), float(radius))]
-    for part, r in keep_m.items():
-        if not 0.0 < float(r) <= 1.0:
-            raise InvalidParameterError(f"kept distance of {part!r} must be in (0, 1] m, got {r}")
-        spheres.append((np.asarray(h_joints[:, part_index(part)], dtype=float), float(r)))
-    x = np.array(r_hand, dtype=float)
-    for _ in range(_KEEP_ROUNDS):
-        moved = False
-        for c, r in spheres:
-            v = x - c  # (T, 3)
-            dist = np.linalg.norm(v, axis=1)
-            inside = dist < r - 1e-9
-            if inside.any():
-                x[inside] = c[inside] + r * v[inside] / np.maximum(dist[inside], 1e-12)[:, None]
-                moved = True
-        if not moved:
-            break
-    return x

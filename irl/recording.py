@@ -99,7 +99,10 @@ _NAME_RE = re.compile(r"S(\d{3})C(\d{3})P(\d{3})R(\d{3})A(\d{3})")
 
 
 def joint_index(name: str | int) -> int:
-    """Return the 0-based joint index for a Kinect joint name (case-insensitive) or index.
+    """Return the 0-based joint index for a Kinect joint name or index.
+
+    Names match in any case and in snake case (``"HandRight"``, ``"hand_right"``, ``"head"``): a
+    body part of h is one of these joints.
 
     Raises:
         InvalidParameterError: The name is unknown; the message lists the valid names.
@@ -109,10 +112,11 @@ def joint_index(name: str | int) -> int:
             return int(name)
         raise InvalidParameterError(f"joint index {name} is out of range 0..{N_JOINTS - 1}")
     lowered = {n.lower(): i for i, n in enumerate(JOINT_NAMES)}
-    key = str(name).replace("_", "").lower()
+    key = str(name).strip().replace("_", "").replace("-", "").lower()
     if key not in lowered:
         raise InvalidParameterError(
-            f"unknown joint {name!r}. Valid joint names: {', '.join(JOINT_NAMES)}"
+            f"unknown joint {name!r} (names match in any case or snake_case); valid choices: "
+            f"{', '.join(JOINT_NAMES)}"
         )
     return lowered[key]
 

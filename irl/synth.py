@@ -32,12 +32,12 @@ import numpy as np
 
 from irl.actions import TWO_PERSON_ACTIONS, action_name
 from irl.errors import InvalidParameterError
-from irl.recording import N_JOINTS, NtuName, Recording
+from irl.recording import N_JOINTS, NtuName, Recording, joint_index
 from irl.synth_formats import write_synthetic
 
 __all__ = ["synth_recording", "synth_name", "write_synthetic_corpus", "ROLE_DEMONSTRATOR",
            "ROLE_PARTNER", "ROLE_SPURIOUS", "SynthOptions", "tilt_rotation", "standing_pose",
-           "reach_recording"]  # fmt: skip
+           "reach_recording", "keep_away"]  # fmt: skip
 
 #: Values of ``extra["synth_role"]`` (B,): which body plays which part.
 ROLE_DEMONSTRATOR, ROLE_PARTNER, ROLE_SPURIOUS = 1, 0, -1
@@ -49,6 +49,7 @@ _HAND_R, _HAND_L = 11, 7
 # Leaf joints carry a zero orientation quaternion in real files (Head, feet, hand tips, thumbs).
 _LEAVES = (3, 15, 19, 21, 22, 23, 24)
 _HAND_JOINTS = (6, 7, 10, 11, 21, 22, 23, 24)
+_KEEP_ROUNDS = 20  # alternating projections out of the kept spheres (keep_away)
 _BASE_ID = 72057594037927936  # 2**56: Kinect bodyIDs in NTU files sit just above it
 
 
@@ -350,6 +351,48 @@ def reach_recording(
     )
 
 
+def keep_away(
+    r_hand: np.ndarray,
+    h_hand: np.ndarray,
+    radius: float,
+    h_joints: np.ndarray,
+    keep_m: Mapping[str | int, float],
+) -> np.ndarray:
+    """r's hand path pushed radially out of every kept sphere of h (the hand's and the others').
+
+    Args:
+        r_hand: (T, 3) [m] r's hand path.
+        h_hand: (T, 3) [m] h's right hand.
+        radius: [m] kept distance from h's right hand.
+        h_joints: (T, 25, 3) [m] h's joints.
+        keep_m: Joint (name or index) -> kept distance [m], in (0, 1].
+
+    Returns:
+        (T, 3) [m] the path, outside every sphere (alternating radial projections).
+
+    Raises:
+        InvalidParameterError: Unknown joint or a distance outside (0, 1].
+    """
+    spheres = [(np.asarray(h_hand, dtype=float), float(radius))]
+    for part, r in keep_m.items():
+        if not 0.0 < float(r) <= 1.0:
+            raise InvalidParameterError(f"kept distance of {part!r} must be in (0, 1] m, got {r}")
+        spheres.append((np.asarray(h_joints[:, joint_index(part)], dtype=float), float(r)))
+    x = np.array(r_hand, dtype=float)
+    for _ in range(_KEEP_ROUNDS):
+        moved = False
+        for c, r in spheres:
+            v = x - c  # (T, 3)
+            dist = np.linalg.norm(v, axis=1)
+            inside = dist < r - 1e-9
+            if inside.any():
+                x[inside] = c[inside] + r * v[inside] / np.maximum(dist[inside], 1e-12)[:, None]
+                moved = True
+        if not moved:
+            break
+    return x
+
+
 def _jitter(shape: tuple[int, ...], sigma: float, rng: np.random.Generator) -> np.ndarray:
     """Sensor jitter: AR(1) noise along time (the SDK smooths joints), stationary std sigma."""
     rho = 0.7
@@ -628,8 +671,6 @@ def _draw_layout(
     r_hand = np.where(dist < radius, h_hand + radius * d_vec / np.maximum(dist, 1e-12), r_hand)
     r_hand[t_arr] = h_hand[t_arr] + radius * u
     if keep_m:  # and never closer to h's other kept parts either
-        from irl.parts import keep_away
-
         r_hand = keep_away(r_hand, h_hand, radius, h_xyz, keep_m)
 
     # Both hands must stay within arm's reach of their shoulders (the body leads the hand).

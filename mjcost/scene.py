@@ -35,7 +35,6 @@ import numpy as np
 import numpy.typing as npt
 
 from irl.recording import JOINT_NAMES, N_JOINTS, joint_index
-from mjcost.check_config import RenderConfig
 from mjcost.errors import InvalidParameterError, ModelError, NameNotFoundError
 from mjcost.replay import FACING_HUMAN_XY
 from mjcost.skeleton import (
@@ -600,8 +599,8 @@ class Scene:
         self,
         camera: str,
         *,
-        width: int = RenderConfig.width,
-        height: int = RenderConfig.height,
+        width: int,
+        height: int,
         scene_option: mujoco.MjvOption | None = None,
     ) -> np.ndarray:
         """Render :attr:`data` from a named camera (call :meth:`forward` first).
@@ -827,7 +826,7 @@ def _task_spheres(
             continue
         named: dict[str, float] = {}
         for part, pr in given.items():
-            name = JOINT_NAMES[_part_index(part)]
+            name = JOINT_NAMES[joint_index(part)]
             if name in named:
                 raise InvalidParameterError(f"task {task!r} lists part {name} twice")
             if not (np.isfinite(pr) and pr > 0):
@@ -839,15 +838,6 @@ def _task_spheres(
     return out
 
 
-def _part_index(part: str) -> int:
-    try:
-        return joint_index(part)
-    except Exception as exc:
-        raise InvalidParameterError(
-            f"unknown body part {part!r}; valid choices: {', '.join(JOINT_NAMES)}"
-        ) from exc
-
-
 def _add_sphere(
     spec: mujoco.MjSpec,
     name: str,
@@ -857,7 +847,7 @@ def _add_sphere(
     solimp: Sequence[float],
 ) -> None:
     """A costmap sphere (soft-contact geom + drawn site) on the human joint ``part``."""
-    body = spec.body(JOINT_BODY_NAMES[_part_index(part)])
+    body = spec.body(JOINT_BODY_NAMES[joint_index(part)])
     shape = {
         "name": name,
         "type": mujoco.mjtGeom.mjGEOM_SPHERE,

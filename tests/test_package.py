@@ -15,10 +15,11 @@ import mjcost
 
 
 def _modules(pkg) -> list[str]:
+    """The package and every module below it, sub-packages included."""
     return [pkg.__name__] + [
-        f"{pkg.__name__}.{m.name}"
-        for m in pkgutil.iter_modules(pkg.__path__)
-        if m.name != "__main__"
+        m.name
+        for m in pkgutil.walk_packages(pkg.__path__, prefix=pkg.__name__ + ".")
+        if not m.name.endswith("__main__")
     ]
 
 
@@ -34,7 +35,7 @@ def test_irl_never_imports_mujoco() -> None:
     """irl is the pure numpy/scipy layer: importing all of it must not pull in mujoco."""
     code = (
         "import sys, pkgutil, importlib, irl\n"
-        "for m in pkgutil.iter_modules(irl.__path__): importlib.import_module('irl.' + m.name)\n"
+        "for m in pkgutil.walk_packages(irl.__path__, 'irl.'): importlib.import_module(m.name)\n"
         "print('mujoco' in sys.modules)\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
@@ -49,22 +50,12 @@ def test_models_found_as_package_resources() -> None:
     assert any(n.endswith(".xml") for n in names), names
 
 
-def _all_modules() -> list[str]:
-    names = []
-    for pkg in (irl, mjcost):
-        names.append(pkg.__name__)
-        for m in pkgutil.walk_packages(pkg.__path__, prefix=pkg.__name__ + "."):
-            if not m.name.endswith("__main__"):
-                names.append(m.name)
-    return names
-
-
 def test_one_error_hierarchy() -> None:
     """Every exception class either package defines derives from the one root, MjcostError."""
     from irl.errors import MjcostError
 
     found = []
-    for name in _all_modules():
+    for name in _modules(irl) + _modules(mjcost):
         module = importlib.import_module(name)
         for obj in vars(module).values():
             if (
@@ -76,22 +67,21 @@ def test_one_error_hierarchy() -> None:
                 found.append(obj)
                 assert issubclass(obj, MjcostError), f"{name}.{obj.__name__} is not a MjcostError"
     assert len(found) >= 10, found  # the walk really saw both packages' errors
-    import mjcost.errors
+    from mjcost import errors
 
-    assert mjcost.errors.MjcostError is MjcostError
-    assert mjcost.errors.InvalidParameterError is irl.errors.InvalidParameterError
+    assert errors.MjcostError is MjcostError
+    assert errors.InvalidParameterError is irl.errors.InvalidParameterError
 
 
 def test_one_status_vocabulary() -> None:
     """ME-IRL and CHOMP share one Status enum and one iteration-log base."""
-    import irl.optimize
-    import irl.status
-    import mjcost.chomp
+    from irl import optimize, status
+    from mjcost import chomp
 
     assert not any(
         isinstance(v, type) and issubclass(v, __import__("enum").Enum) and v.__name__ == "Status"
-        for m in (irl.optimize, mjcost.chomp)
+        for m in (optimize, chomp)
         for v in vars(m).values()
         if getattr(v, "__module__", "") == m.__name__
     )
-    assert issubclass(mjcost.chomp.ChompIterLog, irl.status.IterLog)
+    assert issubclass(chomp.ChompIterLog, status.IterLog)

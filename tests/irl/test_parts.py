@@ -11,21 +11,24 @@ from irl.corpus import learn_corpus, radii_document
 from irl.demos import two_person_demo
 from irl.errors import InvalidParameterError
 from irl.learn import LearnConfig
-from irl.parts import keep_away, parse_parts, part_features, part_index
-from irl.synth import synth_recording, write_synthetic_corpus
+from irl.parts import parse_parts, part_features
+from irl.recording import joint_index
+from irl.synth import keep_away, synth_recording, write_synthetic_corpus
 
 HAND, HEAD, Z = 0.2, 0.5, 0.05
 
 
 def test_part_names_accept_kinect_and_snake_case() -> None:
-    assert part_index("hand_right") == part_index("HandRight") == 11
+    assert joint_index("hand_right") == joint_index("HandRight") == joint_index(" head") + 8 == 11
     assert parse_parts("hand_right,hand_left,head,spine_mid") == (
         "HandRight",
         "HandLeft",
         "Head",
         "SpineMid",
     )
-    with pytest.raises(InvalidParameterError, match="valid choices: spine_base, spine_mid"):
+    with pytest.raises(
+        InvalidParameterError, match="unknown joint .nose.*valid choices: SpineBase"
+    ):
         parse_parts("hand_right,nose")
     with pytest.raises(InvalidParameterError, match="listed twice"):
         parse_parts("head,Head")
