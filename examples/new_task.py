@@ -1,7 +1,8 @@
 """Script a new task in Python: "hand over scissors", learned from demonstrations of NTU A056.
 
 The same thing as a task file, built with the Python API: generate (or point at) recordings,
-describe the task with :class:`mjcost.tasks.Task`, and run it with :func:`mjcost.runner.run_task`.
+describe the task with :class:`mjcost.Task`, and run it with :func:`mjcost.run_task` (only
+the public API of ``irl`` and ``mjcost``).
 
     python examples/new_task.py --out runs/scissors [--data DIR] [--quick]
 
@@ -16,9 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from irl.synth import write_synthetic_corpus
-from mjcost.runner import run_task
-from mjcost.tasks import IrlSection, PlannerSection, RenderSection, Task, TaskSection
+from irl import write_synthetic_corpus
+from mjcost import IrlSection, PlannerSection, RenderSection, Task, TaskSection, run_task
 
 _HERE = Path(__file__).resolve().parent
 _TRUTH = 0.3  # [m] distance the synthetic demonstrators keep

@@ -1,6 +1,48 @@
 """irl: motion-capture ingestion, feature-space MDPs, maximum-entropy IRL and radius extraction.
 
-This package is pure NumPy/SciPy and never imports MuJoCo.
+This package is pure NumPy/SciPy and never imports MuJoCo. The names below are its public API
+(stable; see the README); everything else may change between releases. They load on first use,
+so ``import irl`` stays cheap.
 """
 
-__all__: list[str] = []
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+#: Public name -> the module that defines it.
+_PUBLIC = {
+    # errors and the optimizers' vocabulary
+    "MjcostError": "irl.errors",
+    "InvalidParameterError": "irl.errors",
+    "Status": "irl.status",
+    # recordings in, demonstrations out
+    "Recording": "irl.recording",
+    "DataFormat": "irl.formats",
+    "load_recordings": "irl.formats",
+    "read_skeleton": "irl.ntu",
+    "write_skeleton": "irl.ntu",
+    "two_person_demo": "irl.demos",
+    "SynthOptions": "irl.synth",
+    "synth_recording": "irl.synth",
+    "write_synthetic_corpus": "irl.synth",
+    # learning a costmap
+    "LearnConfig": "irl.learn",
+    "TaskRadius": "irl.learn",
+    "learn_radius": "irl.learn",
+    "learn_corpus": "irl.corpus",
+    "write_radii": "irl.corpus",
+    "open_executor": "irl.executors",
+}
+
+__all__ = sorted(_PUBLIC)
+
+
+def __getattr__(name: str) -> Any:
+    if name in _PUBLIC:
+        return getattr(importlib.import_module(_PUBLIC[name]), name)
+    raise AttributeError(f"module 'irl' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_PUBLIC))

@@ -1,4 +1,13 @@
-"""mjcost: MuJoCo scenes, costmaps, CHOMP planning, validation and rendering around learned radii."""
+"""mjcost: MuJoCo scenes, costmaps, CHOMP planning, validation and rendering around learned radii.
+
+The names below are the public API (stable; see the README); everything else may change between
+releases. They load on first use, so ``import mjcost`` does not import MuJoCo.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
 
 from mjcost.glbackend import configure_gl_backend as _configure_gl_backend
 
@@ -6,4 +15,46 @@ from mjcost.glbackend import configure_gl_backend as _configure_gl_backend
 # before any mjcost module imports mujoco, unless the user set MUJOCO_GL.
 _configure_gl_backend()
 
-__all__: list[str] = []
+#: Public name -> the module that defines it.
+_PUBLIC = {
+    "MjcostError": "mjcost.errors",
+    # a task, end to end
+    "Task": "mjcost.tasks",
+    "TaskSection": "mjcost.tasks",
+    "IrlSection": "mjcost.tasks",
+    "CostmapSection": "mjcost.tasks",
+    "RobotSection": "mjcost.tasks",
+    "HumanSection": "mjcost.tasks",
+    "PlannerSection": "mjcost.tasks",
+    "RenderSection": "mjcost.tasks",
+    "RunSection": "mjcost.tasks",
+    "load_task": "mjcost.tasks",
+    "run_task": "mjcost.runner",
+    "TaskReport": "mjcost.runner",
+    # the world and a plan
+    "Scenario": "mjcost.scenario",
+    "build_scene": "mjcost.scene",
+    "PlanningProblem": "mjcost.planner",
+    "ChompConfig": "mjcost.chomp",
+    "PlanStatus": "mjcost.verdict",
+    "JointLimits": "mjcost.limits",
+    # checking and showing it
+    "ValidationConfig": "mjcost.validate",
+    "validate_trajectory": "mjcost.validate",
+    "validate_trajectories": "mjcost.validate",
+    "RenderConfig": "mjcost.check_config",
+    "render_video": "mjcost.render",
+    "run_stream": "mjcost.streaming",
+}
+
+__all__ = sorted(_PUBLIC)
+
+
+def __getattr__(name: str) -> Any:
+    if name in _PUBLIC:
+        return getattr(importlib.import_module(_PUBLIC[name]), name)
+    raise AttributeError(f"module 'mjcost' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_PUBLIC))

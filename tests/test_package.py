@@ -85,3 +85,33 @@ def test_one_status_vocabulary() -> None:
         if getattr(v, "__module__", "") == m.__name__
     )
     assert issubclass(chomp.ChompIterLog, status.IterLog)
+
+
+def test_public_api_loads_lazily_and_new_task_uses_only_it() -> None:
+    """``irl`` and ``mjcost`` export what a user scripts with, without importing MuJoCo, and
+    examples/new_task.py needs nothing else."""
+    import ast
+    from pathlib import Path
+
+    code = (
+        "import sys, irl, mjcost\n"
+        "print('mujoco' in sys.modules, len(irl.__all__), len(mjcost.__all__))\n"
+        "for p in (irl, mjcost):\n"
+        "    [getattr(p, n) for n in p.__all__]\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    lazy, n_irl, n_mjcost = out.stdout.split()
+    assert lazy == "False" and int(n_irl) >= 10 and int(n_mjcost) >= 10
+    example = Path(__file__).resolve().parents[1] / "examples" / "new_task.py"
+    modules = {
+        node.module
+        for node in ast.walk(ast.parse(example.read_text(encoding="utf-8")))
+        if isinstance(node, ast.ImportFrom) and node.module
+    } | {
+        a.name
+        for node in ast.walk(ast.parse(example.read_text(encoding="utf-8")))
+        if isinstance(node, ast.Import)
+        for a in node.names
+    }
+    ours = {m for m in modules if m.split(".")[0] in ("irl", "mjcost")}
+    assert ours == {"irl", "mjcost"}, ours
