@@ -35,7 +35,7 @@ _PUBLIC = {
     "open_executor": "irl.executors",
 }
 
-__all__ = sorted(_PUBLIC)
+__all__ = list(_PUBLIC)
 
 
 def __getattr__(name: str) -> Any:

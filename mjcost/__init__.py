@@ -47,7 +47,7 @@ _PUBLIC = {
     "run_stream": "mjcost.streaming",
 }
 
-__all__ = sorted(_PUBLIC)
+__all__ = list(_PUBLIC)
 
 
 def __getattr__(name: str) -> Any:
