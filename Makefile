@@ -1,6 +1,7 @@
 # mjcost — the two commands of the README are the contract:
 #   make demo   runs the whole method on generated data and writes its report, videos and plots
 #   make test   installs the project with its test extras and runs the test suite
+#   make lint   ruff (lint and format) and mypy (--check-untyped-defs, see pyproject.toml)
 # Both create .venv when it is missing and install what they need (system GL libraries too).
 
 PYTHON ?= python3
@@ -21,6 +22,7 @@ test: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
+	$(BIN)/mypy irl mjcost
 
 format: $(STAMP)
 	$(BIN)/ruff format .
