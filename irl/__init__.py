@@ -7,8 +7,7 @@ so ``import irl`` stays cheap.
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from irl._exports import lazy_exports
 
 #: Public name -> the module that defines it.
 _PUBLIC = {
@@ -37,12 +36,4 @@ _PUBLIC = {
 
 __all__ = list(_PUBLIC)
 
-
-def __getattr__(name: str) -> Any:
-    if name in _PUBLIC:
-        return getattr(importlib.import_module(_PUBLIC[name]), name)
-    raise AttributeError(f"module 'irl' has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_PUBLIC))
+__getattr__, __dir__ = lazy_exports(__name__, _PUBLIC, globals())

@@ -6,9 +6,7 @@ releases. They load on first use, so ``import mjcost`` does not import MuJoCo.
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
-
+from irl._exports import lazy_exports
 from mjcost.glbackend import configure_gl_backend as _configure_gl_backend
 
 # MuJoCo picks its OpenGL backend when first imported: default to headless EGL (or OSMesa)
@@ -49,12 +47,4 @@ _PUBLIC = {
 
 __all__ = list(_PUBLIC)
 
-
-def __getattr__(name: str) -> Any:
-    if name in _PUBLIC:
-        return getattr(importlib.import_module(_PUBLIC[name]), name)
-    raise AttributeError(f"module 'mjcost' has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_PUBLIC))
+__getattr__, __dir__ = lazy_exports(__name__, _PUBLIC, globals())
