@@ -310,7 +310,7 @@ def test_render_draws_the_scene_from_named_cameras(fresh_scene: Scene) -> None:
         green = (rgb[..., 1] > rgb[..., 0] + 30) & (rgb[..., 1] > rgb[..., 2] + 30)
         assert green.mean() > 0.01  # the translucent sphere shows
         with pytest.raises(NameNotFoundError, match="front, side, top"):
-            s.render("overhead")
+            s.render("overhead", width=160, height=120)
     finally:
         s.close()
 
