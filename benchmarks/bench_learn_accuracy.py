@@ -8,7 +8,9 @@ a demonstration (``irl.demos``: actor selection, roles) and the radius is learne
 default configuration (robust psi, bootstrap interval over ``--boot`` resamples on ``--jobs``
 processes). Contenders on the same demonstrations:
 
-* ``me-irl``: ``irl.learn.learn_radius`` (the reported radius, cell centre);
+* ``me-irl``: ``irl.learn.learn_radius`` (the reported radius: boundary cell from the reward,
+  placed inside it by the inliers' closest approaches, see ``irl.radius``);
+* ``me-irl centre``: the same fit's boundary cell centre (the answer before issue 10's fix);
 * ``me-irl edge``: the same fit's boundary between the cells (lower edge of the first high cell);
 * ``naive min``: the smallest per-demonstration closest approach, rounded to the grid;
 * ``naive p10``: the 10th percentile of the per-demonstration closest approaches.
@@ -69,7 +71,7 @@ def run(args: argparse.Namespace) -> None:
     names = list(VARIANTS) if not args.variants else args.variants
     pool = ProcessPoolExecutor(max_workers=args.jobs) if args.jobs > 1 else None
     header = (
-        f"{'variant':18s} {'estimator':12s} {'bias':>8s} {'RMSE':>7s} {'worst':>7s} "
+        f"{'variant':18s} {'estimator':13s} {'bias':>8s} {'RMSE':>7s} {'worst':>7s} "
         f"{'cover':>6s} {'s/task':>7s} {'s/point':>7s}"
     )
     print(
@@ -81,8 +83,8 @@ def run(args: argparse.Namespace) -> None:
     try:
         for name in names:
             opts = VARIANTS[name]
-            err: dict[str, list[float]] = {"me-irl": [], "me-irl edge": [], "naive min": [],
-                                           "naive p10": []}  # fmt: skip
+            err: dict[str, list[float]] = {"me-irl": [], "me-irl centre": [], "me-irl edge": [],
+                                           "naive min": [], "naive p10": []}  # fmt: skip
             covered, secs, point, failed, rejected = [], [], [], 0, 0
             for seed in range(args.seeds):
                 rng = np.random.default_rng([seed, 10])
@@ -104,6 +106,7 @@ def run(args: argparse.Namespace) -> None:
                 secs.append(time.perf_counter() - t0)
                 point.append(res.fit.seconds)
                 err["me-irl"].append(res.radius_m - radius)
+                err["me-irl centre"].append(res.estimate.centre_m - radius)
                 err["me-irl edge"].append(res.estimate.boundary_m - radius)
                 lo, hi = res.ci_m
                 covered.append(bool(lo - z / 2 <= radius <= hi + z / 2))
@@ -116,7 +119,7 @@ def run(args: argparse.Namespace) -> None:
                     else ""
                 )
                 print(
-                    f"{name:18s} {est:12s} {a.mean():+8.4f} {np.sqrt(np.mean(a**2)):7.4f} "
+                    f"{name:18s} {est:13s} {a.mean():+8.4f} {np.sqrt(np.mean(a**2)):7.4f} "
                     f"{np.abs(a).max():7.4f} {cover:>6s} {timing}"
                 )
             if failed or rejected:

@@ -43,10 +43,15 @@ class StateActionSequence:
     Attributes:
         states: (T,) int flat state indices.
         actions: (T - 1,) int indices into :func:`neighbour_offsets`.
+        feature_min: (k,) [m] smallest value of each feature over all continuous frames the
+            sequence was made from (:meth:`FeatureGrid.sequence`, :meth:`FeatureGrid.episode`);
+            None when it was not made from continuous features. The grid rounds it to a cell;
+            :mod:`irl.radius` uses it to place the boundary inside its cell.
     """
 
     states: np.ndarray
     actions: np.ndarray
+    feature_min: np.ndarray | None = dataclasses.field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         if self.states.ndim != 1 or len(self.states) == 0:
@@ -265,14 +270,21 @@ class FeatureGrid:
             features: (T, k) [m] feature trajectory.
         """
         phi = _as_feature_array(features, None)
-        return self.path(self.to_bins(phi))
+        return self.path(self.to_bins(phi), feature_min=phi.min(axis=0))
 
-    def path(self, bins: npt.ArrayLike) -> StateActionSequence:
-        """(T, k) int bins -> a legal state/action sequence (rasterized, see :func:`rasterize`)."""
+    def path(
+        self, bins: npt.ArrayLike, *, feature_min: np.ndarray | None = None
+    ) -> StateActionSequence:
+        """(T, k) int bins -> a legal state/action sequence (rasterized, see :func:`rasterize`).
+
+        Args:
+            bins: (T, k) int bins.
+            feature_min: (k,) [m] smallest continuous feature values, kept on the result.
+        """
         b = rasterize(bins)
         states = self.ravel(b)
         actions = self.action_index(np.diff(b, axis=0))
-        return StateActionSequence(states=states, actions=actions)
+        return StateActionSequence(states=states, actions=actions, feature_min=feature_min)
 
     def episode(self, features: npt.ArrayLike, *, clip: bool = False) -> StateActionSequence:
         """The episode of a feature trajectory that ends in the goal row (see :func:`episode_bins`).
@@ -282,7 +294,9 @@ class FeatureGrid:
             clip: Clip values beyond the grid's far end to its last cell.
         """
         phi = _as_feature_array(features, None)
-        return self.path(episode_bins(self.to_bins(phi, clip=clip)))
+        # feature_min over all frames: those after the episode's end are at the goal (the
+        # demonstrator's hand still comes closer there), so they still count.
+        return self.path(episode_bins(self.to_bins(phi, clip=clip)), feature_min=phi.min(axis=0))
 
 
 def episode_bins(bins: npt.ArrayLike) -> np.ndarray:

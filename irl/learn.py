@@ -29,6 +29,7 @@ from irl.maxent import IrlResult, MaxEntIRL
 from irl.mdp import DeterministicMDP, goal_row_terminals, grid_mdp
 from irl.optimize import OPTIMIZERS, Status
 from irl.radius import (
+    INLIER_QUANTILE,
     MIN_SUPPORT,
     PSI_METHODS,
     RELATIVE_STEP,
@@ -40,7 +41,7 @@ from irl.radius import (
     visited_rows,
 )
 
-__all__ = ["LearnConfig", "TaskRadius", "closest_bins", "learn_radius"]
+__all__ = ["LearnConfig", "TaskRadius", "closest_bins", "closest_distances", "learn_radius"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -63,6 +64,8 @@ class LearnConfig:
             :mod:`irl.radius`.
         relative_step: Robust psi: a step is at least this share of the largest one.
         min_support: Robust psi: share of demonstrations that must reach the boundary cell.
+        inlier_quantile: Robust psi: the radius is this quantile of the inliers' closest
+            approaches, inside the boundary cell (:mod:`irl.radius`).
         grid_quantile: The grid covers this quantile of all frames' features (plus the margin);
             1.0 for the largest value.
         ftol: Relative NLL change at which a fit has converged.
@@ -81,6 +84,7 @@ class LearnConfig:
     psi: str = "robust"
     relative_step: float = RELATIVE_STEP
     min_support: float = MIN_SUPPORT
+    inlier_quantile: float = INLIER_QUANTILE
     grid_quantile: float = 0.99
     ftol: float = 1e-6
 
@@ -115,6 +119,10 @@ class LearnConfig:
             )
         if not 0.0 <= self.min_support <= 1.0:
             raise InvalidParameterError(f"min_support must be in [0, 1], got {self.min_support!r}")
+        if not 0.0 <= self.inlier_quantile <= 1.0:
+            raise InvalidParameterError(
+                f"inlier_quantile must be in [0, 1], got {self.inlier_quantile!r}"
+            )
         if not 0.0 < self.grid_quantile <= 1.0:
             raise InvalidParameterError(
                 f"grid_quantile must be in (0, 1], got {self.grid_quantile!r}"
@@ -171,6 +179,7 @@ class TaskRadius:
             "z_m": self.config.z,
             "cell_m": self.config.z,
             "boundary_m": r(self.estimate.boundary_m),
+            "cell_centre_m": r(self.estimate.centre_m),
             "psi": self.estimate.method,
             "threshold": self.estimate.threshold,
             "support": r(self.estimate.support),
@@ -308,6 +317,13 @@ def closest_bins(grid: FeatureGrid, sequences: Sequence[StateActionSequence]) ->
     return np.array([int(grid.unravel(s.states)[:, 1].min()) for s in sequences])
 
 
+def closest_distances(sequences: Sequence[StateActionSequence]) -> np.ndarray | None:
+    """(N,) [m] each episode's smallest continuous phi1, or None if a sequence lacks it."""
+    if any(s.feature_min is None for s in sequences):
+        return None
+    return np.array([float(s.feature_min[1]) for s in sequences])  # type: ignore[index]
+
+
 def _extract(
     fit: IrlResult, grid: FeatureGrid, config: LearnConfig, sequences: Sequence[StateActionSequence]
 ) -> RadiusEstimate:
@@ -318,7 +334,9 @@ def _extract(
         fit.reward,
         grid,
         closest_bins=closest_bins(grid, sequences),
+        closest_m=closest_distances(sequences),
         rows=rows,
         relative_step=config.relative_step,
         min_support=config.min_support,
+        quantile=config.inlier_quantile,
     )

@@ -23,11 +23,20 @@ supported candidate. The outlier rule, stated: demonstrations whose closest appr
 below the chosen boundary are outliers (counted in ``n_below``); a boundary that fewer than
 :data:`MIN_SUPPORT` of the demonstrations reach is theirs, not the task's.
 
-Both report the **centre** of cell ``j`` as ``radius_m`` and its lower edge (the boundary
-between cells ``j - 1`` and ``j``) as ``boundary_m``. A demonstrator keeping ``d`` lands in
-cell ``round(d / z)``, so the centre is off by at most z/2 with no bias over off-grid radii,
-while the edge lies in ``(d - z, d]``, biased by -z/2 on average; ``benchmarks/
-bench_learn_accuracy.py`` measures both.
+The paper's psi reports the **centre** of cell ``j`` as ``radius_m``. The one-hot reward
+cannot place a boundary inside a cell: rasterising the demonstrations keeps only which cell
+each frame fell in. The robust psi therefore lets the reward decide *which* cell holds the
+boundary (and which demonstrations are outliers), and the demonstrations' own continuous
+closest approaches place it *inside* that cell: ``radius_m`` is the :data:`INLIER_QUANTILE`
+quantile of the closest approaches of the inliers (closest approach in cell ``j`` or above),
+clamped to cell ``j``. Why: the radius is the distance the demonstrators do not go below, so
+its estimate is a low quantile of what they kept; the minimum would follow the sensor noise of
+the single closest demonstration (about 1.5 cm low on 40 clean ones), the 10th percentile of
+the inliers is what nine in ten of them respect. The clamp keeps the reward's decision: the
+answer never leaves the boundary cell. Without continuous closest approaches (sequences not
+made from features) it falls back to the cell centre. Both estimates also report the cell's
+lower edge (the boundary between cells ``j - 1`` and ``j``) as ``boundary_m`` and the centre
+as ``centre_m``; ``benchmarks/bench_learn_accuracy.py`` measures the bias of all three.
 """
 
 from __future__ import annotations
@@ -48,6 +57,7 @@ __all__ = [
     "PSI_METHODS",
     "RELATIVE_STEP",
     "MIN_SUPPORT",
+    "INLIER_QUANTILE",
     "extract_radius_robust",
     "resample_indices",
     "reward_gradient_phi1",
@@ -66,6 +76,8 @@ PSI_METHODS = ("robust", "paper")
 RELATIVE_STEP = 0.25
 #: Robust psi: share of the demonstrations that must come as close as the boundary cell.
 MIN_SUPPORT = 0.2
+#: Robust psi: the radius is this quantile of the inliers' closest approaches, inside the cell.
+INLIER_QUANTILE = 0.1
 
 
 def reward_gradient_phi1(reward: npt.ArrayLike, z: float) -> np.ndarray:
@@ -115,6 +127,7 @@ class RadiusEstimate:
         support: Share of the demonstrations whose closest approach is in the boundary cell
             or below (NaN when not known).
         n_below: Demonstrations whose closest approach lies below the boundary (outliers).
+        centre_m: [m] centre of cell ``phi1_bin``.
     """
 
     radius_m: float
@@ -127,6 +140,7 @@ class RadiusEstimate:
     boundary_m: float = float("nan")
     support: float = float("nan")
     n_below: int = 0
+    centre_m: float = float("nan")
 
 
 def extract_radius(
@@ -181,6 +195,7 @@ def extract_radius(
         rows=mask,
         method="paper",
         boundary_m=float(grid.centers(1)[j] - grid.z[1] / 2),
+        centre_m=float(grid.centers(1)[j]),
     )
 
 
@@ -201,9 +216,11 @@ def extract_radius_robust(
     grid: FeatureGrid,
     *,
     closest_bins: npt.ArrayLike,
+    closest_m: npt.ArrayLike | None = None,
     rows: npt.ArrayLike | None = None,
     relative_step: float = RELATIVE_STEP,
     min_support: float = MIN_SUPPORT,
+    quantile: float = INLIER_QUANTILE,
 ) -> RadiusEstimate:
     """The first step of ``R̂`` along phi1 that enough demonstrations support (module docstring).
 
@@ -211,9 +228,12 @@ def extract_radius_robust(
         reward: (S,) or (n0, n1) learned reward on a 2-D grid (axis 0 phi0, axis 1 phi1).
         grid: The 2-D feature grid.
         closest_bins: (N,) int, each demonstration's smallest phi1 bin.
+        closest_m: (N,) [m] each demonstration's smallest phi1 (continuous); places the
+            radius inside the boundary cell (module docstring). None: the cell centre.
         rows: (n0,) bool or indices of the phi0 rows to search (the visited ones).
         relative_step: Share of the largest step a step must reach, in (0, 1].
         min_support: Share of demonstrations that must reach the boundary cell, in [0, 1].
+        quantile: Quantile of the inliers' closest approaches that is the radius, in [0, 1].
 
     Raises:
         NoBoundaryError: No step at all, or none that enough demonstrations support; the
@@ -227,9 +247,16 @@ def extract_radius_robust(
         raise InvalidParameterError(f"relative_step must be in (0, 1], got {relative_step}")
     if not 0.0 <= min_support <= 1.0:
         raise InvalidParameterError(f"min_support must be in [0, 1], got {min_support}")
+    if not 0.0 <= quantile <= 1.0:
+        raise InvalidParameterError(f"quantile must be in [0, 1], got {quantile}")
     closest = np.asarray(closest_bins, dtype=np.int64)
     if closest.ndim != 1 or closest.size == 0:
         raise InvalidParameterError("closest_bins needs one bin per demonstration")
+    dist = None if closest_m is None else np.asarray(closest_m, dtype=np.float64)
+    if dist is not None and (dist.shape != closest.shape or not np.all(np.isfinite(dist))):
+        raise InvalidParameterError(
+            f"closest_m needs one finite distance per demonstration ({closest.size})"
+        )
     R = np.asarray(reward, dtype=np.float64).reshape(grid.shape)
     mask = _row_mask(rows, grid.shape[0])
     grad = reward_gradient_phi1(R, grid.z[1])
@@ -247,17 +274,23 @@ def extract_radius_robust(
         if support >= min_support:
             p = int(hits[hits[:, 1] == j, 0][0])
             centre = float(grid.centers(1)[j])
+            lower = centre - grid.z[1] / 2
+            radius = centre
+            if dist is not None:  # inliers: closest approach in the boundary cell or above
+                q = float(np.quantile(dist[closest >= j], quantile))
+                radius = min(max(q, lower), lower + grid.z[1])
             return RadiusEstimate(
-                radius_m=centre,
+                radius_m=radius,
                 phi1_bin=int(j),
                 phi0_bin=p,
                 threshold=float(relative_step),
                 gradient=grad,
                 rows=mask,
                 method="robust",
-                boundary_m=centre - grid.z[1] / 2,
+                boundary_m=lower,
                 support=support,
                 n_below=int(np.sum(closest < j)),
+                centre_m=centre,
             )
     raise NoBoundaryError(
         f"no supported boundary: none of the {np.unique(hits[:, 1]).size} steps of the reward "

@@ -44,7 +44,9 @@ def test_robust_psi_ignores_a_few_closer_demonstrations_the_paper_does_not(rng):
     feats = [_approach(0.3, rng) for _ in range(19)] + [_approach(0.15, rng)]
     robust = learn_radius(feats, LearnConfig(n_boot=0), rng)
     paper = learn_radius(feats, LearnConfig(n_boot=0, psi="paper"), rng)
-    assert robust.radius_m == pytest.approx(0.30)
+    # boundary cell 0.30 (edge 0.275); inside it, the inliers' 10th-percentile closest approach
+    assert robust.estimate.centre_m == pytest.approx(0.30)
+    assert 0.300 <= robust.radius_m <= 0.302  # they stop at 0.300-0.304 m
     assert robust.estimate.n_below == 1 and robust.estimate.support >= 0.2
     assert paper.radius_m <= 0.2 + 1e-9  # one demonstration of twenty sets it
     assert robust.summary()["boundary_m"] == pytest.approx(0.275)
@@ -87,7 +89,7 @@ def test_grid_is_bounded_by_a_quantile_not_the_largest_outlier(rng):
     feats[0] = feats[0].copy()
     feats[0][3, 1] = 6.0  # one frame metres away (a teleporting body)
     res = learn_radius(feats, LearnConfig(n_boot=0), rng)
-    assert res.grid.shape[1] < 30 and res.radius_m == pytest.approx(0.3)
+    assert res.grid.shape[1] < 30 and res.radius_m == pytest.approx(0.3, abs=0.003)
 
 
 def test_level_recovers_a_known_tilt():
