@@ -16,8 +16,8 @@ processes). Contenders on the same demonstrations:
 * ``naive p10``: the 10th percentile of the per-demonstration closest approaches.
 
 Per variant it prints bias, RMSE and worst error [m], coverage of the 95 % interval widened by
-z/2 (``me-irl`` only), seconds per task (end to end: learning with the interval) and of the
-point estimate (the full fit). Targets (issue 10): worst <= 0.05 m, |bias| <= 0.0125 m,
+z/2 (``cover``, ``me-irl`` only; ``raw``: of the interval as reported, not widened), seconds
+per task (end to end: learning with the interval) and of the point estimate (the full fit). Targets (issue 10): worst <= 0.05 m, |bias| <= 0.0125 m,
 coverage >= 90 %, <= 10 s per task, point estimate <= 2 s.
 
 Run by hand::
@@ -72,7 +72,7 @@ def run(args: argparse.Namespace) -> None:
     pool = ProcessPoolExecutor(max_workers=args.jobs) if args.jobs > 1 else None
     header = (
         f"{'variant':18s} {'estimator':13s} {'bias':>8s} {'RMSE':>7s} {'worst':>7s} "
-        f"{'cover':>6s} {'s/task':>7s} {'s/point':>7s}"
+        f"{'cover':>6s} {'raw':>6s} {'s/task':>7s} {'s/point':>7s}"
     )
     print(
         f"{args.seeds} seeds x {len(names)} variants, {args.demos} demos, {args.boot} resamples, "
@@ -85,7 +85,7 @@ def run(args: argparse.Namespace) -> None:
             opts = VARIANTS[name]
             err: dict[str, list[float]] = {"me-irl": [], "me-irl centre": [], "me-irl edge": [],
                                            "naive min": [], "naive p10": []}  # fmt: skip
-            covered, secs, point, failed, rejected = [], [], [], 0, 0
+            covered, raw, secs, point, failed, rejected = [], [], [], [], 0, 0
             for seed in range(args.seeds):
                 rng = np.random.default_rng([seed, 10])
                 radius = float(rng.uniform(0.15, 0.5))
@@ -110,9 +110,14 @@ def run(args: argparse.Namespace) -> None:
                 err["me-irl edge"].append(res.estimate.boundary_m - radius)
                 lo, hi = res.ci_m
                 covered.append(bool(lo - z / 2 <= radius <= hi + z / 2))
+                raw.append(bool(lo <= radius <= hi))
             for est, e in err.items():
                 a = np.asarray(e)
-                cover = f"{100 * np.mean(covered):5.0f}%" if est == "me-irl" and covered else ""
+                cover = (
+                    f"{100 * np.mean(covered):5.0f}% {100 * np.mean(raw):5.0f}%"
+                    if est == "me-irl" and args.boot
+                    else ""
+                )
                 timing = (
                     f"{np.mean(secs):7.2f} {np.mean(point):7.2f}"
                     if est == "me-irl" and secs
@@ -120,7 +125,7 @@ def run(args: argparse.Namespace) -> None:
                 )
                 print(
                     f"{name:18s} {est:13s} {a.mean():+8.4f} {np.sqrt(np.mean(a**2)):7.4f} "
-                    f"{np.abs(a).max():7.4f} {cover:>6s} {timing}"
+                    f"{np.abs(a).max():7.4f} {cover:>13s} {timing}"
                 )
             if failed or rejected:
                 print(

@@ -27,7 +27,7 @@ from irl.errors import DemonstrationError, InvalidParameterError
 from irl.grid import FeatureGrid, StateActionSequence
 from irl.maxent import IrlResult, MaxEntIRL
 from irl.mdp import DeterministicMDP, goal_row_terminals, grid_mdp
-from irl.optimize import OPTIMIZERS, Status
+from irl.optimize import OPTIMIZERS, LbfgsMemory, Status
 from irl.radius import (
     INLIER_QUANTILE,
     MIN_SUPPORT,
@@ -68,7 +68,11 @@ class LearnConfig:
             approaches, inside the boundary cell (:mod:`irl.radius`).
         grid_quantile: The grid covers this quantile of all frames' features (plus the margin);
             1.0 for the largest value.
-        ftol: Relative NLL change at which a fit has converged.
+        ftol: Relative NLL change at which the full fit has converged.
+        boot_ftol: The same for a bootstrap refit. It starts at the full fit's optimum with its
+            curvature pairs, so it converges in a few iterations; the looser tolerance halves
+            them again without changing the boundary cell (identical radii at 1e-4, 1e-5 and
+            1e-6 on the messy corpora of ``benchmarks/bench_learn_accuracy.py``).
     """
 
     z: float = 0.05
@@ -87,6 +91,7 @@ class LearnConfig:
     inlier_quantile: float = INLIER_QUANTILE
     grid_quantile: float = 0.99
     ftol: float = 1e-6
+    boot_ftol: float = 1e-5
 
     def __post_init__(self) -> None:
         for name in ("z", "threshold"):
@@ -127,8 +132,10 @@ class LearnConfig:
             raise InvalidParameterError(
                 f"grid_quantile must be in (0, 1], got {self.grid_quantile!r}"
             )
-        if not (np.isfinite(self.ftol) and self.ftol >= 0):
-            raise InvalidParameterError(f"ftol must be >= 0, got {self.ftol!r}")
+        for name in ("ftol", "boot_ftol"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v >= 0):
+                raise InvalidParameterError(f"{name} must be >= 0, got {v!r}")
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -253,7 +260,7 @@ def learn_radius(
     boot: BootstrapInterval | None = None
     ci = (float("nan"), float("nan"))
     if config.n_boot:
-        refit = functools.partial(_refit, grid, config, fit.theta)
+        refit = functools.partial(_refit, grid, config, fit.theta, memory=fit.optimization.memory)
         own = None
         if executor is None and jobs > 1:
             own = executor = ProcessPoolExecutor(max_workers=jobs)
@@ -290,9 +297,15 @@ def _converged(status: str) -> bool:
     return status in (Status.GRADIENT_TOL.name, Status.NLL_TOL.name)
 
 
-def _learner(mdp: DeterministicMDP, config: LearnConfig, max_iter: int) -> MaxEntIRL:
+def _learner(
+    mdp: DeterministicMDP, config: LearnConfig, max_iter: int, ftol: float | None = None
+) -> MaxEntIRL:
     return MaxEntIRL(
-        mdp, l2=config.l2, optimizer=config.optimizer, max_iter=max_iter, ftol=config.ftol
+        mdp,
+        l2=config.l2,
+        optimizer=config.optimizer,
+        max_iter=max_iter,
+        ftol=config.ftol if ftol is None else ftol,
     )
 
 
@@ -306,9 +319,15 @@ def _refit(
     config: LearnConfig,
     theta0: np.ndarray,
     sample: list[StateActionSequence],
+    *,
+    memory: LbfgsMemory | None = None,
 ) -> tuple[float, str]:
-    """One bootstrap refit (top level, so process pools can pickle it): (radius, status)."""
-    fit = _learner(_grid_mdp(grid), config, config.boot_max_iter).fit(sample, theta0=theta0)
+    """One bootstrap refit (top level, so process pools can pickle it): (radius, status).
+
+    It starts from the full fit's weights ``theta0`` and L-BFGS curvature pairs ``memory``.
+    """
+    learner = _learner(_grid_mdp(grid), config, config.boot_max_iter, config.boot_ftol)
+    fit = learner.fit(sample, theta0=theta0, memory=memory)
     return _extract(fit, grid, config, sample).radius_m, fit.status.name
 
 

@@ -40,7 +40,7 @@ from irl import _kernels
 from irl.errors import DemonstrationError, InvalidParameterError
 from irl.grid import StateActionSequence
 from irl.mdp import DeterministicMDP
-from irl.optimize import OptimizeResult, Status, minimize
+from irl.optimize import LbfgsMemory, OptimizeResult, Status, minimize
 
 __all__ = [
     "BACKENDS",
@@ -561,6 +561,18 @@ class IrlResult:
         return self.optimization.fun
 
 
+def _precondition(problem: IrlProblem) -> np.ndarray | None:
+    """(S,) diagonal inverse-Hessian guess for one-hot weights: ``1 / (1 + D̄)``.
+
+    The NLL's Hessian is the covariance of the visitation counts (plus the L2 weight), whose
+    diagonal is about the mean count (Poisson); the demonstrations' mean visitation ``D̄``
+    stands in for the model's, and the 1 keeps never-visited cells at a once-visited cell's
+    scale. It cuts the L-BFGS iterations by about a third on the feature grids of
+    :mod:`irl.learn`. None (the identity) for other features.
+    """
+    return None if problem.features is not None else 1.0 / (1.0 + problem.empirical)
+
+
 class MaxEntIRL:
     """Learner: fits linear reward weights to demonstrations by minimising the NLL.
 
@@ -613,6 +625,7 @@ class MaxEntIRL:
         horizon: int | None = None,
         rng: np.random.Generator | None = None,
         init_scale: float = 0.0,
+        memory: LbfgsMemory | None = None,
     ) -> IrlResult:
         """Learn reward weights from demonstrations.
 
@@ -623,6 +636,8 @@ class MaxEntIRL:
             horizon: Episode horizon; default the longest demonstration.
             rng: Generator for the random initial perturbation; required when ``init_scale > 0``.
             init_scale: Standard deviation of a random perturbation of the initial weights.
+            memory: L-BFGS curvature pairs to start from (a related fit's
+                ``optimization.memory``, e.g. the full fit's for a bootstrap refit).
         """
         t0 = time.perf_counter()
         problem = self.problem(demonstrations, horizon=horizon)
@@ -645,6 +660,8 @@ class MaxEntIRL:
             gtol=self.gtol,
             ftol=self.ftol,
             lr=self.lr,
+            memory=memory,
+            precondition=_precondition(problem) if self.optimizer == "lbfgs" else None,
         )
         return IrlResult(
             theta=opt.x,
