@@ -168,5 +168,9 @@ def learn_profile(
 
 
 def task_profile(task: TaskRadius) -> RadialProfile:
-    """The radial profile of a learned task (:func:`learn_profile` on its fit and radius)."""
-    return learn_profile(task.fit.reward, task.grid, task.estimate.rows, task.radius_m)
+    """The radial profile of a learned task (:func:`learn_profile` on its fit and its boundary
+    cell: the robust radius lies inside that cell, up to its edges, so its centre is passed)."""
+    c = task.estimate.centre_m
+    return learn_profile(
+        task.fit.reward, task.grid, task.estimate.rows, c if np.isfinite(c) else task.radius_m
+    )

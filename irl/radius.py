@@ -34,7 +34,7 @@ its estimate is a low quantile of what they kept; the minimum would follow the s
 the single closest demonstration (about 1.5 cm low on 40 clean ones), the 10th percentile of
 the inliers is what nine in ten of them respect. The clamp keeps the reward's decision: the
 answer never leaves the boundary cell. Without continuous closest approaches (sequences not
-made from features) it falls back to the cell centre. Both estimates also report the cell's
+made from features), or without inliers, it falls back to the cell centre. Both estimates also report the cell's
 lower edge (the boundary between cells ``j - 1`` and ``j``) as ``boundary_m`` and the centre
 as ``centre_m``; ``benchmarks/bench_learn_accuracy.py`` measures the bias of all three.
 """
@@ -276,8 +276,9 @@ def extract_radius_robust(
             centre = float(grid.centers(1)[j])
             lower = centre - grid.z[1] / 2
             radius = centre
-            if dist is not None:  # inliers: closest approach in the boundary cell or above
-                q = float(np.quantile(dist[closest >= j], quantile))
+            inliers = None if dist is None else dist[closest >= j]  # in cell j or above
+            if inliers is not None and inliers.size:
+                q = float(np.quantile(inliers, quantile))
                 radius = min(max(q, lower), lower + grid.z[1])
             return RadiusEstimate(
                 radius_m=radius,

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from irl.corpus import learn_corpus, radii_document
-from irl.errors import NoBoundaryError
+from irl.errors import InvalidParameterError, NoBoundaryError
 from irl.grid import FeatureGrid
 from irl.learn import LearnConfig
 from irl.ntu import write_skeleton
@@ -59,3 +59,22 @@ def test_messy_corpus_is_learned_within_a_cell(tmp_path):
     )  # fmt: skip
     t = res.tasks["A058"]
     assert abs(t.radius_m - 0.27) <= 0.05 and t.fit.status.converged
+
+
+def test_radius_is_placed_inside_the_boundary_cell_by_the_inliers():
+    grid = FeatureGrid((0.0, 0.0), (0.05, 0.05), (4, 12))
+    R = np.zeros(grid.shape)
+    R[:, 6:] = 1.0  # the reward steps at cell 6: [0.275, 0.325) m
+    bins = [6] * 9 + [7, 2]  # one outlier far below, one inlier a cell up
+    dist = [0.281, 0.290, 0.300, 0.301, 0.302, 0.303, 0.304, 0.310, 0.320, 0.36, 0.11]
+    est = extract_radius_robust(R, grid, closest_bins=bins, closest_m=dist)
+    assert est.centre_m == pytest.approx(0.30) and est.boundary_m == pytest.approx(0.275)
+    inliers = np.array(dist[:10])  # the outlier (bin 2) does not pull it down
+    assert est.radius_m == pytest.approx(np.quantile(inliers, 0.1)) and est.n_below == 1
+    high = extract_radius_robust(R, grid, closest_bins=[6] * 4, closest_m=[0.33] * 4)
+    assert high.radius_m == pytest.approx(0.325)  # clamped: never leaves the boundary cell
+    assert extract_radius_robust(R, grid, closest_bins=bins).radius_m == pytest.approx(0.30)
+    with pytest.raises(InvalidParameterError, match="closest_m"):
+        extract_radius_robust(R, grid, closest_bins=bins, closest_m=dist[:3])
+    everyone_closer = extract_radius_robust(R, grid, closest_bins=[3, 4], closest_m=[0.15, 0.2])
+    assert everyone_closer.radius_m == pytest.approx(0.30) and everyone_closer.n_below == 2

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -280,3 +282,18 @@ def test_numba_kernel_hands_underflow_to_the_exact_path(rng) -> None:
     assert a.exact_V is not None
     fin = np.isfinite(b.V)
     assert np.allclose(a.V[fin], b.V[fin], rtol=1e-12)
+
+
+def test_lbfgs_memory_warm_starts_a_resampled_refit(rng) -> None:
+    mdp, demos, _ = _demo_problem(rng)
+    learner = MaxEntIRL(mdp, l2=0.1, max_iter=300, ftol=1e-9)
+    full = learner.fit(demos)
+    assert full.status.converged and full.optimization.memory is not None
+    sample = [demos[i] for i in rng.integers(0, len(demos), len(demos))]
+    cold = learner.fit(sample, theta0=full.theta)
+    warm = learner.fit(sample, theta0=full.theta, memory=full.optimization.memory)
+    assert warm.status.converged and warm.nll == pytest.approx(cold.nll, abs=1e-6)
+    assert warm.optimization.evaluations <= cold.optimization.evaluations
+    with pytest.raises(InvalidParameterError, match="memory"):
+        bad = dataclasses.replace(full.optimization.memory, s=full.optimization.memory.s[:, :2])
+        learner.fit(sample, memory=bad)
