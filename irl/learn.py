@@ -27,8 +27,9 @@ from irl.errors import DemonstrationError, InvalidParameterError
 from irl.grid import FeatureGrid, StateActionSequence
 from irl.maxent import IrlResult, MaxEntIRL
 from irl.mdp import DeterministicMDP, goal_row_terminals, grid_mdp
-from irl.optimize import OPTIMIZERS
+from irl.optimize import OPTIMIZERS, LbfgsMemory
 from irl.radius import (
+    INLIER_QUANTILE,
     MIN_SUPPORT,
     PSI_METHODS,
     RELATIVE_STEP,
@@ -41,7 +42,7 @@ from irl.radius import (
 )
 from irl.status import Status
 
-__all__ = ["LearnConfig", "TaskRadius", "closest_bins", "learn_radius"]
+__all__ = ["LearnConfig", "TaskRadius", "closest_bins", "closest_distances", "learn_radius"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -64,9 +65,15 @@ class LearnConfig:
             :mod:`irl.radius`.
         relative_step: Robust psi: a step is at least this share of the largest one.
         min_support: Robust psi: share of demonstrations that must reach the boundary cell.
+        inlier_quantile: Robust psi: the radius is this quantile of the inliers' closest
+            approaches, inside the boundary cell (:mod:`irl.radius`).
         grid_quantile: The grid covers this quantile of all frames' features (plus the margin);
             1.0 for the largest value.
-        ftol: Relative NLL change at which a fit has converged.
+        ftol: Relative NLL change at which the full fit has converged.
+        boot_ftol: The same for a bootstrap refit. It starts at the full fit's optimum with its
+            curvature pairs, so it converges in a few iterations; the looser tolerance halves
+            them again without changing the boundary cell (identical radii at 1e-4, 1e-5 and
+            1e-6 on the messy corpora of ``benchmarks/bench_learn_accuracy.py``).
     """
 
     z: float = 0.05
@@ -82,8 +89,10 @@ class LearnConfig:
     psi: str = "robust"
     relative_step: float = RELATIVE_STEP
     min_support: float = MIN_SUPPORT
+    inlier_quantile: float = INLIER_QUANTILE
     grid_quantile: float = 0.99
     ftol: float = 1e-6
+    boot_ftol: float = 1e-5
 
     def __post_init__(self) -> None:
         for name in ("z", "threshold"):
@@ -116,12 +125,18 @@ class LearnConfig:
             )
         if not 0.0 <= self.min_support <= 1.0:
             raise InvalidParameterError(f"min_support must be in [0, 1], got {self.min_support!r}")
+        if not 0.0 <= self.inlier_quantile <= 1.0:
+            raise InvalidParameterError(
+                f"inlier_quantile must be in [0, 1], got {self.inlier_quantile!r}"
+            )
         if not 0.0 < self.grid_quantile <= 1.0:
             raise InvalidParameterError(
                 f"grid_quantile must be in (0, 1], got {self.grid_quantile!r}"
             )
-        if not (np.isfinite(self.ftol) and self.ftol >= 0):
-            raise InvalidParameterError(f"ftol must be >= 0, got {self.ftol!r}")
+        for name in ("ftol", "boot_ftol"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v >= 0):
+                raise InvalidParameterError(f"{name} must be >= 0, got {v!r}")
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -172,6 +187,7 @@ class TaskRadius:
             "z_m": self.config.z,
             "cell_m": self.config.z,
             "boundary_m": r(self.estimate.boundary_m),
+            "cell_centre_m": r(self.estimate.centre_m),
             "psi": self.estimate.method,
             "threshold": self.estimate.threshold,
             "support": r(self.estimate.support),
@@ -245,7 +261,7 @@ def learn_radius(
     boot: BootstrapInterval | None = None
     ci = (float("nan"), float("nan"))
     if config.n_boot:
-        refit = functools.partial(_refit, grid, config, fit.theta)
+        refit = functools.partial(_refit, grid, config, fit.theta, memory=fit.optimization.memory)
         own = None
         if executor is None and jobs > 1:
             own = executor = ProcessPoolExecutor(max_workers=jobs)
@@ -282,9 +298,15 @@ def _converged(status: str) -> bool:
     return status in (Status.GRADIENT_TOL.name, Status.NLL_TOL.name)
 
 
-def _learner(mdp: DeterministicMDP, config: LearnConfig, max_iter: int) -> MaxEntIRL:
+def _learner(
+    mdp: DeterministicMDP, config: LearnConfig, max_iter: int, ftol: float | None = None
+) -> MaxEntIRL:
     return MaxEntIRL(
-        mdp, l2=config.l2, optimizer=config.optimizer, max_iter=max_iter, ftol=config.ftol
+        mdp,
+        l2=config.l2,
+        optimizer=config.optimizer,
+        max_iter=max_iter,
+        ftol=config.ftol if ftol is None else ftol,
     )
 
 
@@ -298,15 +320,28 @@ def _refit(
     config: LearnConfig,
     theta0: np.ndarray,
     sample: list[StateActionSequence],
+    *,
+    memory: LbfgsMemory | None = None,
 ) -> tuple[float, str]:
-    """One bootstrap refit (top level, so process pools can pickle it): (radius, status)."""
-    fit = _learner(_grid_mdp(grid), config, config.boot_max_iter).fit(sample, theta0=theta0)
+    """One bootstrap refit (top level, so process pools can pickle it): (radius, status).
+
+    It starts from the full fit's weights ``theta0`` and L-BFGS curvature pairs ``memory``.
+    """
+    learner = _learner(_grid_mdp(grid), config, config.boot_max_iter, config.boot_ftol)
+    fit = learner.fit(sample, theta0=theta0, memory=memory)
     return _extract(fit, grid, config, sample).radius_m, fit.status.name
 
 
 def closest_bins(grid: FeatureGrid, sequences: Sequence[StateActionSequence]) -> np.ndarray:
     """(N,) int: each episode's smallest phi1 bin (its closest approach, in cells)."""
     return np.array([int(grid.unravel(s.states)[:, 1].min()) for s in sequences])
+
+
+def closest_distances(sequences: Sequence[StateActionSequence]) -> np.ndarray | None:
+    """(N,) [m] each episode's smallest continuous phi1, or None if a sequence lacks it."""
+    if any(s.feature_min is None for s in sequences):
+        return None
+    return np.array([float(s.feature_min[1]) for s in sequences])  # type: ignore[index]
 
 
 def _extract(
@@ -319,7 +354,9 @@ def _extract(
         fit.reward,
         grid,
         closest_bins=closest_bins(grid, sequences),
+        closest_m=closest_distances(sequences),
         rows=rows,
         relative_step=config.relative_step,
         min_support=config.min_support,
+        quantile=config.inlier_quantile,
     )
