@@ -27,6 +27,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
+from mjcost import _kernels
 from mjcost.errors import InvalidParameterError
 from mjcost.scene import Scene
 from mjcost.skeleton import SpineCylinder
@@ -261,6 +262,14 @@ def spheres_signed_distance(
         at_centre: Normal given to a point exactly at a centre.
     """
     radii = np.asarray(radii, dtype=float)
+    if _kernels.AVAILABLE:  # the same arithmetic in one compiled pass
+        return _kernels.spheres_distance(
+            np.ascontiguousarray(positions, dtype=float),
+            np.asarray(point_radii, dtype=float),
+            np.ascontiguousarray(centers, dtype=float),
+            radii,
+            np.asarray(at_centre, dtype=float),
+        )
     v = positions[:, :, None, :] - centers[:, None, :, :]  # (T, P, S, 3)
     dist = np.sqrt(np.sum(v * v, axis=-1))  # (T, P, S)
     gap = dist - radii  # (T, P, S)

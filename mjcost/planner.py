@@ -30,6 +30,7 @@ from irl.recording import JOINT_NAMES
 from mjcost.chomp import ChompConfig, ChompResult, Evaluation, FieldDistances, Status, optimize
 from mjcost.distance import ArmDistance, sphere_signed_distance, spheres_signed_distance
 from mjcost.errors import InvalidParameterError
+from mjcost.goal_search import REACH_TOLERANCE, closest_clear_configuration
 from mjcost.ik import PositionIK
 from mjcost.limits import JointLimits, arm_joint_limits
 from mjcost.replay import HumanReplay, HumanTrajectory
@@ -62,6 +63,8 @@ _FAR_STATIC = 0.1
 # [m] a projected goal counts as the goal while it moved at most radius + this (out of the
 # sphere and past the hand's own extent); farther, the arm reached some other point.
 _PROJECTION_SLACK = 0.15
+# [m] clearance every body point of a constrained (projected or re-branched) goal keeps.
+_GOAL_MARGIN = 0.005
 # [m] static distance reported for the arm's fixed base points (beyond every cost band).
 _FIXED_CLEAR = 1.0
 #: Re-optimizations against the costmap at the executed timing when the first plan enters it.
@@ -378,86 +381,62 @@ class PlanningProblem:
         q_seed: npt.ArrayLike,
         *,
         policy: str = "project",
-        margin: float = 0.02,
-        max_tries: int = 12,
+        margin: float = _GOAL_MARGIN,
         extra_seeds: tuple[np.ndarray, ...] = (),
     ) -> GoalInfo:
-        """Solve the goal IK for a Cartesian target, moving it out of the costmap if asked.
+        """Solve the goal IK for a Cartesian target, clear of the static obstacles, moving it
+        out of the costmap if asked.
+
+        The IK (:func:`mjcost.goal_search.closest_clear_configuration`) runs from ``q_seed``,
+        then ``extra_seeds``, then the home pose. When its solution puts the arm into the
+        costmap at the final time or into a static obstacle, the search runs again under
+        clearance constraints for every body point: another IK branch may reach the target
+        clear (the goal is kept); otherwise, for a goal in the costmap under ``"project"``, the
+        clear configuration whose end effector is closest to the target becomes the projected
+        goal. A target the arm cannot reach at all is never projected: it stays the goal and
+        the plan ends GOAL_UNREACHABLE.
 
         Args:
             target: (3,) [m] requested end-effector position at the final time.
             q_seed: (n,) [rad] IK warm start.
-            policy: ``"project"`` (find the clear configuration whose end effector is closest
-                to the target: a radially projected IK solution as a clear seed, then IK towards
-                the target under mink's collision-avoidance limit) or ``"keep"``.
-            margin: [m] extra clearance added per projection attempt.
-            max_tries: Projection attempts.
-            extra_seeds: Further configurations to start the clear search from (e.g. the
-                start), tried after the radial projection and before the home pose.
+            policy: ``"project"`` or ``"keep"`` (a goal in the costmap stays, the plan is then
+                infeasible).
+            margin: [m] clearance every body point of a constrained goal keeps.
+            extra_seeds: Further configurations to start the search from (e.g. the start).
         """
         if policy not in GOAL_POLICIES:
             raise InvalidParameterError(
                 f"unknown goal_policy {policy!r}; valid choices: {', '.join(GOAL_POLICIES)}"
             )
         req = np.asarray(target, dtype=float)
-        res = self.ik.solve(req, q_seed, tol=1e-3, max_iter=200)
         k = self.n - 1
-        inside = self.costmap_clearance(res.q, k) < 0
-        if not inside or policy == "keep":
-            return GoalInfo(res.q, req, req, inside, False, 0.0, res.error_m, inside)
-        centre = self.hand[k]
-        for s, c in zip(self.scene.active_spheres, self.centers[k], strict=True):
-            self.ik.data.mocap_pos[s.mocap_id] = c  # the spheres at the final time
-        u = req - centre
-        dist = float(np.linalg.norm(u))
-        u = u / dist if dist > 1e-9 else np.array([0.0, 0.0, 1.0])
-        # A clear seed: the target moved radially out of the sphere, by more each attempt.
-        q, seed_clear = res.q, False
-        ee_extent = self._ee_extent(q)
-        for attempt in range(max_tries):
-            tgt = centre + u * (self.radius + ee_extent + margin * (attempt + 1))
-            q = self.ik.solve(tgt, q, tol=1e-3, max_iter=200).q
-            if self.costmap_clearance(q, k) >= 0:
-                seed_clear = True
-                break
-        for extra in [*extra_seeds, self.scene.home_q]:
-            if seed_clear:
-                break
-            if self.costmap_clearance(extra, k) >= 0:
-                q, seed_clear = np.asarray(extra, dtype=float).copy(), True
-        if not seed_clear:  # no clear goal: keep the requested one (the plan is infeasible)
-            return GoalInfo(res.q, req, req, True, False, 0.0, res.error_m, True)
-        # From there, slide towards the requested target while every arm geom keeps a margin
-        # from the sphere (mink's collision-avoidance limit): the closest clear goal.
-        # The body points cover the geoms conservatively, so widen the margin until they agree.
-        q_goal = q
-        for avoid_margin in (0.01, 0.025, 0.045, 0.07):
-            sol = self.ik.solve(
-                req, q, tol=1e-3, max_iter=300, avoid=True, avoid_margin=avoid_margin
-            )
-            if self.costmap_clearance(sol.q, k) >= 0:
-                q_goal = sol.q
-                break
-        ee = self.ee_positions(q_goal)[0]
-        return GoalInfo(
-            q_goal,
-            ee,
-            req,
-            True,
-            True,
-            float(np.linalg.norm(ee - req)),
-            float(np.linalg.norm(ee - req)),
-            False,
+        seeds = [np.asarray(q_seed, dtype=float), *extra_seeds, self.scene.home_q]
+        reach = closest_clear_configuration(self, req, seeds, costmap=False, static=False)
+        reached = reach.error_m <= REACH_TOLERANCE
+        inside = self.costmap_clearance(reach.q, k) < 0
+        if inside and policy == "keep":
+            return GoalInfo(reach.q, req, req, True, False, 0.0, reach.error_m, True)
+        if not inside and self._static_clear(reach.q):
+            return GoalInfo(reach.q, req, req, False, False, 0.0, reach.error_m, False)
+        clear = closest_clear_configuration(
+            self, req, [reach.q, *seeds], costmap=True, static=True, margin=margin
         )
+        if not clear.feasible:  # nothing clear near: keep the IK solution (the plan fails)
+            return GoalInfo(reach.q, req, req, inside, False, 0.0, reach.error_m, inside)
+        if not inside or not reached or clear.error_m <= REACH_TOLERANCE:
+            # another branch reaches the target clear, or it is out of reach, or only a static
+            # obstacle is in the way: the plan is judged against the requested target
+            return GoalInfo(clear.q, req, req, inside, False, 0.0, clear.error_m, False)
+        ee = self.ee_positions(clear.q)[0]
+        shift = float(np.linalg.norm(ee - req))
+        return GoalInfo(clear.q, ee, req, True, True, shift, shift, False)
 
-    def _ee_extent(self, q: np.ndarray) -> float:
-        """[m] how far the arm's body-point spheres reach beyond the end-effector site."""
+    def _static_clear(self, q: np.ndarray) -> bool:
+        """The arm at ``q`` keeps every movable body point out of the static obstacles."""
+        if self.sdf is None:
+            return True
         pos = self.distance.frames(np.atleast_2d(q)).positions
-        ee = self.ee_positions(q)[0]
-        near = np.linalg.norm(pos[0] - ee, axis=-1) < 0.15
-        if not near.any():
-            return 0.05
-        return float(np.max(self.point_radii[near]))
+        return bool(self._static(pos, None).distance.min() >= 0.0)
 
     def demonstrator_hand_path(self) -> np.ndarray:
         """(n, 3) [m] r's hand path relative to r's right shoulder, anchored where the shoulder

@@ -23,6 +23,7 @@ import trimesh
 
 from irl.io import atomic_path
 from irl.io import cache_dir as _cache_root
+from mjcost import _kernels
 from mjcost.errors import InvalidParameterError, ModelError
 
 __all__ = ["GridSDF", "geom_mesh", "static_geom_ids", "build_static_sdf", "default_cache_dir"]
@@ -30,6 +31,8 @@ __all__ = ["GridSDF", "geom_mesh", "static_geom_ids", "build_static_sdf", "defau
 # Planes are infinite in MJCF; as meshes they become slabs this thick and this wide [m].
 _PLANE_THICKNESS = 0.2
 _PLANE_HALF_WIDTH = 10.0
+# No obstacle boxes: the compiled query then interpolates every point.
+_NO_BOXES = np.zeros((0, 3))
 
 
 def default_cache_dir() -> Path:
@@ -86,6 +89,22 @@ class GridSDF:
         p = np.asarray(points, dtype=np.float64)
         shape = p.shape[:-1]
         p = p.reshape(-1, 3)
+        if _kernels.AVAILABLE:  # the same arithmetic in one compiled pass
+            cull = max_distance is not None and self.boxes is not None
+            lo = self.boxes[:, 0] - max_distance if cull else _NO_BOXES
+            hi = self.boxes[:, 1] + max_distance if cull else _NO_BOXES
+            far = float(max_distance) if cull else 0.0
+            d, g = _kernels.sdf_query(
+                self._flat, self._shape, self.origin, float(self.spacing), p, lo, hi, far
+            )
+            return d.reshape(shape), g.reshape(*shape, 3)
+        d, g = self._query_numpy(p, max_distance)
+        return d.reshape(shape), g.reshape(*shape, 3)
+
+    def _query_numpy(
+        self, p: np.ndarray, max_distance: float | None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The numpy reference of :meth:`query` on (N, 3) points: (N,) and (N, 3)."""
         if max_distance is not None and self.boxes is not None:
             lo = self.boxes[:, 0] - max_distance  # (k, 3)
             hi = self.boxes[:, 1] + max_distance
@@ -95,9 +114,8 @@ class GridSDF:
             g = np.zeros((len(p), 3))
             if near.any():
                 d[near], g[near] = self._interpolate(p[near])
-            return d.reshape(shape), g.reshape(*shape, 3)
-        d, g = self._interpolate(p)
-        return d.reshape(shape), g.reshape(*shape, 3)
+            return d, g
+        return self._interpolate(p)
 
     def _interpolate(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Trilinear value and gradient at (N, 3) points."""
