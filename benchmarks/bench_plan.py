@@ -14,7 +14,11 @@ A fixed, seeded set of scenarios (``irl.synth`` two-person recordings, the built
 * ``unreachable``: a Cartesian goal 1.3-2.0 m from the arm's shoulder (its reach is < 1.0 m).
 
 A demonstrator goal counts as *reachable* when it lies within 0.75 m of the arm's shoulder
-joint, *unreachable* beyond 1.2 m, and is left out of both rates in between (listed).
+joint, *unreachable* beyond 1.2 m, and is left out of both rates in between (listed). A scenario
+is *blocked* (counted with the unreachable ones: it must fail) when, at some time of the clip,
+the costmap covers a body point no joint can move (the base, points on the first joint's
+axis), judged from the geometry alone before planning
+(``PlanningProblem.blocked_by_costmap``).
 
 For each scenario, timed end to end around ``PlanningProblem.plan`` (goal IK, initialisation,
 fallbacks, restarts, CHOMP, time parameterization, the executed-timing check and any
@@ -86,7 +90,7 @@ def _walk(rec: Recording, body: int, other: int, metres: float) -> Recording:
 
 def scenarios(n: int, seed: int, waypoints: int = 64):
     """Yield ``(index, kind, radius, problem, plan_kwargs, label)`` for a seeded scenario set;
-    ``label`` is ``"reachable"``, ``"unreachable"`` or ``"undetermined"``.
+    ``label`` is ``"reachable"``, ``"unreachable"``, ``"blocked"`` or ``"undetermined"``.
 
     A scenario whose start cannot be made clear of the costmap at t = 0 (no plan could succeed
     from it) is replaced by another recording.
@@ -148,6 +152,8 @@ def scenarios(n: int, seed: int, waypoints: int = 64):
                 if dist >= UNREACHABLE_M
                 else "undetermined"
             )
+        if label != "unreachable" and problem.blocked_by_costmap() > 0:
+            label = "blocked"  # the costmap covers a point no joint moves: no plan can succeed
         yield i, kind, radius, problem, kw, label
         i += 1
 
@@ -193,18 +199,19 @@ def main() -> None:
     status_ok = np.array([r[2] for r in rows])
     t = np.array([r[3] for r in rows])
     fl = np.array([r[4] for r in rows])
-    reach, unreach = label == "reachable", label == "unreachable"
+    reach, unreach = label == "reachable", (label == "unreachable") | (label == "blocked")
     p50, p95, worst = np.percentile(t, 50), np.percentile(t, 95), t.max()
     print()
     print(
-        f"| scenarios | {len(rows)} ({int(reach.sum())} reachable, {int(unreach.sum())} "
-        f"unreachable, {int((label == 'undetermined').sum())} undetermined) | |"
+        f"| scenarios | {len(rows)} ({int(reach.sum())} reachable, "
+        f"{int((label == 'unreachable').sum())} unreachable, {int((label == 'blocked').sum())} "
+        f"blocked, {int((label == 'undetermined').sum())} undetermined) | |"
     )
     print("|---|---|---|")
     print(
         f"| success on reachable (status and simulation) | {ok[reach].mean() * 100:.1f} % | >= 99 % |"
     )
-    print(f"| false successes on unreachable | {int(status_ok[unreach].sum())} | 0 |")
+    print(f"| false successes on unreachable or blocked | {int(status_ok[unreach].sum())} | 0 |")
     print(f"| status SUCCESS but simulation fails | {int((status_ok & ~ok).sum())} | 0 |")
     print(
         f"| end-to-end p50 / p95 / worst | {p50 * 1e3:.1f} / {p95 * 1e3:.1f} / {worst * 1e3:.0f} ms | <= 30 / <= 100 ms |"

@@ -86,8 +86,9 @@ def _sdf_query(flat, shape, origin, spacing, p, lo, hi, far):  # pragma: no cove
 
 
 def _spheres_distance(positions, point_radii, centers, radii, at_centre):  # pragma: no cover
-    """(T, P) signed distance of point spheres to the union of S moving spheres (T, S, 3) and
-    the unit normal (T, P, 3) of the nearest one (``at_centre`` exactly at a centre)."""
+    """(T, P) signed distance of point spheres to the union of S moving spheres (T, S, 3) of
+    radii (T, S) and the unit normal (T, P, 3) of the nearest one (``at_centre`` exactly at a
+    centre)."""
     n_t, n_p = positions.shape[0], positions.shape[1]
     n_s = centers.shape[1]
     d = np.empty((n_t, n_p))
@@ -103,7 +104,7 @@ def _spheres_distance(positions, point_radii, centers, radii, at_centre):  # pra
                 vy = y - centers[t, s, 1]
                 vz = z - centers[t, s, 2]
                 dist = math.sqrt(vx * vx + vy * vy + vz * vz)
-                gap = dist - radii[s]
+                gap = dist - radii[t, s]
                 if gap < best_gap:
                     best_gap, bd, bx, by, bz = gap, dist, vx, vy, vz
             d[t, q] = best_gap - point_radii[q]

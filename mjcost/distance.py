@@ -258,21 +258,21 @@ def spheres_signed_distance(
         positions: (T, P, 3) [m] point positions.
         point_radii: (P,) [m] point sphere radii.
         centers: (T, S, 3) [m] sphere centres per waypoint.
-        radii: (S,) [m] sphere radii.
+        radii: (S,) or (T, S) [m] sphere radii.
         at_centre: Normal given to a point exactly at a centre.
     """
-    radii = np.asarray(radii, dtype=float)
+    radii = np.broadcast_to(np.asarray(radii, dtype=float), centers.shape[:2])  # (T, S)
     if _kernels.AVAILABLE:  # the same arithmetic in one compiled pass
         return _kernels.spheres_distance(
             np.ascontiguousarray(positions, dtype=float),
             np.asarray(point_radii, dtype=float),
             np.ascontiguousarray(centers, dtype=float),
-            radii,
+            np.ascontiguousarray(radii),
             np.asarray(at_centre, dtype=float),
         )
     v = positions[:, :, None, :] - centers[:, None, :, :]  # (T, P, S, 3)
     dist = np.sqrt(np.sum(v * v, axis=-1))  # (T, P, S)
-    gap = dist - radii  # (T, P, S)
+    gap = dist - radii[:, None, :]  # (T, P, S)
     s = np.argmin(gap, axis=-1)[..., None]  # (T, P, 1) nearest sphere
     near = np.take_along_axis(dist, s, axis=-1)[..., 0]  # (T, P)
     vn = np.take_along_axis(v, s[..., None], axis=2)[:, :, 0]  # (T, P, 3)

@@ -72,6 +72,11 @@ DEFAULT_RETIME_ROUNDS = 2
 # CHOMP's clearance band grows by this factor per re-optimization round (the dense check sees
 # dips between waypoints that a band of the same width let through).
 _RETIME_EPSILON_GROWTH = 1.5
+# [m] smallest and largest costmap thickening of a re-optimization round (times the round).
+_RETIME_MARGIN = 0.005
+_RETIME_MARGIN_MAX = 0.03
+# Waypoints over which that thickening fades out towards the fixed start and goal.
+_TAPER_WAYPOINTS = 4
 
 
 @dataclasses.dataclass(frozen=True)
@@ -186,6 +191,8 @@ class PlanningProblem:
         self.human: HumanTrajectory = replay.sample(t)
         self.centers = self.sphere_centers(self.human)  # (n, S, 3) [m] costmap centres
         self._pinned = False  # centres set by hand (hand setter) instead of from the replay
+        # (n,) [m] added to every costmap radius per waypoint while optimizing (None: none)
+        self.costmap_margin: np.ndarray | None = None
         self.distance = ArmDistance(scene, spacing=point_spacing)
         self.point_radii = self.distance.points.radii
         m = scene.model
@@ -206,11 +213,42 @@ class PlanningProblem:
             raise InvalidParameterError(
                 f"limits are for {self.limits.n} joints, the arm has {scene.n_arm}"
             )
-        # Body points on bodies no arm joint moves (the base): the costmap there cannot be fixed.
-        self._fixed_points = np.asarray(
-            m.body_weldid[self.distance.points.body_ids] == 0, dtype=bool
-        )
+        # Body points no arm joint moves (the base, and points on the first joint's axis):
+        # the costmap there cannot be fixed by any motion.
+        self._fixed_points = self._immovable_points()
         self.sdf = self._static_sdf(sdf_spacing, sdf_cache_dir)
+
+    def _immovable_points(self) -> np.ndarray:
+        """(P,) bool: body points whose Jacobian vanishes (< 1e-9 m/rad for every joint) at the
+        home pose and three seeded random configurations: on a body no arm joint moves, or on
+        the axis of the only joint that moves them."""
+        rng = np.random.default_rng(0)  # fixed: a property of the arm, not of a plan
+        qs = np.vstack(
+            [self.scene.home_q, rng.uniform(self.lower, self.upper, (3, self.scene.n_arm))]
+        )
+        jac = self.distance.kinematics(qs).jacobians  # (4, P, 3, n)
+        return np.asarray(np.abs(jac).max(axis=(0, 2, 3)) < 1e-9, dtype=bool)
+
+    @property
+    def immovable_points(self) -> np.ndarray:
+        """(P,) bool: the body points no arm joint moves (see :meth:`_immovable_points`)."""
+        return self._fixed_points
+
+    def blocked_by_costmap(self, samples_per_interval: int = 4) -> float:
+        """[m] deepest penetration of the costmap into the arm's immovable points over the
+        recording's clock (0 when clear): above 0, no plan on this problem can succeed."""
+        fixed = self._fixed_points
+        if not fixed.any():
+            return 0.0
+        if samples_per_interval == 1:
+            centres = self.centers
+        else:
+            n = samples_per_interval * (self.n - 1) + 1
+            centres = self.costmap_centres(np.linspace(self.times[0], self.times[-1], n))
+        pos = self.distance.frames(self.scene.home_q).positions[:, fixed]  # (1, F, 3) [m]
+        pos = np.repeat(pos, len(centres), axis=0)
+        d = sphere_distance_only(pos, self.point_radii[fixed], centres, self.sphere_radii)
+        return float(max(0.0, -d.distance.min()))
 
     def retimed(self, times: npt.ArrayLike) -> PlanningProblem:
         """The same scene and geometry on another evenly spaced time grid (recording clock;
@@ -225,6 +263,7 @@ class PlanningProblem:
         other.human = self.replay.sample(t)
         other.centers = other.sphere_centers(other.human)
         other._pinned = False
+        other.costmap_margin = None
         return other
 
     def costmap_centres(self, clock: npt.ArrayLike) -> np.ndarray:
@@ -329,7 +368,10 @@ class PlanningProblem:
         ``inflation`` (n,) [m] is added to the radius per waypoint.
         """
         if hand is None and inflation is None:  # every sphere of the task, one batched query
-            sph = sphere_distance_only(positions, self.point_radii, self.centers, self.sphere_radii)
+            radii = self.sphere_radii
+            if self.costmap_margin is not None:
+                radii = radii[None, :] + self.costmap_margin[:, None]  # (n, S)
+            sph = sphere_distance_only(positions, self.point_radii, self.centers, radii)
         else:  # a prediction of the first sphere (the streamed hand) replaces the recording
             centres = self.hand if hand is None else hand
             radius = self.radius if inflation is None else self.radius + inflation
@@ -603,7 +645,9 @@ class PlanningProblem:
         result = self.optimize(Q0, config)
         init_used, base = init, Q0
         restarts = 0
+        # No restart or other initialisation can clear a fixed end or the immovable points.
         fixed_end = result.status in (Status.START_IN_COSTMAP, Status.GOAL_IN_COSTMAP)
+        fixed_end = fixed_end or self.blocked_by_costmap(1) > 0
 
         def keep_better(trial: ChompResult) -> bool:
             """Keep the less penetrating result; the time and work spent count either way."""
@@ -650,6 +694,10 @@ class PlanningProblem:
             reopt += 1
             cfg = dataclasses.replace(cfg, epsilon=cfg.epsilon * _RETIME_EPSILON_GROWTH)
             moved = self.with_costmap_at(self.times[0] + timing.waypoint_times)
+            # and a thicker costmap inside the trajectory (not at its fixed ends): dips between
+            # waypoints and timing shifts of a few mm then stay clear
+            depth = max(2.0 * checks.max_penetration_m, _RETIME_MARGIN)
+            moved.costmap_margin = min(reopt * depth, _RETIME_MARGIN_MAX) * self._end_taper()
             trial = moved.optimize(Q, cfg)
             result = dataclasses.replace(
                 result,
@@ -702,6 +750,11 @@ class PlanningProblem:
             timing=timing,
             limits=self.limits,
         )
+
+    def _end_taper(self) -> np.ndarray:
+        """(n,) 0 at the fixed endpoints rising to 1 over ``_TAPER_WAYPOINTS`` waypoints."""
+        k = np.arange(self.n)
+        return np.clip(np.minimum(k, self.n - 1 - k) / _TAPER_WAYPOINTS, 0.0, 1.0)
 
     def _execute(
         self, Q: np.ndarray, goal: GoalInfo, goal_tolerance: float

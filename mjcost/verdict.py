@@ -125,8 +125,9 @@ def judge(c: PlanChecks) -> Verdict:
     if c.base_penetration_m > tol:
         return out(
             PlanStatus.INFEASIBLE,
-            f"the costmap covers the arm's fixed base ({c.base_penetration_m * 1000:.0f} mm "
-            "deep): the person is where the arm stands, no motion can clear it",
+            f"the costmap covers a part of the arm no joint moves (its base, or the first "
+            f"joint's axis) {c.base_penetration_m * 1000:.1f} mm deep: the person comes where "
+            "the arm stands, no motion can clear it",
         )
     if c.goal_penetration_m > tol:
         return out(

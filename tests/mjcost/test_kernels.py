@@ -33,7 +33,9 @@ def test_spheres_distance_matches_the_numpy_reference() -> None:
     centres[2, 1] = pos[2, 4]  # a point exactly at a centre
     radii = np.array([0.2, 0.5, 0.3])
     pr = rng.uniform(0.0, 0.05, 11)
-    d, n = _kernels.spheres_distance(pos, pr, centres, radii, np.array([0.0, 0.0, 1.0]))
+    d, n = _kernels.spheres_distance(
+        pos, pr, centres, np.tile(radii, (9, 1)), np.array([0.0, 0.0, 1.0])
+    )
     # the numpy reference, as spheres_signed_distance computes it without the kernel
     v = pos[:, :, None] - centres[:, None]
     dist = np.linalg.norm(v, axis=-1)
