@@ -22,7 +22,14 @@ except ImportError:  # pragma: no cover - exercised only where numba cannot be i
     numba = None
     AVAILABLE = False
 
-__all__ = ["AVAILABLE", "sdf_query", "spheres_distance"]
+__all__ = [
+    "AVAILABLE",
+    "epsilon_obstacle",
+    "jacobian_transpose",
+    "point_frames",
+    "sdf_query",
+    "spheres_distance",
+]
 
 
 def _sdf_query(flat, shape, origin, spacing, p, lo, hi, far):  # pragma: no cover - compiled
@@ -119,9 +126,114 @@ def _spheres_distance(positions, point_radii, centers, radii, at_centre):  # pra
     return d, normal
 
 
+def _point_frames(xpos, xmat, pb, local, jb, jpos, jaxis):  # pragma: no cover - compiled
+    """Point positions (T, P, 3) and joint anchors/axes (T, n, 3) from body frames xpos
+    (T, B, 3) and xmat (T, B, 9): ``x = xpos[b] + R[b] local``, as mj_kinematics does."""
+    n_t, n_p, n_j = xpos.shape[0], pb.shape[0], jb.shape[0]
+    pos = np.empty((n_t, n_p, 3))
+    anchor = np.empty((n_t, n_j, 3))
+    axis = np.empty((n_t, n_j, 3))
+    for t in range(n_t):
+        for q in range(n_p):
+            b = pb[q]
+            for i in range(3):
+                pos[t, q, i] = (
+                    xpos[t, b, i]
+                    + xmat[t, b, 3 * i] * local[q, 0]
+                    + xmat[t, b, 3 * i + 1] * local[q, 1]
+                    + xmat[t, b, 3 * i + 2] * local[q, 2]
+                )
+        for k in range(n_j):
+            b = jb[k]
+            for i in range(3):
+                r0, r1, r2 = xmat[t, b, 3 * i], xmat[t, b, 3 * i + 1], xmat[t, b, 3 * i + 2]
+                anchor[t, k, i] = (
+                    xpos[t, b, i] + r0 * jpos[k, 0] + r1 * jpos[k, 1] + r2 * jpos[k, 2]
+                )
+                axis[t, k, i] = r0 * jaxis[k, 0] + r1 * jaxis[k, 1] + r2 * jaxis[k, 2]
+    return pos, anchor, axis
+
+
+def _jacobian_transpose(x, v, mask, anchor, axis, is_hinge):  # pragma: no cover - compiled
+    """(T, n) ``sum_p J_tp^T v_tp``: hinge ``a_k · ((x_p − o_k) × v_p)``, slide ``a_k · v_p``,
+    over the points p each joint k moves (``mask`` (P, n) > 0)."""
+    n_t, n_p, n_j = x.shape[0], x.shape[1], mask.shape[1]
+    out = np.zeros((n_t, n_j))
+    for t in range(n_t):
+        for k in range(n_j):
+            s1x = s1y = s1z = 0.0  # sum of x × v
+            s2x = s2y = s2z = 0.0  # sum of v
+            for q in range(n_p):
+                if mask[q, k] == 0.0:
+                    continue
+                vx, vy, vz = v[t, q, 0], v[t, q, 1], v[t, q, 2]
+                if vx == 0.0 and vy == 0.0 and vz == 0.0:
+                    continue
+                px, py, pz = x[t, q, 0], x[t, q, 1], x[t, q, 2]
+                s1x += py * vz - pz * vy
+                s1y += pz * vx - px * vz
+                s1z += px * vy - py * vx
+                s2x += vx
+                s2y += vy
+                s2z += vz
+            ax, ay, az = axis[t, k, 0], axis[t, k, 1], axis[t, k, 2]
+            if is_hinge[k]:
+                ox, oy, oz = anchor[t, k, 0], anchor[t, k, 1], anchor[t, k, 2]
+                cx = s1x - (oy * s2z - oz * s2y)
+                cy = s1y - (oz * s2x - ox * s2z)
+                cz = s1z - (ox * s2y - oy * s2x)
+                out[t, k] = ax * cx + ay * cy + az * cz
+            else:
+                out[t, k] = ax * s2x + ay * s2y + az * s2z
+    return out
+
+
+def _epsilon_obstacle(x, distance, normal, dt, epsilon, v_ref):  # pragma: no cover - compiled
+    """Cost and (n, P, 3) position gradient of CHOMP's ε potential weighted by arc length,
+    ``dt Σ c(d_ip) s_ip`` over the interior waypoints (the numpy reference is
+    ``mjcost.chomp.obstacle_workspace_gradient`` without a ``potential``)."""
+    n, n_p = x.shape[0], x.shape[1]
+    gx = np.zeros((n, n_p, 3))
+    cost = 0.0
+    inv2dt = 1.0 / (2.0 * dt)
+    for i in range(1, n - 1):
+        for q in range(n_p):
+            d = distance[i, q]
+            if d > epsilon:
+                continue  # c = dc = 0: no cost, no gradient
+            if d < 0.0:
+                c = -d + 0.5 * epsilon
+                dc = -1.0
+            else:
+                c = (d - epsilon) ** 2 / (2.0 * epsilon)
+                dc = (d - epsilon) / epsilon
+            vx = (x[i + 1, q, 0] - x[i - 1, q, 0]) * inv2dt
+            vy = (x[i + 1, q, 1] - x[i - 1, q, 1]) * inv2dt
+            vz = (x[i + 1, q, 2] - x[i - 1, q, 2]) * inv2dt
+            s = math.sqrt(vx * vx + vy * vy + vz * vz + v_ref * v_ref)
+            cost += c * s
+            a = dt * dc * s
+            gx[i, q, 0] += a * normal[i, q, 0]
+            gx[i, q, 1] += a * normal[i, q, 1]
+            gx[i, q, 2] += a * normal[i, q, 2]
+            w = 0.5 * c / s  # s_i depends on +x_{i+1} and -x_{i-1}
+            if i + 1 < n - 1:
+                gx[i + 1, q, 0] += w * vx
+                gx[i + 1, q, 1] += w * vy
+                gx[i + 1, q, 2] += w * vz
+            if i - 1 > 0:
+                gx[i - 1, q, 0] -= w * vx
+                gx[i - 1, q, 1] -= w * vy
+                gx[i - 1, q, 2] -= w * vz
+    return dt * cost, gx
+
+
 if AVAILABLE:
-    sdf_query = numba.njit(cache=True, nogil=True)(_sdf_query)
-    spheres_distance = numba.njit(cache=True, nogil=True)(_spheres_distance)
+    _jit = numba.njit(cache=True, nogil=True)
+    sdf_query = _jit(_sdf_query)
+    spheres_distance = _jit(_spheres_distance)
+    point_frames = _jit(_point_frames)
+    jacobian_transpose = _jit(_jacobian_transpose)
+    epsilon_obstacle = _jit(_epsilon_obstacle)
 else:  # pragma: no cover
-    sdf_query = None
-    spheres_distance = None
+    sdf_query = spheres_distance = point_frames = jacobian_transpose = epsilon_obstacle = None

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import functools
 import time
 from collections.abc import Callable
 from typing import Any
@@ -33,6 +34,7 @@ import numpy as np
 import numpy.typing as npt
 import scipy.linalg
 
+from mjcost import _kernels
 from mjcost.errors import InvalidParameterError
 
 __all__ = [
@@ -326,6 +328,15 @@ def obstacle_workspace_gradient(
         ``(cost, gx)`` with gx (n, P, 3) (zero on the fixed endpoints).
     """
     x = positions
+    if potential is None and _kernels.AVAILABLE:  # the same arithmetic in one compiled pass
+        return _kernels.epsilon_obstacle(
+            np.ascontiguousarray(x, dtype=np.float64),
+            np.ascontiguousarray(field.distance, dtype=np.float64),
+            np.ascontiguousarray(field.normal, dtype=np.float64),
+            float(dt),
+            float(epsilon),
+            float(v_ref),
+        )
     v = (x[2:] - x[:-2]) / (2 * dt)  # (n-2, P, 3) central-difference velocity
     s = np.sqrt(np.sum(v * v, axis=-1) + v_ref * v_ref)  # (n-2, P)
     d = field.distance[1:-1]
@@ -390,6 +401,22 @@ def project_joint_limits(
 _STATIONARY = 1e-9
 
 
+@functools.lru_cache(maxsize=16)
+def _metric(
+    n: int, dt: float, w_velocity: float, w_acceleration: float, w_smooth: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(A, C, A⁻¹)`` of :func:`smoothness_matrix` times ``w_smooth`` (read-only: every
+    optimization on the same grid shares them)."""
+    A, C = smoothness_matrix(n, dt, w_velocity=w_velocity, w_acceleration=w_acceleration)
+    A, C = w_smooth * A, w_smooth * C
+    scipy.linalg.cho_factor(A)  # raises when A is not positive definite
+    A_inv = np.linalg.inv(A)  # (cho_solve on the identity is ~20x slower here)
+    A_inv = 0.5 * (A_inv + A_inv.T)
+    for a in (A, C, A_inv):
+        a.setflags(write=False)
+    return A, C, A_inv
+
+
 def _max_penetration(ev: Evaluation, rows: slice = slice(None)) -> float:
     worst = 0.0
     for f in ev.fields.values():
@@ -436,13 +463,7 @@ def optimize(
     hi = np.asarray(upper, dtype=np.float64) - config.limit_margin
     if lo.shape != (dof,) or hi.shape != (dof,):
         raise InvalidParameterError(f"joint limits must have shape ({dof},)")
-    A, C = smoothness_matrix(
-        n, dt, w_velocity=config.w_velocity, w_acceleration=config.w_acceleration
-    )
-    A = config.w_smooth * A
-    C = config.w_smooth * C
-    chol = scipy.linalg.cho_factor(A)
-    A_inv = scipy.linalg.cho_solve(chol, np.eye(n - 2))
+    A, C, A_inv = _metric(n, float(dt), config.w_velocity, config.w_acceleration, config.w_smooth)
     E = Q[[0, -1]]  # (2, d) fixed endpoints
     Q[1:-1] = project_joint_limits(Q[1:-1], A_inv, lo, hi)
 

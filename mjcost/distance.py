@@ -509,11 +509,23 @@ class ArmDistance:
         qpos_v, xpos_v, xmat_v = d.qpos, d.xpos, d.xmat
         kinematics = mujoco.mj_kinematics
         lo, hi = self._frame_slice
+        xpos_v, xmat_v = xpos_v[lo:hi], xmat_v[lo:hi]  # views into MjData, made once
         for t in range(n_t):
             qpos_v[qslice] = q[t]
             kinematics(m, d)
-            xpos[t] = xpos_v[lo:hi]
-            xmat[t] = xmat_v[lo:hi]
+            xpos[t] = xpos_v
+            xmat[t] = xmat_v
+        if _kernels.AVAILABLE:  # the same arithmetic in one compiled pass
+            pos, anchor, axis = _kernels.point_frames(
+                xpos,
+                xmat,
+                self._frame_point_body,
+                self.points.local_pos,
+                self._frame_joint_body,
+                self._jpos,
+                self._jaxis,
+            )
+            return PointFrames(positions=pos, anchors=anchor, axes=axis)
         pb = self._frame_point_body
         rot = xmat[:, pb].reshape(n_t, -1, 3, 3)  # (T, P, 3, 3)
         pos = xpos[:, pb] + np.einsum("tpij,pj->tpi", rot, self.points.local_pos)
@@ -536,6 +548,10 @@ class ArmDistance:
         """
         v = np.asarray(v, dtype=float)
         x = frames.positions
+        if _kernels.AVAILABLE:  # the same sums in one compiled pass
+            return _kernels.jacobian_transpose(
+                x, np.ascontiguousarray(v), self._mask, frames.anchors, frames.axes, self._is_hinge
+            )
         torque = _cross(x, v)  # (T, P, 3) x_p × v_p
         # (T, 3, P) @ (P, n): per-joint sums over the points each joint moves
         s1 = np.swapaxes(torque, 1, 2) @ self._mask  # (T, 3, n)

@@ -84,15 +84,23 @@ class _Model:
         if key == self._key:
             return
         p = self.p
-        kin = p.distance.kinematics(q[None])  # leaves distance.data at q (mj_kinematics)
         m, d = p.scene.model, p.distance.data
+        if self.costmap or self.static:
+            kin = p.distance.kinematics(q[None])  # leaves distance.data at q (mj_kinematics)
+        else:  # the end effector alone
+            d.qpos[p.scene.arm_qpos_adr] = q
+            mujoco.mj_kinematics(m, d)
         mujoco.mj_comPos(m, d)  # the site Jacobian reads cdof and subtree_com
         site = p.scene.ee_site_id
         mujoco.mj_jacSite(m, d, self._jacp, None, site)
         self.ee = d.site_xpos[site].copy()  # (3,) [m]
         self.jee = self._jacp[:, p.scene.arm_dof_adr]  # (3, n)
-        pos, jac = kin.positions, kin.jacobians[0]  # (1, P, 3), (P, 3, n)
         vals, grads = [], []
+        if not (self.costmap or self.static):
+            self.cons, self.cons_jac = np.zeros(0), np.zeros((0, len(q)))
+            self._key = key
+            return
+        pos, jac = kin.positions, kin.jacobians[0]  # (1, P, 3), (P, 3, n)
         mv = self.movable
         if self.costmap:
             dist, normal = spheres_signed_distance(
@@ -133,6 +141,7 @@ def closest_clear_configuration(
     margin: float = 0.005,
     max_iter: int = 60,
     tol: float = REACH_TOLERANCE,
+    first_feasible: bool = False,
 ) -> GoalSearchResult:
     """The configuration whose end effector is closest to ``target`` under the constraints.
 
@@ -147,6 +156,8 @@ def closest_clear_configuration(
         margin: [m] clearance every movable body point keeps.
         max_iter: SLSQP iterations per seed.
         tol: [m] end-effector error that counts as reaching the target.
+        first_feasible: Stop at the first feasible result even when it misses the target
+            (a projection: no clear configuration reaches it).
 
     Returns:
         The best feasible result (the lowest error), or the least infeasible one when no seed
@@ -173,7 +184,7 @@ def closest_clear_configuration(
             method="SLSQP",
             bounds=bounds,
             constraints=constraints,
-            options={"maxiter": max_iter, "ftol": 1e-12},
+            options={"maxiter": max_iter, "ftol": 1e-10},
         )
         q = np.clip(np.asarray(sol.x, dtype=float), lo, hi)
         model.objective(q)
@@ -186,7 +197,7 @@ def closest_clear_configuration(
         )
         if best is None or _better(res, best):
             best = res
-        if best.feasible and best.error_m <= tol:
+        if best.feasible and (best.error_m <= tol or first_feasible):
             break
     assert best is not None, "closest_clear_configuration needs at least one seed"
     return best

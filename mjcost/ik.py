@@ -73,6 +73,9 @@ class PositionIK:
         self._ee = mink.FrameTask(site, "site", position_cost=1.0, orientation_cost=0.0)
         q_ref = np.array(model.qpos0)
         q_ref[self._qadr] = scene.home_q if posture is None else np.asarray(posture, float)
+        self._q_ref = q_ref[self._qadr].copy()  # (n,) [rad] posture of track()
+        self._posture_weight = float(posture_cost) ** 2
+        self._track_data = mujoco.MjData(model)  # track()'s own state
         self._posture = mink.PostureTask(model, cost=posture_cost)
         self._posture.set_target(q_ref)
         self._limits = [mink.ConfigurationLimit(model, gain=0.95)]
@@ -164,26 +167,65 @@ class PositionIK:
         )
 
     def track(
-        self, targets: npt.ArrayLike, q0: npt.ArrayLike, *, tol: float = 2e-3, max_iter: int = 30
+        self,
+        targets: npt.ArrayLike,
+        q0: npt.ArrayLike,
+        *,
+        tol: float = 2e-3,
+        max_iter: int = 30,
+        posture: bool = True,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Solve a sequence of targets, each warm-started from the previous solution.
+
+        Consecutive targets of a path are close, so each needs one or two steps; instead of a
+        mink QP per step (about a millisecond of Python), each step is the same objective's
+        unconstrained solution in closed form: the damped least-squares step
+
+            dq = (JᵀJ + (w_p + λ) I)⁻¹ (Jᵀ e + w_p (q_ref − q)),
+
+        with the posture weight ``w_p = posture_cost²`` and the damping ``λ`` of the QP, then
+        clipped into the joint limits (the QP's configuration limit as a projection).
 
         Args:
             targets: (T, 3) [m] world positions.
             q0: (n,) [rad] configuration to start the first solve from.
+            tol: [m] position tolerance of each target.
+            max_iter: Steps per target.
+            posture: Pull the redundant joints towards the posture (``w_p``); without it the
+                steps converge to the target exactly (no posture residual).
 
         Returns:
             ``(q, error)``: (T, n) [rad] configurations and (T,) [m] remaining errors.
         """
         P = np.asarray(targets, dtype=np.float64)
-        if P.ndim != 2 or P.shape[1] != 3:
-            raise InvalidParameterError(f"targets must be (T, 3) [m], got shape {P.shape}")
-        out = np.empty((len(P), len(self._qadr)))
+        if P.ndim != 2 or P.shape[1] != 3 or not np.all(np.isfinite(P)):
+            raise InvalidParameterError(f"targets must be finite (T, 3) [m], got shape {P.shape}")
+        m = self.model
+        d = self._track_data
+        n = len(self._qadr)
+        lo, hi = self.scene.joint_limits[:, 0], self.scene.joint_limits[:, 1]
+        q_ref = self._q_ref
+        w_p = self._posture_weight if posture else 0.0
+        reg = (w_p + self._damping) * np.eye(n)
+        jacp = np.zeros((3, m.nv))
+        site, dadr, qadr = self.scene.ee_site_id, self.scene.arm_dof_adr, self._qadr
+        out = np.empty((len(P), n))
         err = np.empty(len(P))
-        q = np.asarray(q0, dtype=np.float64)
+        q = np.clip(np.asarray(q0, dtype=np.float64), lo, hi)
+        xpos = d.site_xpos[site]  # a view: updated by every mj_kinematics
         for t, p in enumerate(P):
-            res = self.solve(p, q, tol=tol, max_iter=max_iter)
-            q = res.q
+            for it in range(max_iter + 1):
+                d.qpos[qadr] = q
+                mujoco.mj_kinematics(m, d)
+                e = p - xpos
+                e_norm = float(np.sqrt(e @ e))
+                if e_norm <= tol or it == max_iter:
+                    break
+                mujoco.mj_comPos(m, d)
+                mujoco.mj_jacSite(m, d, jacp, None, site)
+                J = jacp[:, dadr]  # (3, n)
+                dq = np.linalg.solve(J.T @ J + reg, J.T @ e + w_p * (q_ref - q))
+                q = np.clip(q + dq, lo, hi)
             out[t] = q
-            err[t] = res.error_m
+            err[t] = e_norm
         return out, err

@@ -30,7 +30,11 @@ from irl.recording import JOINT_NAMES
 from mjcost.chomp import ChompConfig, ChompResult, Evaluation, FieldDistances, Status, optimize
 from mjcost.distance import ArmDistance, sphere_signed_distance, spheres_signed_distance
 from mjcost.errors import InvalidParameterError
-from mjcost.goal_search import REACH_TOLERANCE, closest_clear_configuration
+from mjcost.goal_search import (
+    REACH_TOLERANCE,
+    GoalSearchResult,
+    closest_clear_configuration,
+)
 from mjcost.ik import PositionIK
 from mjcost.limits import JointLimits, arm_joint_limits
 from mjcost.replay import HumanReplay, HumanTrajectory
@@ -63,6 +67,10 @@ _FAR_STATIC = 0.1
 # [m] a projected goal counts as the goal while it moved at most radius + this (out of the
 # sphere and past the hand's own extent); farther, the arm reached some other point.
 _PROJECTION_SLACK = 0.15
+# The retargeted initialisation: the fraction of waypoints blended from the start and into the
+# goal, and the Gaussian smoothing [s] of r's recorded hand path.
+_BLEND = 0.25
+_SMOOTH_S = 0.1
 # [m] clearance every body point of a constrained (projected or re-branched) goal keeps.
 _GOAL_MARGIN = 0.005
 # [m] static distance reported for the arm's fixed base points (beyond every cost band).
@@ -191,6 +199,7 @@ class PlanningProblem:
         self.human: HumanTrajectory = replay.sample(t)
         self.centers = self.sphere_centers(self.human)  # (n, S, 3) [m] costmap centres
         self._pinned = False  # centres set by hand (hand setter) instead of from the replay
+        self._path_ik_memo: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
         # (n,) [m] added to every costmap radius per waypoint while optimizing (None: none)
         self.costmap_margin: np.ndarray | None = None
         self.distance = ArmDistance(scene, spacing=point_spacing)
@@ -271,16 +280,23 @@ class PlanningProblem:
         joints from the replay (held after the clip), or, when :attr:`hand` was set by hand
         (a test pinning the costmap), the centres interpolated over :attr:`times`."""
         c = np.atleast_1d(np.asarray(clock, dtype=float))
-        if not self._pinned:
-            return self.sphere_centers(self.replay.sample(c))
-        S = self.centers.shape[1]
-        return np.stack(
-            [
-                np.stack([np.interp(c, self.times, self.centers[:, s, k]) for k in range(3)], -1)
-                for s in range(S)
-            ],
-            axis=1,
-        )
+        if not self._pinned:  # the replay's, from its frames (see _frame_centres)
+            src_t, src = self.replay.times, self._frame_centres
+        else:
+            src_t, src = self.times, self.centers
+        out = np.empty((len(c), *src.shape[1:]))
+        for s in range(src.shape[1]):
+            for k in range(3):
+                out[:, s, k] = np.interp(c, src_t, src[:, s, k])
+        return out
+
+    @functools.cached_property
+    def _frame_centres(self) -> np.ndarray:
+        """(F, S, 3) [m] the spheres' centres at the recording's frames. The replay is linear
+        between valid samples (across gaps too) and held beyond them, so linear interpolation
+        of these values gives exactly ``sphere_centers(replay.sample(t))`` at any t, without
+        resampling all of h's joints and bones every time."""
+        return self.sphere_centers(self.replay.sample(self.replay.times))
 
     def with_costmap_at(self, clock: npt.ArrayLike) -> PlanningProblem:
         """The same problem whose costmap at waypoint k is where h's parts are at ``clock[k]``
@@ -453,7 +469,13 @@ class PlanningProblem:
         req = np.asarray(target, dtype=float)
         k = self.n - 1
         seeds = [np.asarray(q_seed, dtype=float), *extra_seeds, self.scene.home_q]
-        reach = closest_clear_configuration(self, req, seeds, costmap=False, static=False)
+        # Plain IK first: damped least squares from the seed (a millisecond when the seed is
+        # near, as the end of the retargeted path is), SLSQP from every seed when it stalls.
+        q_dls, e_dls = self.ik.track(req[None], seeds[0], tol=0.5 * REACH_TOLERANCE, posture=False)
+        if e_dls[0] <= REACH_TOLERANCE:
+            reach = GoalSearchResult(q_dls[0], float(e_dls[0]), True, np.inf)
+        else:
+            reach = closest_clear_configuration(self, req, seeds, costmap=False, static=False)
         reached = reach.error_m <= REACH_TOLERANCE
         inside = self.costmap_clearance(reach.q, k) < 0
         if inside and policy == "keep":
@@ -461,7 +483,13 @@ class PlanningProblem:
         if not inside and self._static_clear(reach.q):
             return GoalInfo(reach.q, req, req, False, False, 0.0, reach.error_m, False)
         clear = closest_clear_configuration(
-            self, req, [reach.q, *seeds], costmap=True, static=True, margin=margin
+            self,
+            req,
+            [reach.q, *seeds],
+            costmap=True,
+            static=True,
+            margin=margin,
+            first_feasible=inside and reached,  # a projection: the nearest clear one will do
         )
         if not clear.feasible:  # nothing clear near: keep the IK solution (the plan fails)
             return GoalInfo(reach.q, req, req, inside, False, 0.0, reach.error_m, inside)
@@ -503,8 +531,8 @@ class PlanningProblem:
         q_goal: npt.ArrayLike,
         *,
         goal_target: npt.ArrayLike | None = None,
-        blend: float = 0.25,
-        smooth_s: float = 0.1,
+        blend: float = _BLEND,
+        smooth_s: float = _SMOOTH_S,
     ) -> np.ndarray:
         """(n, d) IK of r's recorded hand path, blended from the start and into the goal.
 
@@ -514,21 +542,42 @@ class PlanningProblem:
         projected goal). The endpoints are exactly ``q_start`` and ``q_goal``. The recorded
         path is low-pass filtered first (Gaussian, ``smooth_s`` [s] standard deviation).
         """
-        path = self.demonstrator_hand_path()  # (n, 3)
-        if smooth_s > 0:  # Kinect jitter would otherwise become joint jerk through the IK
-            sigma = smooth_s / self.dt
-            path = scipy.ndimage.gaussian_filter1d(path, sigma, axis=0, mode="nearest")
-        ee0 = self.ee_positions(q_start)[0]
-        s = np.linspace(0.0, 1.0, self.n)
-        ramp = _smoothstep(np.clip(s / blend, 0, 1))[:, None]  # 0 -> 1 over the first part
-        targets = path + (1 - ramp) * (ee0 - path[0])
+        targets, Q = self._path_ik(q_start, blend, smooth_s)
         if goal_target is not None:
+            s = np.linspace(0.0, 1.0, self.n)
             end = _smoothstep(np.clip((s - (1 - blend)) / blend, 0, 1))[:, None]
-            targets = targets + end * (np.asarray(goal_target, float) - path[-1])
-        Q, _ = self.ik.track(targets, q_start)
+            targets = targets + end * (np.asarray(goal_target, float) - targets[-1])
+            # The IK is sequential: up to the blend into the goal it is the path's own.
+            i0 = max(int(np.argmax(end[:, 0] > 0)), 1)
+            Q = Q.copy()
+            Q[i0:] = self.ik.track(targets[i0:], Q[i0 - 1])[0]
+        else:
+            Q = Q.copy()
         Q[0] = np.asarray(q_start, float)
         Q[-1] = np.asarray(q_goal, float)
         return np.clip(_low_pass(Q, self.dt), self.lower, self.upper)
+
+    def _path_ik(
+        self, q_start: npt.ArrayLike, blend: float, smooth_s: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(targets (n, 3) [m], Q (n, d) [rad])``: r's smoothed hand path blended from the
+        arm's end effector at ``q_start``, and its IK warm-started from ``q_start`` (memoized:
+        the goal seed and the retargeted initialisation share it)."""
+        qs = np.asarray(q_start, dtype=float)
+        key = (qs.tobytes(), blend, smooth_s, self.n, float(self.times[0]), self.dt)
+        if key not in self._path_ik_memo:
+            path = self.demonstrator_hand_path()  # (n, 3)
+            if smooth_s > 0:  # Kinect jitter would otherwise become joint jerk through the IK
+                sigma = smooth_s / self.dt
+                path = scipy.ndimage.gaussian_filter1d(path, sigma, axis=0, mode="nearest")
+            ee0 = self.ee_positions(qs)[0]
+            s = np.linspace(0.0, 1.0, self.n)
+            ramp = _smoothstep(np.clip(s / blend, 0, 1))[:, None]  # 0 -> 1 over the first part
+            targets = path + (1 - ramp) * (ee0 - path[0])
+            Q, _ = self.ik.track(targets, qs)
+            self._path_ik_memo.clear()  # one start at a time
+            self._path_ik_memo[key] = (targets, Q)
+        return self._path_ik_memo[key]
 
     @functools.cached_property
     def _noise_factor(self) -> np.ndarray:
@@ -633,8 +682,8 @@ class PlanningProblem:
                     f"goal_xyz must be 3 finite numbers [m], got {goal_xyz}"
                 )
             seed = qs
-            if init == "retarget":  # seed the goal IK near the end of r's path
-                seed = self.ik.track(self.demonstrator_hand_path()[-8:], qs)[0][-1]
+            if init == "retarget":  # seed the goal IK at the end of r's retargeted path
+                seed = self._path_ik(qs, _BLEND, _SMOOTH_S)[1][-1]
             goal = self.goal_from_target(goal_xyz, seed, policy=goal_policy, extra_seeds=(qs,))
         if init == "retarget":
             Q0 = self.retarget(qs, goal.q, goal_target=goal.target_m)
@@ -677,7 +726,8 @@ class PlanningProblem:
                 restarts += 1
                 keep_better(self.optimize(base + self._smooth_noise(rng, restart_sigma), config))
         # Never hand back something worse than the start without saying so.
-        initial_pen = float(trajectory_metrics(self, Q0)["max_penetration_m"])
+        initial_metrics = trajectory_metrics(self, Q0)
+        initial_pen = float(initial_metrics["max_penetration_m"])
         kept_initial = bool(result.max_penetration > initial_pen)
         if kept_initial:
             result = dataclasses.replace(result, trajectory=Q0.copy(), max_penetration=initial_pen)
@@ -712,7 +762,7 @@ class PlanningProblem:
                 result = dataclasses.replace(result, trajectory=Q, log=result.log + trial.log)
         total_seconds = time.perf_counter() - t0
         metrics = {
-            "initial": trajectory_metrics(self, Q0),
+            "initial": initial_metrics,
             "optimized": trajectory_metrics(self, Q),
         }
         metrics["initial"].update(

@@ -48,3 +48,39 @@ def test_spheres_distance_matches_the_numpy_reference() -> None:
     np.testing.assert_array_equal(n[~safe], [[0.0, 0.0, 1.0]] * int((~safe).sum()))
     d2, n2 = spheres_signed_distance(pos, pr, centres, radii, at_centre=(0.0, 0.0, 1.0))
     np.testing.assert_array_equal(d2, d)
+
+
+def test_epsilon_obstacle_matches_the_numpy_reference() -> None:
+    from mjcost.chomp import FieldDistances, chomp_potential, obstacle_workspace_gradient
+
+    rng = np.random.default_rng(2)
+    x = np.cumsum(rng.normal(scale=0.01, size=(20, 7, 3)), axis=0)
+    d = rng.uniform(-0.05, 0.08, size=(20, 7))  # inside, in the band and beyond it
+    nrm = rng.normal(size=(20, 7, 3))
+    field = FieldDistances(distance=d, normal=nrm)
+    c, g = obstacle_workspace_gradient(x, field, 0.05, epsilon=0.03, v_ref=0.1)
+    c0, g0 = obstacle_workspace_gradient(
+        x, field, 0.05, epsilon=0.03, v_ref=0.1, potential=lambda u: chomp_potential(u, 0.03)
+    )
+    assert abs(c - c0) <= 1e-12 * abs(c0) and c0 > 0
+    np.testing.assert_allclose(g, g0, rtol=0, atol=1e-12)
+
+
+def test_frames_and_jacobian_transpose_match_mujoco_jacobians() -> None:
+    from mjcost.distance import ArmDistance
+    from mjcost.scene import build_scene
+
+    scene = build_scene(0.3)
+    dist = ArmDistance(scene, spacing=0.06)
+    rng = np.random.default_rng(3)
+    lo, hi = scene.joint_limits[:, 0], scene.joint_limits[:, 1]
+    q = rng.uniform(lo, hi, size=(5, scene.n_arm))
+    kin = ArmDistance(scene, spacing=0.06, method="mujoco").kinematics(q)  # mj_jacBody
+    frames = dist.frames(q)
+    np.testing.assert_allclose(frames.positions, kin.positions, atol=1e-12)
+    v = rng.normal(size=kin.positions.shape)
+    np.testing.assert_allclose(
+        dist.apply_jacobian_transpose(frames, v),
+        np.einsum("tpi,tpin->tn", v, kin.jacobians),
+        atol=1e-10,
+    )
