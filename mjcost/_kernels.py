@@ -10,6 +10,7 @@ and gradient, box culling of ``query(max_distance=...)``), :func:`spheres_distan
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -24,6 +25,7 @@ except ImportError:  # pragma: no cover - exercised only where numba cannot be i
 
 __all__ = [
     "AVAILABLE",
+    "warm_up",
     "epsilon_obstacle",
     "jacobian_transpose",
     "point_frames",
@@ -226,6 +228,38 @@ def _epsilon_obstacle(x, distance, normal, dt, epsilon, v_ref):  # pragma: no co
                 gx[i - 1, q, 1] -= w * vy
                 gx[i - 1, q, 2] -= w * vz
     return dt * cost, gx
+
+
+@functools.cache
+def warm_up() -> None:
+    """Load every kernel for the argument types the planner passes (from numba's on-disk
+    cache after the first run; compiled once otherwise), so the first plan of a process does
+    not pay it. Idempotent and cheap after the first call."""
+    if not AVAILABLE:
+        return
+    f3 = np.zeros((2, 1, 3))
+    f2 = np.zeros((2, 1))
+    one = np.zeros(1)
+    ints = np.zeros(1, dtype=np.int64)
+    sdf_query(
+        np.zeros(8), np.array([2, 2, 2]), np.zeros(3), 1.0, np.zeros((1, 3)), f3[0], f3[0], 0.0
+    )
+    sdf_query(
+        np.zeros(8),
+        np.array([2, 2, 2]),
+        np.zeros(3),
+        1.0,
+        np.zeros((1, 3)),
+        np.zeros((0, 3)),
+        np.zeros((0, 3)),
+        0.0,
+    )
+    spheres_distance(f3, one, f3, f2, np.zeros(3))
+    point_frames(
+        f3, np.zeros((2, 1, 9)), ints, np.zeros((1, 3)), ints, np.zeros((1, 3)), np.zeros((1, 3))
+    )
+    jacobian_transpose(f3, f3, np.zeros((1, 1)), f3, f3, np.zeros(1, dtype=bool))
+    epsilon_obstacle(np.zeros((3, 1, 3)), np.zeros((3, 1)), np.zeros((3, 1, 3)), 1.0, 1.0, 1.0)
 
 
 if AVAILABLE:

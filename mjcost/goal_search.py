@@ -38,6 +38,10 @@ REACH_TOLERANCE = 1e-3
 _LIMIT_MARGIN = 0.01
 # Objective scale: SLSQP's tolerances are absolute, the error is in metres.
 _SCALE = 100.0
+# SLSQP's ftol: exact for reaching a target; looser for a projection, whose optimum is only
+# the nearest clear configuration (1e-6 of the scaled objective is ~0.1 mm at 10 cm).
+_FTOL = 1e-10
+_FTOL_PROJECTION = 1e-6
 
 
 @dataclasses.dataclass(frozen=True)
@@ -175,6 +179,7 @@ def closest_clear_configuration(
             {"type": "ineq", "fun": model.constraints, "jac": model.constraints_jac},
         ]
     best: GoalSearchResult | None = None
+    ftol = _FTOL_PROJECTION if first_feasible else _FTOL
     for seed in seeds:
         q0 = np.clip(np.asarray(seed, dtype=float), lo, hi)
         sol = scipy.optimize.minimize(
@@ -184,7 +189,7 @@ def closest_clear_configuration(
             method="SLSQP",
             bounds=bounds,
             constraints=constraints,
-            options={"maxiter": max_iter, "ftol": 1e-10},
+            options={"maxiter": max_iter, "ftol": ftol},
         )
         q = np.clip(np.asarray(sol.x, dtype=float), lo, hi)
         model.objective(q)

@@ -20,6 +20,9 @@ from mjcost.scene import Scene
 
 __all__ = ["IkResult", "PositionIK"]
 
+# track(): a step that leaves the error above this fraction of the previous one has stalled.
+_STALL = 0.999
+
 
 @dataclasses.dataclass(frozen=True)
 class IkResult:
@@ -214,13 +217,15 @@ class PositionIK:
         q = np.clip(np.asarray(q0, dtype=np.float64), lo, hi)
         xpos = d.site_xpos[site]  # a view: updated by every mj_kinematics
         for t, p in enumerate(P):
+            e_prev = np.inf
             for it in range(max_iter + 1):
                 d.qpos[qadr] = q
                 mujoco.mj_kinematics(m, d)
                 e = p - xpos
                 e_norm = float(np.sqrt(e @ e))
-                if e_norm <= tol or it == max_iter:
-                    break
+                if e_norm <= tol or it == max_iter or e_norm > _STALL * e_prev:
+                    break  # reached, out of steps, or stalled (out of reach, at a limit)
+                e_prev = e_norm
                 mujoco.mj_comPos(m, d)
                 mujoco.mj_jacSite(m, d, jacp, None, site)
                 J = jacp[:, dadr]  # (3, n)

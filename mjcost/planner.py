@@ -27,6 +27,7 @@ import numpy.typing as npt
 import scipy.ndimage
 
 from irl.recording import JOINT_NAMES
+from mjcost import _kernels
 from mjcost.chomp import ChompConfig, ChompResult, Evaluation, FieldDistances, Status, optimize
 from mjcost.distance import ArmDistance, sphere_signed_distance, spheres_signed_distance
 from mjcost.errors import InvalidParameterError
@@ -73,6 +74,8 @@ _BLEND = 0.25
 _SMOOTH_S = 0.1
 # [m] clearance every body point of a constrained (projected or re-branched) goal keeps.
 _GOAL_MARGIN = 0.005
+# [m] the projected goal's first seed: IK of the target moved this far beyond the sphere radius.
+_RADIAL_SEED_M = 0.1
 # [m] static distance reported for the arm's fixed base points (beyond every cost band).
 _FIXED_CLEAR = 1.0
 #: Re-optimizations against the costmap at the executed timing when the first plan enters it.
@@ -226,6 +229,7 @@ class PlanningProblem:
         # the costmap there cannot be fixed by any motion.
         self._fixed_points = self._immovable_points()
         self.sdf = self._static_sdf(sdf_spacing, sdf_cache_dir)
+        _kernels.warm_up()  # once per process: the compiled geometry kernels
 
     def _immovable_points(self) -> np.ndarray:
         """(P,) bool: body points whose Jacobian vanishes (< 1e-9 m/rad for every joint) at the
@@ -482,10 +486,17 @@ class PlanningProblem:
             return GoalInfo(reach.q, req, req, True, False, 0.0, reach.error_m, True)
         if not inside and self._static_clear(reach.q):
             return GoalInfo(reach.q, req, req, False, False, 0.0, reach.error_m, False)
+        starts = [reach.q, *seeds]
+        if inside:  # a near-clear start: IK of the target moved radially out of the spheres
+            centre = self.hand[k]
+            u = req - centre
+            u = u / max(float(np.linalg.norm(u)), 1e-9)
+            out_of = centre + u * (self.radius + _RADIAL_SEED_M)
+            starts.insert(0, self.ik.track(out_of[None], reach.q)[0][0])
         clear = closest_clear_configuration(
             self,
             req,
-            [reach.q, *seeds],
+            _distinct(starts),
             costmap=True,
             static=True,
             margin=margin,
@@ -822,7 +833,10 @@ class PlanningProblem:
     ) -> PlanChecks:
         """The verdict's numbers of an executed timing, on its dense grid: the person moves on
         the recording's clock (starting with the plan, holding the last pose after the clip)."""
-        t, q, _, _ = timing.dense()  # (T,), (T, d)
+        # the person moves until the recording's last frame (a pinned costmap: the grid's end)
+        last = self.times[-1] if self._pinned else max(self.times[-1], self.replay.times[-1])
+        t = timing.check_times(last - self.times[0])  # (T,) [s]
+        q = timing.spline(t)  # (T, d) [rad]
         clock = self.times[0] + t
         pos = self.distance.frames(q).positions  # (T, P, 3) [m]
         centres = self.costmap_centres(clock)  # (T, S, 3) [m]
@@ -857,6 +871,15 @@ class PlanningProblem:
         and the trajectory sampled on it, e.g. for :mod:`mjcost.validate`."""
         t, q, _, _ = timing.dense()
         return self.retimed(self.times[0] + t), q
+
+
+def _distinct(qs: list[np.ndarray], tol: float = 1e-3) -> list[np.ndarray]:
+    """``qs`` without the configurations within ``tol`` [rad] of an earlier one."""
+    out: list[np.ndarray] = []
+    for q in qs:
+        if all(float(np.max(np.abs(q - o))) > tol for o in out):
+            out.append(q)
+    return out
 
 
 def _worst_overlap(c: PlanChecks) -> float:

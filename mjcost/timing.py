@@ -87,6 +87,21 @@ class Timing:
         t = np.linspace(0.0, self.duration_s, count)
         return t, self.spline(t), self.spline(t, 1), self.spline(t, 2)
 
+    def check_times(self, person_moves_s: float) -> np.ndarray:
+        """(T,) [s] the executed-timing check grid: every ``check_step_s`` while the person
+        moves (the first ``person_moves_s`` seconds), and ``CHECK_SAMPLES_PER_INTERVAL``
+        samples per waypoint interval of the path as the arm executes it; so between two
+        samples neither the person nor the arm moves more than a quarter of a waypoint
+        interval's worth, and a timing stretched k times costs no k times more samples."""
+        clip = float(np.clip(person_moves_s, self.recording_duration_s, self.duration_s))
+        count = max(int(np.ceil(clip / self.check_step_s)), 1) + 1
+        person = np.linspace(0.0, clip, count)
+        w = self.waypoint_times  # (n,)
+        u = np.linspace(0.0, len(w) - 1, CHECK_SAMPLES_PER_INTERVAL * (len(w) - 1) + 1)
+        arm = np.interp(u, np.arange(len(w)), w)
+        t = np.union1d(person, arm)
+        return np.union1d(t[t <= self.duration_s], [0.0, self.duration_s])
+
     def peaks(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(d,) largest |velocity|, |acceleration|, |jerk| of each joint, exactly: on each cubic
         piece the acceleration is linear (extremes at the knots), the velocity quadratic
