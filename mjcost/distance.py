@@ -535,6 +535,13 @@ class ArmDistance:
         axis = np.einsum("tkij,kj->tki", jrot, self._jaxis)
         return PointFrames(positions=pos, anchors=anchor, axes=axis)
 
+    def jacobians(self, frames: PointFrames) -> np.ndarray:
+        """(T, P, 3, n) point Jacobians from :meth:`frames` (the ``"axes"`` construction of
+        :meth:`kinematics`, without a second kinematics pass)."""
+        jac = _axis_columns(frames.positions, frames.anchors, frames.axes, self._is_hinge)
+        jac *= self._mask[None, :, None, :]
+        return jac
+
     def apply_jacobian_transpose(self, frames: PointFrames, v: npt.ArrayLike) -> np.ndarray:
         """``sum_p J_tp^T v_tp``: map workspace vectors on the points to joint space.
 

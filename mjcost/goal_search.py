@@ -17,6 +17,7 @@ keeps the forearm off the pedestal). SLSQP is local, so it runs from several see
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -24,6 +25,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 import scipy.optimize
+import threadpoolctl
 
 from mjcost.distance import spheres_signed_distance
 
@@ -90,7 +92,7 @@ class _Model:
         p = self.p
         m, d = p.scene.model, p.distance.data
         if self.costmap or self.static:
-            kin = p.distance.kinematics(q[None])  # leaves distance.data at q (mj_kinematics)
+            frames = p.distance.frames(q[None])  # leaves distance.data at q (mj_kinematics)
         else:  # the end effector alone
             d.qpos[p.scene.arm_qpos_adr] = q
             mujoco.mj_kinematics(m, d)
@@ -104,7 +106,8 @@ class _Model:
             self.cons, self.cons_jac = np.zeros(0), np.zeros((0, len(q)))
             self._key = key
             return
-        pos, jac = kin.positions, kin.jacobians[0]  # (1, P, 3), (P, 3, n)
+        pos = frames.positions  # (1, P, 3)
+        jac = p.distance.jacobians(frames)[0]  # (P, 3, n)
         mv = self.movable
         if self.costmap:
             dist, normal = spheres_signed_distance(
@@ -182,15 +185,16 @@ def closest_clear_configuration(
     ftol = _FTOL_PROJECTION if first_feasible else _FTOL
     for seed in seeds:
         q0 = np.clip(np.asarray(seed, dtype=float), lo, hi)
-        sol = scipy.optimize.minimize(
-            model.objective,
-            q0,
-            jac=True,
-            method="SLSQP",
-            bounds=bounds,
-            constraints=constraints,
-            options={"maxiter": max_iter, "ftol": ftol},
-        )
+        with _blas().limit(limits=1, user_api="blas"):  # the same result in every process
+            sol = scipy.optimize.minimize(
+                model.objective,
+                q0,
+                jac=True,
+                method="SLSQP",
+                bounds=bounds,
+                constraints=constraints,
+                options={"maxiter": max_iter, "ftol": ftol},
+            )
         q = np.clip(np.asarray(sol.x, dtype=float), lo, hi)
         model.objective(q)
         worst = float(model.cons.min()) if model.cons.size else np.inf
@@ -206,6 +210,14 @@ def closest_clear_configuration(
             break
     assert best is not None, "closest_clear_configuration needs at least one seed"
     return best
+
+
+@functools.cache
+def _blas() -> threadpoolctl.ThreadpoolController:
+    """The process's BLAS thread pools. SLSQP's linear algebra rounds differently with 1 and
+    with 2 OpenBLAS threads, so a plan would differ in its last digits between a serial run
+    and a Dask worker (which runs single-threaded) unless SLSQP always runs with one."""
+    return threadpoolctl.ThreadpoolController()
 
 
 def _better(a: GoalSearchResult, b: GoalSearchResult) -> bool:

@@ -6,8 +6,9 @@ the static obstacles as a precomputed signed distance field. It provides
 
 * initial trajectories: a straight line in joint space, or the demonstrator's (r's) recorded
   hand path retargeted by IK (:class:`mjcost.ik.PositionIK`), blended from the arm's start;
-* goal handling: a Cartesian goal by IK, detection of a goal inside the costmap, and
-  ``goal_policy="project"`` which moves it radially out to the costmap boundary;
+* goal handling: a Cartesian goal by IK clear of the static obstacles
+  (:mod:`mjcost.goal_search`), detection of a goal inside the costmap, and
+  ``goal_policy="project"`` which moves it to the nearest configuration clear of the costmap;
 * :meth:`PlanningProblem.optimize`: CHOMP (:mod:`mjcost.chomp`) from an initial trajectory;
 * :func:`trajectory_metrics`: clearance, penetration, static collisions, joint-limit violation,
   jerk and path length of any trajectory on the problem's grid.
@@ -207,17 +208,7 @@ class PlanningProblem:
         self.costmap_margin: np.ndarray | None = None
         self.distance = ArmDistance(scene, spacing=point_spacing)
         self.point_radii = self.distance.points.radii
-        m = scene.model
-        arm_geoms = [
-            g
-            for b in scene.arm_body_ids
-            for g in range(m.body_geomadr[b], m.body_geomadr[b] + m.body_geomnum[b])
-            if m.geom_contype[g] or m.geom_conaffinity[g]
-        ]
-        active = [s.geom_id for s in scene.active_spheres]
-        self.ik = PositionIK(
-            scene, avoid=(arm_geoms, active) if active else None, avoid_margin=0.01
-        )
+        self.ik = PositionIK(scene)  # path tracking (goals: mjcost.goal_search)
         self.lower = scene.joint_limits[:, 0]
         self.upper = scene.joint_limits[:, 1]
         self.limits = arm_joint_limits(scene.arm) if limits is None else limits

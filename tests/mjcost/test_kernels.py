@@ -78,6 +78,7 @@ def test_frames_and_jacobian_transpose_match_mujoco_jacobians() -> None:
     kin = ArmDistance(scene, spacing=0.06, method="mujoco").kinematics(q)  # mj_jacBody
     frames = dist.frames(q)
     np.testing.assert_allclose(frames.positions, kin.positions, atol=1e-12)
+    np.testing.assert_allclose(dist.jacobians(frames), kin.jacobians, atol=1e-12)
     v = rng.normal(size=kin.positions.shape)
     np.testing.assert_allclose(
         dist.apply_jacobian_transpose(frames, v),
