@@ -20,7 +20,7 @@ try:  # numba is a declared dependency, but the numpy path must keep working wit
 
     AVAILABLE = True
 except ImportError:  # pragma: no cover - exercised only where numba cannot be installed
-    numba = None
+    numba = None  # type: ignore[assignment]
     AVAILABLE = False
 
 __all__ = [
@@ -270,4 +270,5 @@ if AVAILABLE:
     jacobian_transpose = _jit(_jacobian_transpose)
     epsilon_obstacle = _jit(_epsilon_obstacle)
 else:  # pragma: no cover
-    sdf_query = spheres_distance = point_frames = jacobian_transpose = epsilon_obstacle = None
+    sdf_query = spheres_distance = point_frames = None  # type: ignore[assignment]
+    jacobian_transpose = epsilon_obstacle = None  # type: ignore[assignment]

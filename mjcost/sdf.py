@@ -90,10 +90,11 @@ class GridSDF:
         shape = p.shape[:-1]
         p = p.reshape(-1, 3)
         if _kernels.AVAILABLE:  # the same arithmetic in one compiled pass
-            cull = max_distance is not None and self.boxes is not None
-            lo = self.boxes[:, 0] - max_distance if cull else _NO_BOXES
-            hi = self.boxes[:, 1] + max_distance if cull else _NO_BOXES
-            far = float(max_distance) if cull else 0.0
+            lo, hi, far = _NO_BOXES, _NO_BOXES, 0.0
+            if max_distance is not None and self.boxes is not None:
+                lo = self.boxes[:, 0] - max_distance
+                hi = self.boxes[:, 1] + max_distance
+                far = float(max_distance)
             d, g = _kernels.sdf_query(
                 self._flat, self._shape, self.origin, float(self.spacing), p, lo, hi, far
             )
