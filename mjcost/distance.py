@@ -27,6 +27,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
+from mjcost import _kernels
 from mjcost.errors import InvalidParameterError
 from mjcost.scene import Scene
 from mjcost.skeleton import SpineCylinder
@@ -257,13 +258,21 @@ def spheres_signed_distance(
         positions: (T, P, 3) [m] point positions.
         point_radii: (P,) [m] point sphere radii.
         centers: (T, S, 3) [m] sphere centres per waypoint.
-        radii: (S,) [m] sphere radii.
+        radii: (S,) or (T, S) [m] sphere radii.
         at_centre: Normal given to a point exactly at a centre.
     """
-    radii = np.asarray(radii, dtype=float)
+    radii = np.broadcast_to(np.asarray(radii, dtype=float), centers.shape[:2])  # (T, S)
+    if _kernels.AVAILABLE:  # the same arithmetic in one compiled pass
+        return _kernels.spheres_distance(
+            np.ascontiguousarray(positions, dtype=float),
+            np.asarray(point_radii, dtype=float),
+            np.ascontiguousarray(centers, dtype=float),
+            np.ascontiguousarray(radii),
+            np.asarray(at_centre, dtype=float),
+        )
     v = positions[:, :, None, :] - centers[:, None, :, :]  # (T, P, S, 3)
     dist = np.sqrt(np.sum(v * v, axis=-1))  # (T, P, S)
-    gap = dist - radii  # (T, P, S)
+    gap = dist - radii[:, None, :]  # (T, P, S)
     s = np.argmin(gap, axis=-1)[..., None]  # (T, P, 1) nearest sphere
     near = np.take_along_axis(dist, s, axis=-1)[..., 0]  # (T, P)
     vn = np.take_along_axis(v, s[..., None], axis=2)[:, :, 0]  # (T, P, 3)
@@ -500,11 +509,23 @@ class ArmDistance:
         qpos_v, xpos_v, xmat_v = d.qpos, d.xpos, d.xmat
         kinematics = mujoco.mj_kinematics
         lo, hi = self._frame_slice
+        xpos_v, xmat_v = xpos_v[lo:hi], xmat_v[lo:hi]  # views into MjData, made once
         for t in range(n_t):
             qpos_v[qslice] = q[t]
             kinematics(m, d)
-            xpos[t] = xpos_v[lo:hi]
-            xmat[t] = xmat_v[lo:hi]
+            xpos[t] = xpos_v
+            xmat[t] = xmat_v
+        if _kernels.AVAILABLE:  # the same arithmetic in one compiled pass
+            pos, anchor, axis = _kernels.point_frames(
+                xpos,
+                xmat,
+                self._frame_point_body,
+                self.points.local_pos,
+                self._frame_joint_body,
+                self._jpos,
+                self._jaxis,
+            )
+            return PointFrames(positions=pos, anchors=anchor, axes=axis)
         pb = self._frame_point_body
         rot = xmat[:, pb].reshape(n_t, -1, 3, 3)  # (T, P, 3, 3)
         pos = xpos[:, pb] + np.einsum("tpij,pj->tpi", rot, self.points.local_pos)
@@ -513,6 +534,13 @@ class ArmDistance:
         anchor = xpos[:, jb] + np.einsum("tkij,kj->tki", jrot, self._jpos)
         axis = np.einsum("tkij,kj->tki", jrot, self._jaxis)
         return PointFrames(positions=pos, anchors=anchor, axes=axis)
+
+    def jacobians(self, frames: PointFrames) -> np.ndarray:
+        """(T, P, 3, n) point Jacobians from :meth:`frames` (the ``"axes"`` construction of
+        :meth:`kinematics`, without a second kinematics pass)."""
+        jac = _axis_columns(frames.positions, frames.anchors, frames.axes, self._is_hinge)
+        jac *= self._mask[None, :, None, :]
+        return jac
 
     def apply_jacobian_transpose(self, frames: PointFrames, v: npt.ArrayLike) -> np.ndarray:
         """``sum_p J_tp^T v_tp``: map workspace vectors on the points to joint space.
@@ -527,6 +555,10 @@ class ArmDistance:
         """
         v = np.asarray(v, dtype=float)
         x = frames.positions
+        if _kernels.AVAILABLE:  # the same sums in one compiled pass
+            return _kernels.jacobian_transpose(
+                x, np.ascontiguousarray(v), self._mask, frames.anchors, frames.axes, self._is_hinge
+            )
         torque = _cross(x, v)  # (T, P, 3) x_p × v_p
         # (T, 3, P) @ (P, n): per-joint sums over the points each joint moves
         s1 = np.swapaxes(torque, 1, 2) @ self._mask  # (T, 3, n)

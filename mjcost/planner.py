@@ -6,8 +6,9 @@ the static obstacles as a precomputed signed distance field. It provides
 
 * initial trajectories: a straight line in joint space, or the demonstrator's (r's) recorded
   hand path retargeted by IK (:class:`mjcost.ik.PositionIK`), blended from the arm's start;
-* goal handling: a Cartesian goal by IK, detection of a goal inside the costmap, and
-  ``goal_policy="project"`` which moves it radially out to the costmap boundary;
+* goal handling: a Cartesian goal by IK clear of the static obstacles
+  (:mod:`mjcost.goal_search`), detection of a goal inside the costmap, and
+  ``goal_policy="project"`` which moves it to the nearest configuration clear of the costmap;
 * :meth:`PlanningProblem.optimize`: CHOMP (:mod:`mjcost.chomp`) from an initial trajectory;
 * :func:`trajectory_metrics`: clearance, penetration, static collisions, joint-limit violation,
   jerk and path length of any trajectory on the problem's grid.
@@ -28,9 +29,15 @@ import scipy.ndimage
 
 from irl.recording import JOINT_NAMES
 from irl.status import Status
+from mjcost import _kernels
 from mjcost.chomp import ChompConfig, ChompResult, Evaluation, FieldDistances, optimize
 from mjcost.distance import ArmDistance, sphere_signed_distance, spheres_signed_distance
 from mjcost.errors import InvalidParameterError
+from mjcost.goal_search import (
+    REACH_TOLERANCE,
+    GoalSearchResult,
+    closest_clear_configuration,
+)
 from mjcost.ik import PositionIK
 from mjcost.limits import JointLimits, arm_joint_limits
 from mjcost.plan_options import GOAL_POLICIES, INIT_METHODS
@@ -57,6 +64,14 @@ _FAR_STATIC = 0.1
 # [m] a projected goal counts as the goal while it moved at most radius + this (out of the
 # sphere and past the hand's own extent); farther, the arm reached some other point.
 _PROJECTION_SLACK = 0.15
+# The retargeted initialisation: the fraction of waypoints blended from the start and into the
+# goal, and the Gaussian smoothing [s] of r's recorded hand path.
+_BLEND = 0.25
+_SMOOTH_S = 0.1
+# [m] clearance every body point of a constrained (projected or re-branched) goal keeps.
+_GOAL_MARGIN = 0.005
+# [m] the projected goal's first seed: IK of the target moved this far beyond the sphere radius.
+_RADIAL_SEED_M = 0.1
 # [m] static distance reported for the arm's fixed base points (beyond every cost band).
 _FIXED_CLEAR = 1.0
 #: Re-optimizations against the costmap at the executed timing when the first plan enters it.
@@ -64,6 +79,11 @@ DEFAULT_RETIME_ROUNDS = 2
 # CHOMP's clearance band grows by this factor per re-optimization round (the dense check sees
 # dips between waypoints that a band of the same width let through).
 _RETIME_EPSILON_GROWTH = 1.5
+# [m] smallest and largest costmap thickening of a re-optimization round (times the round).
+_RETIME_MARGIN = 0.005
+_RETIME_MARGIN_MAX = 0.03
+# Waypoints over which that thickening fades out towards the fixed start and goal.
+_TAPER_WAYPOINTS = 4
 
 
 @dataclasses.dataclass(frozen=True)
@@ -178,19 +198,12 @@ class PlanningProblem:
         self.human: HumanTrajectory = replay.sample(t)
         self.centers = self.sphere_centers(self.human)  # (n, S, 3) [m] costmap centres
         self._pinned = False  # centres set by hand (hand setter) instead of from the replay
+        self._path_ik_memo: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+        # (n,) [m] added to every costmap radius per waypoint while optimizing (None: none)
+        self.costmap_margin: np.ndarray | None = None
         self.distance = ArmDistance(scene, spacing=point_spacing)
         self.point_radii = self.distance.points.radii
-        m = scene.model
-        arm_geoms = [
-            g
-            for b in scene.arm_body_ids
-            for g in range(m.body_geomadr[b], m.body_geomadr[b] + m.body_geomnum[b])
-            if m.geom_contype[g] or m.geom_conaffinity[g]
-        ]
-        active = [s.geom_id for s in scene.active_spheres]
-        self.ik = PositionIK(
-            scene, avoid=(arm_geoms, active) if active else None, avoid_margin=0.01
-        )
+        self.ik = PositionIK(scene)  # path tracking (goals: mjcost.goal_search)
         self.lower = scene.joint_limits[:, 0]
         self.upper = scene.joint_limits[:, 1]
         self.limits = arm_joint_limits(scene.arm) if limits is None else limits
@@ -198,11 +211,43 @@ class PlanningProblem:
             raise InvalidParameterError(
                 f"limits are for {self.limits.n} joints, the arm has {scene.n_arm}"
             )
-        # Body points on bodies no arm joint moves (the base): the costmap there cannot be fixed.
-        self._fixed_points = np.asarray(
-            m.body_weldid[self.distance.points.body_ids] == 0, dtype=bool
-        )
+        # Body points no arm joint moves (the base, and points on the first joint's axis):
+        # the costmap there cannot be fixed by any motion.
+        self._fixed_points = self._immovable_points()
         self.sdf = self._static_sdf(sdf_spacing, sdf_cache_dir)
+        _kernels.warm_up()  # once per process: the compiled geometry kernels
+
+    def _immovable_points(self) -> np.ndarray:
+        """(P,) bool: body points whose Jacobian vanishes (< 1e-9 m/rad for every joint) at the
+        home pose and three seeded random configurations: on a body no arm joint moves, or on
+        the axis of the only joint that moves them."""
+        rng = np.random.default_rng(0)  # fixed: a property of the arm, not of a plan
+        qs = np.vstack(
+            [self.scene.home_q, rng.uniform(self.lower, self.upper, (3, self.scene.n_arm))]
+        )
+        jac = self.distance.kinematics(qs).jacobians  # (4, P, 3, n)
+        return np.asarray(np.abs(jac).max(axis=(0, 2, 3)) < 1e-9, dtype=bool)
+
+    @property
+    def immovable_points(self) -> np.ndarray:
+        """(P,) bool: the body points no arm joint moves (see :meth:`_immovable_points`)."""
+        return self._fixed_points
+
+    def blocked_by_costmap(self, samples_per_interval: int = 4) -> float:
+        """[m] deepest penetration of the costmap into the arm's immovable points over the
+        recording's clock (0 when clear): above 0, no plan on this problem can succeed."""
+        fixed = self._fixed_points
+        if not fixed.any():
+            return 0.0
+        if samples_per_interval == 1:
+            centres = self.centers
+        else:
+            n = samples_per_interval * (self.n - 1) + 1
+            centres = self.costmap_centres(np.linspace(self.times[0], self.times[-1], n))
+        pos = self.distance.frames(self.scene.home_q).positions[:, fixed]  # (1, F, 3) [m]
+        pos = np.repeat(pos, len(centres), axis=0)
+        d = sphere_distance_only(pos, self.point_radii[fixed], centres, self.sphere_radii)
+        return float(max(0.0, -d.distance.min()))
 
     def retimed(self, times: npt.ArrayLike) -> PlanningProblem:
         """The same scene and geometry on another evenly spaced time grid (recording clock;
@@ -217,6 +262,7 @@ class PlanningProblem:
         other.human = self.replay.sample(t)
         other.centers = other.sphere_centers(other.human)
         other._pinned = False
+        other.costmap_margin = None
         return other
 
     def costmap_centres(self, clock: npt.ArrayLike) -> np.ndarray:
@@ -224,16 +270,23 @@ class PlanningProblem:
         joints from the replay (held after the clip), or, when :attr:`hand` was set by hand
         (a test pinning the costmap), the centres interpolated over :attr:`times`."""
         c = np.atleast_1d(np.asarray(clock, dtype=float))
-        if not self._pinned:
-            return self.sphere_centers(self.replay.sample(c))
-        S = self.centers.shape[1]
-        return np.stack(
-            [
-                np.stack([np.interp(c, self.times, self.centers[:, s, k]) for k in range(3)], -1)
-                for s in range(S)
-            ],
-            axis=1,
-        )
+        if not self._pinned:  # the replay's, from its frames (see _frame_centres)
+            src_t, src = self.replay.times, self._frame_centres
+        else:
+            src_t, src = self.times, self.centers
+        out = np.empty((len(c), *src.shape[1:]))
+        for s in range(src.shape[1]):
+            for k in range(3):
+                out[:, s, k] = np.interp(c, src_t, src[:, s, k])
+        return out
+
+    @functools.cached_property
+    def _frame_centres(self) -> np.ndarray:
+        """(F, S, 3) [m] the spheres' centres at the recording's frames. The replay is linear
+        between valid samples (across gaps too) and held beyond them, so linear interpolation
+        of these values gives exactly ``sphere_centers(replay.sample(t))`` at any t, without
+        resampling all of h's joints and bones every time."""
+        return self.sphere_centers(self.replay.sample(self.replay.times))
 
     def with_costmap_at(self, clock: npt.ArrayLike) -> PlanningProblem:
         """The same problem whose costmap at waypoint k is where h's parts are at ``clock[k]``
@@ -321,7 +374,10 @@ class PlanningProblem:
         ``inflation`` (n,) [m] is added to the radius per waypoint.
         """
         if hand is None and inflation is None:  # every sphere of the task, one batched query
-            sph = sphere_distance_only(positions, self.point_radii, self.centers, self.sphere_radii)
+            radii = self.sphere_radii
+            if self.costmap_margin is not None:
+                radii = radii[None, :] + self.costmap_margin[:, None]  # (n, S)
+            sph = sphere_distance_only(positions, self.point_radii, self.centers, radii)
         else:  # a prediction of the first sphere (the streamed hand) replaces the recording
             centres = self.hand if hand is None else hand
             radius = self.radius if inflation is None else self.radius + inflation
@@ -373,86 +429,81 @@ class PlanningProblem:
         q_seed: npt.ArrayLike,
         *,
         policy: str = GOAL_POLICIES[0],
-        margin: float = 0.02,
-        max_tries: int = 12,
+        margin: float = _GOAL_MARGIN,
         extra_seeds: tuple[np.ndarray, ...] = (),
     ) -> GoalInfo:
-        """Solve the goal IK for a Cartesian target, moving it out of the costmap if asked.
+        """Solve the goal IK for a Cartesian target, clear of the static obstacles, moving it
+        out of the costmap if asked.
+
+        The IK (:func:`mjcost.goal_search.closest_clear_configuration`) runs from ``q_seed``,
+        then ``extra_seeds``, then the home pose. When its solution puts the arm into the
+        costmap at the final time or into a static obstacle, the search runs again under
+        clearance constraints for every body point: another IK branch may reach the target
+        clear (the goal is kept); otherwise, for a goal in the costmap under ``"project"``, the
+        clear configuration whose end effector is closest to the target becomes the projected
+        goal. A target the arm cannot reach at all is never projected: it stays the goal and
+        the plan ends GOAL_UNREACHABLE.
 
         Args:
             target: (3,) [m] requested end-effector position at the final time.
             q_seed: (n,) [rad] IK warm start.
-            policy: ``"project"`` (find the clear configuration whose end effector is closest
-                to the target: a radially projected IK solution as a clear seed, then IK towards
-                the target under mink's collision-avoidance limit) or ``"keep"``.
-            margin: [m] extra clearance added per projection attempt.
-            max_tries: Projection attempts.
-            extra_seeds: Further configurations to start the clear search from (e.g. the
-                start), tried after the radial projection and before the home pose.
+            policy: ``"project"`` or ``"keep"`` (a goal in the costmap stays, the plan is then
+                infeasible).
+            margin: [m] clearance every body point of a constrained goal keeps.
+            extra_seeds: Further configurations to start the search from (e.g. the start).
         """
         if policy not in GOAL_POLICIES:
             raise InvalidParameterError(
                 f"unknown goal_policy {policy!r}; valid choices: {', '.join(GOAL_POLICIES)}"
             )
         req = np.asarray(target, dtype=float)
-        res = self.ik.solve(req, q_seed, tol=1e-3, max_iter=200)
         k = self.n - 1
-        inside = self.costmap_clearance(res.q, k) < 0
-        if not inside or policy == "keep":
-            return GoalInfo(res.q, req, req, inside, False, 0.0, res.error_m, inside)
-        centre = self.hand[k]
-        for s, c in zip(self.scene.active_spheres, self.centers[k], strict=True):
-            self.ik.data.mocap_pos[s.mocap_id] = c  # the spheres at the final time
-        u = req - centre
-        dist = float(np.linalg.norm(u))
-        u = u / dist if dist > 1e-9 else np.array([0.0, 0.0, 1.0])
-        # A clear seed: the target moved radially out of the sphere, by more each attempt.
-        q, seed_clear = res.q, False
-        ee_extent = self._ee_extent(q)
-        for attempt in range(max_tries):
-            tgt = centre + u * (self.radius + ee_extent + margin * (attempt + 1))
-            q = self.ik.solve(tgt, q, tol=1e-3, max_iter=200).q
-            if self.costmap_clearance(q, k) >= 0:
-                seed_clear = True
-                break
-        for extra in [*extra_seeds, self.scene.home_q]:
-            if seed_clear:
-                break
-            if self.costmap_clearance(extra, k) >= 0:
-                q, seed_clear = np.asarray(extra, dtype=float).copy(), True
-        if not seed_clear:  # no clear goal: keep the requested one (the plan is infeasible)
-            return GoalInfo(res.q, req, req, True, False, 0.0, res.error_m, True)
-        # From there, slide towards the requested target while every arm geom keeps a margin
-        # from the sphere (mink's collision-avoidance limit): the closest clear goal.
-        # The body points cover the geoms conservatively, so widen the margin until they agree.
-        q_goal = q
-        for avoid_margin in (0.01, 0.025, 0.045, 0.07):
-            sol = self.ik.solve(
-                req, q, tol=1e-3, max_iter=300, avoid=True, avoid_margin=avoid_margin
-            )
-            if self.costmap_clearance(sol.q, k) >= 0:
-                q_goal = sol.q
-                break
-        ee = self.ee_positions(q_goal)[0]
-        return GoalInfo(
-            q_goal,
-            ee,
+        seeds = [np.asarray(q_seed, dtype=float), *extra_seeds, self.scene.home_q]
+        # Plain IK first: damped least squares from the seed (a millisecond when the seed is
+        # near, as the end of the retargeted path is), SLSQP from every seed when it stalls.
+        q_dls, e_dls = self.ik.track(req[None], seeds[0], tol=0.5 * REACH_TOLERANCE, posture=False)
+        if e_dls[0] <= REACH_TOLERANCE:
+            reach = GoalSearchResult(q_dls[0], float(e_dls[0]), True, np.inf)
+        else:
+            reach = closest_clear_configuration(self, req, seeds, costmap=False, static=False)
+        reached = reach.error_m <= REACH_TOLERANCE
+        inside = self.costmap_clearance(reach.q, k) < 0
+        if inside and policy == "keep":
+            return GoalInfo(reach.q, req, req, True, False, 0.0, reach.error_m, True)
+        if not inside and self._static_clear(reach.q):
+            return GoalInfo(reach.q, req, req, False, False, 0.0, reach.error_m, False)
+        starts = [reach.q, *seeds]
+        if inside:  # a near-clear start: IK of the target moved radially out of the spheres
+            centre = self.hand[k]
+            u = req - centre
+            u = u / max(float(np.linalg.norm(u)), 1e-9)
+            out_of = centre + u * (self.radius + _RADIAL_SEED_M)
+            starts.insert(0, self.ik.track(out_of[None], reach.q)[0][0])
+        clear = closest_clear_configuration(
+            self,
             req,
-            True,
-            True,
-            float(np.linalg.norm(ee - req)),
-            float(np.linalg.norm(ee - req)),
-            False,
+            _distinct(starts),
+            costmap=True,
+            static=True,
+            margin=margin,
+            first_feasible=inside and reached,  # a projection: the nearest clear one will do
         )
+        if not clear.feasible:  # nothing clear near: keep the IK solution (the plan fails)
+            return GoalInfo(reach.q, req, req, inside, False, 0.0, reach.error_m, inside)
+        if not inside or not reached or clear.error_m <= REACH_TOLERANCE:
+            # another branch reaches the target clear, or it is out of reach, or only a static
+            # obstacle is in the way: the plan is judged against the requested target
+            return GoalInfo(clear.q, req, req, inside, False, 0.0, clear.error_m, False)
+        ee = self.ee_positions(clear.q)[0]
+        shift = float(np.linalg.norm(ee - req))
+        return GoalInfo(clear.q, ee, req, True, True, shift, shift, False)
 
-    def _ee_extent(self, q: np.ndarray) -> float:
-        """[m] how far the arm's body-point spheres reach beyond the end-effector site."""
+    def _static_clear(self, q: np.ndarray) -> bool:
+        """The arm at ``q`` keeps every movable body point out of the static obstacles."""
+        if self.sdf is None:
+            return True
         pos = self.distance.frames(np.atleast_2d(q)).positions
-        ee = self.ee_positions(q)[0]
-        near = np.linalg.norm(pos[0] - ee, axis=-1) < 0.15
-        if not near.any():
-            return 0.05
-        return float(np.max(self.point_radii[near]))
+        return bool(self._static(pos, None).distance.min() >= 0.0)
 
     def demonstrator_hand_path(self) -> np.ndarray:
         """(n, 3) [m] r's hand path relative to r's right shoulder, anchored where the shoulder
@@ -477,8 +528,8 @@ class PlanningProblem:
         q_goal: npt.ArrayLike,
         *,
         goal_target: npt.ArrayLike | None = None,
-        blend: float = 0.25,
-        smooth_s: float = 0.1,
+        blend: float = _BLEND,
+        smooth_s: float = _SMOOTH_S,
     ) -> np.ndarray:
         """(n, d) IK of r's recorded hand path, blended from the start and into the goal.
 
@@ -488,21 +539,42 @@ class PlanningProblem:
         projected goal). The endpoints are exactly ``q_start`` and ``q_goal``. The recorded
         path is low-pass filtered first (Gaussian, ``smooth_s`` [s] standard deviation).
         """
-        path = self.demonstrator_hand_path()  # (n, 3)
-        if smooth_s > 0:  # Kinect jitter would otherwise become joint jerk through the IK
-            sigma = smooth_s / self.dt
-            path = scipy.ndimage.gaussian_filter1d(path, sigma, axis=0, mode="nearest")
-        ee0 = self.ee_positions(q_start)[0]
-        s = np.linspace(0.0, 1.0, self.n)
-        ramp = _smoothstep(np.clip(s / blend, 0, 1))[:, None]  # 0 -> 1 over the first part
-        targets = path + (1 - ramp) * (ee0 - path[0])
+        targets, Q = self._path_ik(q_start, blend, smooth_s)
         if goal_target is not None:
+            s = np.linspace(0.0, 1.0, self.n)
             end = _smoothstep(np.clip((s - (1 - blend)) / blend, 0, 1))[:, None]
-            targets = targets + end * (np.asarray(goal_target, float) - path[-1])
-        Q, _ = self.ik.track(targets, q_start)
+            targets = targets + end * (np.asarray(goal_target, float) - targets[-1])
+            # The IK is sequential: up to the blend into the goal it is the path's own.
+            i0 = max(int(np.argmax(end[:, 0] > 0)), 1)
+            Q = Q.copy()
+            Q[i0:] = self.ik.track(targets[i0:], Q[i0 - 1])[0]
+        else:
+            Q = Q.copy()
         Q[0] = np.asarray(q_start, float)
         Q[-1] = np.asarray(q_goal, float)
         return np.clip(_low_pass(Q, self.dt), self.lower, self.upper)
+
+    def _path_ik(
+        self, q_start: npt.ArrayLike, blend: float, smooth_s: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(targets (n, 3) [m], Q (n, d) [rad])``: r's smoothed hand path blended from the
+        arm's end effector at ``q_start``, and its IK warm-started from ``q_start`` (memoized:
+        the goal seed and the retargeted initialisation share it)."""
+        qs = np.asarray(q_start, dtype=float)
+        key = (qs.tobytes(), blend, smooth_s, self.n, float(self.times[0]), self.dt)
+        if key not in self._path_ik_memo:
+            path = self.demonstrator_hand_path()  # (n, 3)
+            if smooth_s > 0:  # Kinect jitter would otherwise become joint jerk through the IK
+                sigma = smooth_s / self.dt
+                path = scipy.ndimage.gaussian_filter1d(path, sigma, axis=0, mode="nearest")
+            ee0 = self.ee_positions(qs)[0]
+            s = np.linspace(0.0, 1.0, self.n)
+            ramp = _smoothstep(np.clip(s / blend, 0, 1))[:, None]  # 0 -> 1 over the first part
+            targets = path + (1 - ramp) * (ee0 - path[0])
+            Q, _ = self.ik.track(targets, qs)
+            self._path_ik_memo.clear()  # one start at a time
+            self._path_ik_memo[key] = (targets, Q)
+        return self._path_ik_memo[key]
 
     @functools.cached_property
     def _noise_factor(self) -> np.ndarray:
@@ -609,8 +681,8 @@ class PlanningProblem:
                     f"goal_xyz must be 3 finite numbers [m], got {goal_xyz}"
                 )
             seed = qs
-            if init == "retarget":  # seed the goal IK near the end of r's path
-                seed = self.ik.track(self.demonstrator_hand_path()[-8:], qs)[0][-1]
+            if init == "retarget":  # seed the goal IK at the end of r's retargeted path
+                seed = self._path_ik(qs, _BLEND, _SMOOTH_S)[1][-1]
             goal = self.goal_from_target(goal_xyz, seed, policy=goal_policy, extra_seeds=(qs,))
         if init == "retarget":
             Q0 = self.retarget(qs, goal.q, goal_target=goal.target_m)
@@ -621,7 +693,9 @@ class PlanningProblem:
         result = self.optimize(Q0, config)
         init_used, base = init, Q0
         restarts = 0
+        # No restart or other initialisation can clear a fixed end or the immovable points.
         fixed_end = result.status in (Status.START_IN_COSTMAP, Status.GOAL_IN_COSTMAP)
+        fixed_end = fixed_end or self.blocked_by_costmap(1) > 0
 
         def keep_better(trial: ChompResult) -> bool:
             """Keep the less penetrating result; the time and work spent count either way."""
@@ -651,7 +725,8 @@ class PlanningProblem:
                 restarts += 1
                 keep_better(self.optimize(base + self._smooth_noise(rng, restart_sigma), config))
         # Never hand back something worse than the start without saying so.
-        initial_pen = float(trajectory_metrics(self, Q0)["max_penetration_m"])
+        initial_metrics = trajectory_metrics(self, Q0)
+        initial_pen = float(initial_metrics["max_penetration_m"])
         kept_initial = bool(result.max_penetration > initial_pen)
         if kept_initial:
             result = dataclasses.replace(result, trajectory=Q0.copy(), max_penetration=initial_pen)
@@ -668,6 +743,10 @@ class PlanningProblem:
             reopt += 1
             cfg = dataclasses.replace(cfg, epsilon=cfg.epsilon * _RETIME_EPSILON_GROWTH)
             moved = self.with_costmap_at(self.times[0] + timing.waypoint_times)
+            # and a thicker costmap inside the trajectory (not at its fixed ends): dips between
+            # waypoints and timing shifts of a few mm then stay clear
+            depth = max(2.0 * checks.max_penetration_m, _RETIME_MARGIN)
+            moved.costmap_margin = min(reopt * depth, _RETIME_MARGIN_MAX) * self._end_taper()
             trial = moved.optimize(Q, cfg)
             result = dataclasses.replace(
                 result,
@@ -682,7 +761,7 @@ class PlanningProblem:
                 result = dataclasses.replace(result, trajectory=Q, log=result.log + trial.log)
         total_seconds = time.perf_counter() - t0
         metrics = {
-            "initial": trajectory_metrics(self, Q0),
+            "initial": initial_metrics,
             "optimized": trajectory_metrics(self, Q),
         }
         metrics["initial"].update(
@@ -721,6 +800,11 @@ class PlanningProblem:
             limits=self.limits,
         )
 
+    def _end_taper(self) -> np.ndarray:
+        """(n,) 0 at the fixed endpoints rising to 1 over ``_TAPER_WAYPOINTS`` waypoints."""
+        k = np.arange(self.n)
+        return np.clip(np.minimum(k, self.n - 1 - k) / _TAPER_WAYPOINTS, 0.0, 1.0)
+
     def _execute(
         self, Q: np.ndarray, goal: GoalInfo, goal_tolerance: float
     ) -> tuple[Timing, PlanChecks]:
@@ -737,7 +821,10 @@ class PlanningProblem:
     ) -> PlanChecks:
         """The verdict's numbers of an executed timing, on its dense grid: the person moves on
         the recording's clock (starting with the plan, holding the last pose after the clip)."""
-        t, q, _, _ = timing.dense()  # (T,), (T, d)
+        # the person moves until the recording's last frame (a pinned costmap: the grid's end)
+        last = self.times[-1] if self._pinned else max(self.times[-1], self.replay.times[-1])
+        t = timing.check_times(last - self.times[0])  # (T,) [s]
+        q = timing.spline(t)  # (T, d) [rad]
         clock = self.times[0] + t
         pos = self.distance.frames(q).positions  # (T, P, 3) [m]
         centres = self.costmap_centres(clock)  # (T, S, 3) [m]
@@ -772,6 +859,15 @@ class PlanningProblem:
         and the trajectory sampled on it, e.g. for :mod:`mjcost.validate`."""
         t, q, _, _ = timing.dense()
         return self.retimed(self.times[0] + t), q
+
+
+def _distinct(qs: list[np.ndarray], tol: float = 1e-3) -> list[np.ndarray]:
+    """``qs`` without the configurations within ``tol`` [rad] of an earlier one."""
+    out: list[np.ndarray] = []
+    for q in qs:
+        if all(float(np.max(np.abs(q - o))) > tol for o in out):
+            out.append(q)
+    return out
 
 
 def _worst_overlap(c: PlanChecks) -> float:
