@@ -93,6 +93,11 @@ class RecordingFailure:
         return {"recording": str(self.recording), "reason": self.reason}
 
 
+def _per_joint(value: float | tuple[float, ...] | None) -> tuple[float, ...] | None:
+    """A task file's limit (one number for every joint, or one per joint) as a tuple."""
+    return None if value is None else tuple(float(v) for v in np.atleast_1d(value))
+
+
 def _name_key(name: str) -> int:
     return int.from_bytes(hashlib.sha256(name.encode()).digest()[:8], "little")
 
@@ -271,9 +276,9 @@ def run_recording(job: RecordingJob) -> Any:
         placement=task.human.placement,
         human_xy=task.human.human_xy,
         base_height=task.human.base_height,
-        velocity_limit=task.robot.velocity_limit,
-        acceleration_limit=task.robot.acceleration_limit,
-        jerk_limit=task.robot.jerk_limit,
+        velocity_limit=_per_joint(task.robot.velocity_limit),
+        acceleration_limit=_per_joint(task.robot.acceleration_limit),
+        jerk_limit=_per_joint(task.robot.jerk_limit),
     )
     world = scenario.build(recording=rec)
     problem = world.problem()

@@ -306,7 +306,8 @@ def sphere_distance(
         raise InvalidParameterError(
             f"centers must have shape ({positions.shape[0]}, 3), got {centers.shape}"
         )
-    distance, normal = sphere_signed_distance(positions, point_radii, centers, radius)
+    r = radius if isinstance(radius, (int, float)) else np.asarray(radius, dtype=float)
+    distance, normal = sphere_signed_distance(positions, point_radii, centers, r)
     gradient = np.einsum("tpi,tpin->tpn", normal, jacobians, optimize=False)
     return PointDistances(
         distance=distance,

@@ -351,6 +351,7 @@ class PlanningProblem:
     def _static(self, positions: np.ndarray, far: float | None) -> FieldDistances:
         """Static signed distances of the movable body points; the fixed base points (resting
         on the pedestal, which no trajectory can change) get a constant clear distance."""
+        assert self.sdf is not None  # only called where the scene has static obstacles
         d, g = self.sdf.query(positions, max_distance=far)
         d = d - self.point_radii
         if self._fixed_points.any():
@@ -514,7 +515,12 @@ class PlanningProblem:
         terminal hand position (the goal) exactly.
         """
         hand = self.replay.robot_hand_path(self.times)
-        shoulder = self.replay.track(self.replay.robot_body, "ShoulderRight", self.times).pos
+        robot = self.replay.robot_body
+        if robot is None:
+            raise InvalidParameterError(
+                "retargeting follows the demonstrator's hand: give the replay a robot_body"
+            )
+        shoulder = self.replay.track(robot, "ShoulderRight", self.times).pos
         return hand - shoulder + shoulder[-1]
 
     def line(self, q_start: npt.ArrayLike, q_goal: npt.ArrayLike) -> np.ndarray:
@@ -726,7 +732,7 @@ class PlanningProblem:
                 keep_better(self.optimize(base + self._smooth_noise(rng, restart_sigma), config))
         # Never hand back something worse than the start without saying so.
         initial_metrics = trajectory_metrics(self, Q0)
-        initial_pen = float(initial_metrics["max_penetration_m"])
+        initial_pen = float(initial_metrics["max_penetration_m"])  # type: ignore[arg-type]
         kept_initial = bool(result.max_penetration > initial_pen)
         if kept_initial:
             result = dataclasses.replace(result, trajectory=Q0.copy(), max_penetration=initial_pen)
@@ -891,7 +897,11 @@ def sphere_distance_only(
     # +z rather than a zero normal: CHOMP must still push a point out of the centre.
     if np.ndim(centers) == 3:
         d, normal = spheres_signed_distance(
-            positions, point_radii, centers, radius, at_centre=(0.0, 0.0, 1.0)
+            positions,
+            point_radii,
+            centers,
+            np.asarray(radius, dtype=float),
+            at_centre=(0.0, 0.0, 1.0),
         )
         return FieldDistances(distance=d, normal=normal)
     d, normal = sphere_signed_distance(
@@ -956,7 +966,9 @@ def _check_q(q: npt.ArrayLike, problem: PlanningProblem, name: str) -> np.ndarra
     arr = np.asarray(q, dtype=float)
     n = problem.scene.n_arm
     if arr.shape != (n,) or not np.all(np.isfinite(arr)):
-        raise InvalidParameterError(f"{name} must be {n} finite joint values [rad], got {q}")
+        raise InvalidParameterError(
+            f"{name} must be {n} finite joint values [rad], got {arr.tolist()}"
+        )
     bad = (arr < problem.lower) | (arr > problem.upper)
     if np.any(bad):
         k = int(np.flatnonzero(bad)[0])

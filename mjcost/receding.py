@@ -338,20 +338,21 @@ class RecedingPlanner:
             cfg.chomp,
             time_limit=max(0.75 * left - 1e-3, 0.0),  # headroom for the checks, preemption
         )
-        plan = result.trajectory
+        optimized = result.trajectory
+        plan: np.ndarray | None = optimized
         ahead = times - now
         rows = slice(0, max(2, int(np.searchsorted(ahead, cfg.commit_s, side="right"))))
         # The hard check uses the estimate's own uncertainty (sigma0) only: the growing part of
         # the inflation is CHOMP's soft margin. Demanding it as a hard limit could park the arm
         # for good wherever every way on touches the inflated sphere.
         radii = radius + np.minimum(pred.inflation[rows], self.predictor.config.sigma0_m)
-        pen = self._penetration(plan[rows], pred.centres[rows], radii)
+        pen = self._penetration(optimized[rows], pred.centres[rows], radii)
         start_pen, commit_pen = float(pen[0]), float(pen[1:].max())
         feasible = commit_pen <= 0.0 or commit_pen < start_pen  # clear, or leading out
         fallback = Fallback.NONE
         ok = result.status is not Status.FAILED
         if ok:  # the next warm start, used or not: the optimization carries on across ticks
-            self._prev = (times, plan)
+            self._prev = (times, optimized)
         if not (feasible and ok):
             prev_pen = self._penetration(Q0[rows], pred.centres[rows], radii)
             if self._prev is not None and float(prev_pen[1:].max()) <= 0.0:

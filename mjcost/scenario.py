@@ -192,6 +192,11 @@ class Scenario:
             return None
         from mjcost.scene import ArmConfig
 
+        if self.ee_site is None or not self.arm_joints:
+            raise InvalidParameterError(
+                f"the arm {self.arm_path} needs its end-effector site (ee_site) and its joint "
+                "names (arm_joints)"
+            )
         return ArmConfig(path=Path(self.arm_path), ee_site=self.ee_site, joints=self.arm_joints)
 
     def to_dict(self) -> dict[str, Any]:

@@ -13,7 +13,7 @@ import dataclasses
 import functools
 import hashlib
 import os
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 import mujoco
@@ -163,7 +163,7 @@ class GridSDF:
         return np.array([a * sx + b * sy + e for a in (0, 1) for b in (0, 1) for e in (0, 1)])
 
 
-def static_geom_ids(model: mujoco.MjModel, *, exclude_bodies: Sequence[int] = ()) -> list[int]:
+def static_geom_ids(model: mujoco.MjModel, *, exclude_bodies: Iterable[int] = ()) -> list[int]:
     """Collision geoms of bodies welded to the world (the static obstacles), minus exclusions."""
     out = []
     excluded = set(int(b) for b in exclude_bodies)
