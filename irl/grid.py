@@ -17,12 +17,16 @@ import numpy.typing as npt
 from irl.errors import DemonstrationError, InvalidParameterError
 
 __all__ = [
+    "MARGIN_CELLS",
     "FeatureGrid",
     "neighbour_offsets",
     "rasterize",
     "StateActionSequence",
     "episode_bins",
 ]
+
+#: Empty cells added beyond the data on each upper bound (room for the learned boundary).
+MARGIN_CELLS = 2
 
 
 def neighbour_offsets(k: int) -> np.ndarray:
@@ -136,7 +140,7 @@ class FeatureGrid:
         z: float | Sequence[float],
         *,
         lower: float | Sequence[float] = 0.0,
-        margin_cells: int = 2,
+        margin_cells: int = MARGIN_CELLS,
         quantile: float | None = None,
     ) -> FeatureGrid:
         """Smallest grid from ``lower`` that holds every feature trajectory plus a margin.

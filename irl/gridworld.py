@@ -15,9 +15,10 @@ import numpy as np
 
 from irl.errors import InvalidParameterError
 from irl.grid import FeatureGrid
+from irl.learn import LearnConfig
 from irl.maxent import IrlResult, MaxEntIRL, sample_trajectories, soft_value_iteration
 from irl.mdp import DeterministicMDP, goal_row_terminals, grid_mdp
-from irl.radius import RadiusEstimate, extract_radius, visited_rows
+from irl.radius import PAPER_THRESHOLD, RadiusEstimate, extract_radius, visited_rows
 
 __all__ = [
     "GridWorldConfig",
@@ -49,7 +50,7 @@ class GridWorldConfig:
         max_iter: Iteration cap of the learner.
     """
 
-    z: float = 0.05
+    z: float = LearnConfig.z
     phi0_max: float = 1.5
     phi1_max: float = 1.5
     radius: float = 0.5
@@ -61,7 +62,7 @@ class GridWorldConfig:
     start_phi1: float = 0.6
     n_demos: int = 3000
     l2: float = 3e-4
-    threshold: float = 20.0
+    threshold: float = PAPER_THRESHOLD
     max_iter: int = 500
 
     def __post_init__(self) -> None:

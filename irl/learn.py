@@ -24,13 +24,15 @@ import numpy as np
 import numpy.typing as npt
 
 from irl.errors import DemonstrationError, InvalidParameterError
-from irl.grid import FeatureGrid, StateActionSequence
+from irl.grid import MARGIN_CELLS, FeatureGrid, StateActionSequence
 from irl.maxent import IrlResult, MaxEntIRL
 from irl.mdp import DeterministicMDP, goal_row_terminals, grid_mdp
 from irl.optimize import OPTIMIZERS, LbfgsMemory
 from irl.radius import (
     INLIER_QUANTILE,
+    LEVEL,
     MIN_SUPPORT,
+    PAPER_THRESHOLD,
     PSI_METHODS,
     RELATIVE_STEP,
     BootstrapInterval,
@@ -77,14 +79,14 @@ class LearnConfig:
     """
 
     z: float = 0.05
-    threshold: float = 20.0
+    threshold: float = PAPER_THRESHOLD
     l2: float = 0.1
-    optimizer: str = "lbfgs"
+    optimizer: str = OPTIMIZERS[0]
     max_iter: int = 300
     n_boot: int = 100
     boot_max_iter: int = 200
-    level: float = 0.95
-    margin_cells: int = 2
+    level: float = LEVEL
+    margin_cells: int = MARGIN_CELLS
     phi_max: tuple[float, float] | None = None
     psi: str = "robust"
     relative_step: float = RELATIVE_STEP

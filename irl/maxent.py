@@ -40,7 +40,16 @@ from irl import _kernels
 from irl.errors import DemonstrationError, InvalidParameterError
 from irl.grid import StateActionSequence
 from irl.mdp import DeterministicMDP
-from irl.optimize import LbfgsMemory, OptimizeResult, minimize
+from irl.optimize import (
+    FTOL,
+    GTOL,
+    LEARNING_RATE,
+    MAX_ITER,
+    OPTIMIZERS,
+    LbfgsMemory,
+    OptimizeResult,
+    minimize,
+)
 from irl.status import Status
 
 __all__ = [
@@ -139,7 +148,7 @@ def soft_value_iteration(
     horizon: int,
     *,
     exact: bool = False,
-    backend: str = "auto",
+    backend: str = BACKENDS[0],
 ) -> SoftBackward:
     """Backward soft value iteration over a finite horizon (see the module docstring).
 
@@ -309,7 +318,7 @@ def policy(mdp: DeterministicMDP, backward: SoftBackward, t: int) -> np.ndarray:
 
 
 def state_visitation(
-    mdp: DeterministicMDP, backward: SoftBackward, p0: npt.ArrayLike, *, backend: str = "auto"
+    mdp: DeterministicMDP, backward: SoftBackward, p0: npt.ArrayLike, *, backend: str = BACKENDS[0]
 ) -> np.ndarray:
     """Forward pass: (H, S) expected visitation ``D[t, s]`` of the soft-optimal policy.
 
@@ -595,11 +604,11 @@ class MaxEntIRL:
         *,
         features: npt.ArrayLike | None = None,
         l2: float = 1e-2,
-        optimizer: str = "lbfgs",
-        max_iter: int = 200,
-        gtol: float = 1e-5,
-        ftol: float = 1e-9,
-        lr: float = 0.05,
+        optimizer: str = OPTIMIZERS[0],
+        max_iter: int = MAX_ITER,
+        gtol: float = GTOL,
+        ftol: float = FTOL,
+        lr: float = LEARNING_RATE,
     ) -> None:
         self.mdp = mdp
         self.features = None if features is None else np.asarray(features, dtype=np.float64)

@@ -22,7 +22,22 @@ import numpy as np
 from irl.errors import InvalidParameterError
 from irl.status import IterLog, Status
 
-__all__ = ["LbfgsMemory", "OptimizeResult", "minimize", "OPTIMIZERS"]
+__all__ = [
+    "FTOL",
+    "GTOL",
+    "LEARNING_RATE",
+    "MAX_ITER",
+    "LbfgsMemory",
+    "OptimizeResult",
+    "minimize",
+    "OPTIMIZERS",
+]
+
+#: Defaults of :func:`minimize` (and of :class:`irl.maxent.MaxEntIRL`, which passes them on).
+MAX_ITER = 200
+GTOL = 1e-5
+FTOL = 1e-9
+LEARNING_RATE = 0.05
 
 #: Names accepted by :func:`minimize`.
 OPTIMIZERS = ("lbfgs", "adam", "eg")
@@ -78,11 +93,11 @@ def minimize(
     fun_grad: FunGrad,
     x0: np.ndarray,
     *,
-    method: str = "lbfgs",
-    max_iter: int = 200,
-    gtol: float = 1e-5,
-    ftol: float = 1e-9,
-    lr: float = 0.05,
+    method: str = OPTIMIZERS[0],
+    max_iter: int = MAX_ITER,
+    gtol: float = GTOL,
+    ftol: float = FTOL,
+    lr: float = LEARNING_RATE,
     memory: LbfgsMemory | None = None,
     precondition: np.ndarray | None = None,
 ) -> OptimizeResult:

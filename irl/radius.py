@@ -54,6 +54,8 @@ from irl.errors import InvalidParameterError, MjcostError, NoBoundaryError
 from irl.grid import FeatureGrid
 
 __all__ = [
+    "LEVEL",
+    "PAPER_THRESHOLD",
     "PSI_METHODS",
     "RELATIVE_STEP",
     "MIN_SUPPORT",
@@ -67,6 +69,11 @@ __all__ = [
     "BootstrapInterval",
     "bootstrap_radius",
 ]
+
+#: The paper's threshold of eq. 4 on dR/dphi1 [reward / m].
+PAPER_THRESHOLD = 20.0
+#: Coverage of the bootstrap interval.
+LEVEL = 0.95
 
 T = TypeVar("T")
 
@@ -357,7 +364,7 @@ def bootstrap_radius(
     rng: np.random.Generator,
     *,
     n_boot: int = 30,
-    level: float = 0.95,
+    level: float = LEVEL,
     executor: Executor | None = None,
     chunks: int = 1,
     converged: Callable[[str], bool] | None = None,

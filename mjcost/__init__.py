@@ -37,7 +37,7 @@ _PUBLIC = {
     "PlanStatus": "mjcost.verdict",
     "JointLimits": "mjcost.limits",
     # checking and showing it
-    "ValidationConfig": "mjcost.validate",
+    "ValidationConfig": "mjcost.check_config",
     "validate_trajectory": "mjcost.validate",
     "validate_trajectories": "mjcost.validate",
     "RenderConfig": "mjcost.check_config",

@@ -9,12 +9,14 @@ import numpy as np
 
 from mjcost.errors import InvalidParameterError
 
-__all__ = ["CAMERAS", "INTERPOLATIONS", "RenderConfig"]
+__all__ = ["CAMERAS", "INTERPOLATIONS", "VALIDATION_MODES", "RenderConfig", "ValidationConfig"]
 
 #: Cameras of the built-in scene; the first is the default.
 CAMERAS = ("front", "side", "top")
 #: How the arm moves between waypoints in playback; the first is the default.
 INTERPOLATIONS = ("cubic", "linear")
+#: How validation moves the arm (:attr:`ValidationConfig.mode`); the first is the default.
+VALIDATION_MODES = ("auto", "dynamic", "kinematic")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -66,3 +68,45 @@ class RenderConfig:
             raise InvalidParameterError(
                 f"RenderConfig.quality must be in 1..10, got {self.quality}"
             )
+
+
+@dataclasses.dataclass(frozen=True)
+class ValidationConfig:
+    """How to play a trajectory back.
+
+    Attributes:
+        interpolation: ``"cubic"`` (clamped spline through the waypoints) or ``"linear"``.
+        penetration_tolerance: [m] largest simulated penetration that still passes.
+        max_timestep: [s] longest simulation step (None: the model's ``opt.timestep``).
+        mode: ``"dynamic"`` (``mj_step`` with position servos), ``"kinematic"``
+            (``qpos = q_ref``, ``mj_forward``) or ``"auto"`` (dynamic when every planned joint
+            has a position actuator).
+        velocity_feedforward: Command ``ctrl = q_ref + (kv / kp) q_ref'`` so a damped position
+            servo (force ``kp (ctrl - q) - kv q'``) acts as PD tracking of position and velocity
+            instead of lagging ``kv / kp`` seconds behind (0.1 s for the built-in arm).
+    """
+
+    interpolation: str = INTERPOLATIONS[0]
+    penetration_tolerance: float = 0.005
+    max_timestep: float | None = None
+    mode: str = VALIDATION_MODES[0]
+    velocity_feedforward: bool = True
+
+    def __post_init__(self) -> None:
+        if self.interpolation not in INTERPOLATIONS:
+            raise InvalidParameterError(
+                f"unknown interpolation {self.interpolation!r}; valid choices: "
+                + ", ".join(INTERPOLATIONS)
+            )
+        if self.mode not in VALIDATION_MODES:
+            raise InvalidParameterError(
+                f"unknown validation mode {self.mode!r}; valid choices: {', '.join(VALIDATION_MODES)}"
+            )
+        if not (np.isfinite(self.penetration_tolerance) and self.penetration_tolerance >= 0):
+            raise InvalidParameterError(
+                f"penetration_tolerance must be >= 0 [m], got {self.penetration_tolerance}"
+            )
+        if self.max_timestep is not None and not (
+            np.isfinite(self.max_timestep) and self.max_timestep > 0
+        ):
+            raise InvalidParameterError(f"max_timestep must be > 0 [s], got {self.max_timestep}")

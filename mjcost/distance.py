@@ -33,6 +33,7 @@ from mjcost.scene import Scene
 from mjcost.skeleton import SpineCylinder
 
 __all__ = [
+    "POINT_SPACING",
     "ArmDistance",
     "ArmPoints",
     "PointDistances",
@@ -43,6 +44,11 @@ __all__ = [
     "sphere_signed_distance",
     "spheres_signed_distance",
 ]
+
+#: Normal of a point exactly at a sphere's centre, unless the caller picks one.
+_CENTRE_NORMAL = (0.0, 0.0, 0.0)
+#: [m] spacing of the sample points along the arm's links.
+POINT_SPACING = 0.05
 
 _HINGE = int(mujoco.mjtJoint.mjJNT_HINGE)
 _SLIDE = int(mujoco.mjtJoint.mjJNT_SLIDE)
@@ -83,7 +89,7 @@ class ArmPoints:
 
     @classmethod
     def from_scene(
-        cls, scene: Scene, *, spacing: float = 0.05, include_static: bool = False
+        cls, scene: Scene, *, spacing: float = POINT_SPACING, include_static: bool = False
     ) -> ArmPoints:
         """Points along the collision geoms of the scene's arm bodies.
 
@@ -220,7 +226,7 @@ def sphere_signed_distance(
     centers: np.ndarray,
     radius: float | np.ndarray,
     *,
-    at_centre: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    at_centre: tuple[float, float, float] = _CENTRE_NORMAL,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``d = ||x - c|| - R - r`` (T, P) [m] and the unit normal ``(x - c)/||x - c||`` (T, P, 3).
 
@@ -246,7 +252,7 @@ def spheres_signed_distance(
     centers: np.ndarray,
     radii: np.ndarray,
     *,
-    at_centre: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    at_centre: tuple[float, float, float] = _CENTRE_NORMAL,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Signed distance (T, P) [m] of point spheres to the union of S moving spheres, in one
     batched query, and the unit normal (T, P, 3) of the nearest sphere.
@@ -389,7 +395,7 @@ class ArmDistance:
         scene: Scene,
         points: ArmPoints | None = None,
         *,
-        spacing: float = 0.05,
+        spacing: float = POINT_SPACING,
         method: Literal["axes", "mujoco"] = "axes",
     ) -> None:
         if method not in ("axes", "mujoco"):

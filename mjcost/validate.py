@@ -45,11 +45,11 @@ import numpy as np
 import numpy.typing as npt
 
 from irl.io import atomic_path, atomic_write_json
+from mjcost.check_config import ValidationConfig
 from mjcost.distance import cylinder_distance
 from mjcost.errors import InvalidParameterError
 from mjcost.planner import PlanningProblem, sphere_distance_only, trajectory_metrics
 from mjcost.playback import (
-    INTERPOLATIONS,
     cylinder_clearance,
     interpolate_joints,
     sphere_clearance,
@@ -58,9 +58,7 @@ from mjcost.playback import (
 from mjcost.skeleton import spine_cylinder
 
 __all__ = [
-    "MODES",
     "QUERY_NAMES",
-    "ValidationConfig",
     "ValidationResult",
     "plot_clearance",
     "plot_contact_force",
@@ -72,9 +70,6 @@ __all__ = [
 ]
 
 _log = logging.getLogger(__name__)
-
-#: Values of :attr:`ValidationConfig.mode`.
-MODES = ("auto", "dynamic", "kinematic")
 
 #: Per-frame query timings of :attr:`ValidationResult.query_us`: ``sphere_points`` (sphere
 #: centred on the hand, distance of every body point), ``cylinder_points`` (the same for the
@@ -95,48 +90,6 @@ _BIAS_AFFINE = int(mujoco.mjtBias.mjBIAS_AFFINE)
 _GEOM_DISTMAX = 10.0  # [m] mj_geomDistance clips beyond this; large, so nothing is cut short
 _COLOURS = {"optimized": "tab:blue", "initial": "tab:orange"}
 _FALLBACK_COLOURS = ("tab:green", "tab:purple", "tab:brown", "tab:gray")
-
-
-@dataclasses.dataclass(frozen=True)
-class ValidationConfig:
-    """How to play a trajectory back.
-
-    Attributes:
-        interpolation: ``"cubic"`` (clamped spline through the waypoints) or ``"linear"``.
-        penetration_tolerance: [m] largest simulated penetration that still passes.
-        max_timestep: [s] longest simulation step (None: the model's ``opt.timestep``).
-        mode: ``"dynamic"`` (``mj_step`` with position servos), ``"kinematic"``
-            (``qpos = q_ref``, ``mj_forward``) or ``"auto"`` (dynamic when every planned joint
-            has a position actuator).
-        velocity_feedforward: Command ``ctrl = q_ref + (kv / kp) q_ref'`` so a damped position
-            servo (force ``kp (ctrl - q) - kv q'``) acts as PD tracking of position and velocity
-            instead of lagging ``kv / kp`` seconds behind (0.1 s for the built-in arm).
-    """
-
-    interpolation: str = "cubic"
-    penetration_tolerance: float = 0.005
-    max_timestep: float | None = None
-    mode: str = "auto"
-    velocity_feedforward: bool = True
-
-    def __post_init__(self) -> None:
-        if self.interpolation not in INTERPOLATIONS:
-            raise InvalidParameterError(
-                f"unknown interpolation {self.interpolation!r}; valid choices: "
-                + ", ".join(INTERPOLATIONS)
-            )
-        if self.mode not in MODES:
-            raise InvalidParameterError(
-                f"unknown validation mode {self.mode!r}; valid choices: {', '.join(MODES)}"
-            )
-        if not (np.isfinite(self.penetration_tolerance) and self.penetration_tolerance >= 0):
-            raise InvalidParameterError(
-                f"penetration_tolerance must be >= 0 [m], got {self.penetration_tolerance}"
-            )
-        if self.max_timestep is not None and not (
-            np.isfinite(self.max_timestep) and self.max_timestep > 0
-        ):
-            raise InvalidParameterError(f"max_timestep must be > 0 [s], got {self.max_timestep}")
 
 
 @dataclasses.dataclass(frozen=True, eq=False)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from mjcost.check_config import INTERPOLATIONS, VALIDATION_MODES, ValidationConfig
 from mjcost.commands._inputs import add_input_arguments
 
 __all__ = ["register", "run"]
@@ -27,14 +28,18 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     add_input_arguments(p)
     p.add_argument("--out", type=Path, default=Path("validation"), help="output directory")
+    d = ValidationConfig()
     p.add_argument(
-        "--tolerance", type=float, default=0.005, help="penetration tolerance [m] (default 0.005)"
+        "--tolerance",
+        type=float,
+        default=d.penetration_tolerance,
+        help=f"penetration tolerance [m] (default {d.penetration_tolerance:g})",
     )
-    p.add_argument("--interpolation", choices=("cubic", "linear"), default="cubic")
+    p.add_argument("--interpolation", choices=INTERPOLATIONS, default=d.interpolation)
     p.add_argument(
         "--mode",
-        choices=("auto", "dynamic", "kinematic"),
-        default="auto",
+        choices=VALIDATION_MODES,
+        default=d.mode,
         help="dynamic: mj_step with the position servos; kinematic: qpos = plan",
     )
     p.set_defaults(run=run)
@@ -43,7 +48,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Validate and write the report."""
     from mjcost.commands._inputs import load_inputs
-    from mjcost.validate import ValidationConfig, validate_trajectories, write_validation
+    from mjcost.validate import validate_trajectories, write_validation
 
     config = ValidationConfig(
         interpolation=args.interpolation, penetration_tolerance=args.tolerance, mode=args.mode

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from mjcost import export
+from mjcost.check_config import ValidationConfig
 from mjcost.cli import main
 from mjcost.commands.plan import task_from_radii
 from mjcost.distance import sphere_signed_distance, spheres_signed_distance
@@ -16,7 +17,7 @@ from mjcost.errors import InvalidParameterError, NameNotFoundError
 from mjcost.plan_io import read_plan_dir
 from mjcost.planner import sphere_distance_only
 from mjcost.scene import build_scene
-from mjcost.validate import ValidationConfig, validate_trajectories
+from mjcost.validate import validate_trajectories
 
 
 def test_scene_puts_one_sphere_per_part_on_the_joint_bodies() -> None:

@@ -10,13 +10,13 @@ import numpy as np
 import pytest
 
 from irl.synth import reach_recording
+from mjcost.check_config import ValidationConfig
 from mjcost.errors import InvalidParameterError
 from mjcost.planner import PlanningProblem, trajectory_metrics
 from mjcost.replay import HumanReplay, Placement
 from mjcost.scene import ArmConfig, build_scene, model_path
 from mjcost.validate import (
     QUERY_NAMES,
-    ValidationConfig,
     ValidationResult,
     validate_trajectories,
     validate_trajectory,
