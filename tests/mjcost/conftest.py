@@ -25,13 +25,13 @@ def _make_recording(**kwargs) -> Recording:
 def make_recording() -> Callable[..., Recording]:
     """Factory of two-person recordings: 25 joints per body, camera frame (y up, z away from the
     camera), 30 Hz, h = body 0, r = body 1, r's right hand (joint 11) moving towards h.
-    Keywords go to :func:`mjcost.toy.reach_recording`."""
+    Keywords go to :func:`irl.synth.reach_recording`."""
     return _make_recording
 
 
 @pytest.fixture
 def recording() -> Recording:
-    """The default toy recording (60 frames)."""
+    """The default reach recording (60 frames)."""
     return _make_recording()
 
 

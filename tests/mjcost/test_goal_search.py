@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
-from mjcost.toy import toy_two_person_recording
 
+from irl.synth import reach_recording
 from mjcost.goal_search import REACH_TOLERANCE, closest_clear_configuration
 from mjcost.planner import PlanningProblem
 from mjcost.replay import HumanReplay, Placement
@@ -12,7 +12,7 @@ from mjcost.scene import build_scene
 
 
 def _problem(radius: float = 0.3, n: int = 24) -> PlanningProblem:
-    rec = toy_two_person_recording(n_frames=60)
+    rec = reach_recording(n_frames=60)
     placement = Placement.default(rec, 0, 1, base_height_offset=-0.333)
     replay = HumanReplay(rec, 0, 1, placement)
     return PlanningProblem(build_scene(radius, placement=placement), replay, replay.time_grid(n))
