@@ -338,9 +338,10 @@ def closest_bins(grid: FeatureGrid, sequences: Sequence[StateActionSequence]) ->
 
 def closest_distances(sequences: Sequence[StateActionSequence]) -> np.ndarray | None:
     """(N,) [m] each episode's smallest continuous phi1, or None if a sequence lacks it."""
-    if any(s.feature_min is None for s in sequences):
+    mins = [s.feature_min for s in sequences]
+    if any(m is None for m in mins):
         return None
-    return np.array([float(s.feature_min[1]) for s in sequences])  # type: ignore[index]
+    return np.array([float(m[1]) for m in mins if m is not None])
 
 
 def _extract(

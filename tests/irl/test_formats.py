@@ -41,7 +41,11 @@ def test_round_trip_recovers_the_ntu_radius(corpora, fmt) -> None:
     )  # format by extension
     assert other.skipped == [] and ntu.skipped == []
     assert other.tasks["A058"].n_demos == ntu.tasks["A058"].n_demos == 10
-    assert other.tasks["A058"].radius_m == pytest.approx(ntu.tasks["A058"].radius_m)
+    # the same boundary cell; inside it the closest approaches agree to the formats' precision
+    assert other.tasks["A058"].estimate.centre_m == pytest.approx(
+        ntu.tasks["A058"].estimate.centre_m
+    )
+    assert other.tasks["A058"].radius_m == pytest.approx(ntu.tasks["A058"].radius_m, abs=1e-3)
     assert abs(other.tasks["A058"].radius_m - 0.3) <= _CFG.z + 1e-9
 
 
