@@ -406,6 +406,64 @@ def _max_penetration(ev: Evaluation, rows: slice = slice(None)) -> float:
     return worst
 
 
+@dataclasses.dataclass(frozen=True, eq=False)
+class _Objective:
+    """CHOMP's objective for :func:`optimize`: a pure function of the trajectory and the penalty
+    multiplier in force (no state of the loop is read from outside).
+
+    Attributes:
+        evaluate: Body-point kinematics and field distances of a full trajectory.
+        config: Optimizer parameters.
+        dt: [s] time between waypoints.
+        A, C: The smoothness metric over the interior and its coupling to the endpoints.
+        E: (2, d) [rad] the fixed endpoints.
+        profiles: Penalty shape by field name (absent: CHOMP's epsilon potential).
+    """
+
+    evaluate: Evaluator
+    config: ChompConfig
+    dt: float
+    A: np.ndarray
+    C: np.ndarray
+    E: np.ndarray
+    profiles: dict[str, Any]
+
+    def __call__(
+        self, Qf: np.ndarray, penalty: float
+    ) -> tuple[float, np.ndarray, float, dict[str, float], Evaluation]:
+        """Cost, (n - 2, d) interior gradient, smoothness term, each field's term, evaluation."""
+        config, dt = self.config, self.dt
+        ev = self.evaluate(Qf)
+        smooth = config.w_smooth * smoothness_cost(
+            Qf, dt, w_velocity=config.w_velocity, w_acceleration=config.w_acceleration
+        )
+        grad = self.A @ Qf[1:-1] + self.C @ self.E
+        parts: dict[str, float] = {}
+        cost = smooth
+        gx_total = None
+        for name, field in ev.fields.items():
+            w = config.weight(name) * penalty
+            potential = self.profiles.get(name)
+            band = config.epsilon if potential is None else potential.band
+            if w == 0 or float(field.distance[1:-1].min()) > band:
+                parts[name] = 0.0  # nothing within the band: zero cost and gradient
+                continue
+            c, gx = obstacle_workspace_gradient(
+                ev.positions,
+                field,
+                dt,
+                epsilon=config.epsilon,
+                v_ref=config.v_ref,
+                potential=potential,
+            )
+            parts[name] = w * c
+            cost += w * c
+            gx_total = w * gx if gx_total is None else gx_total + w * gx
+        if gx_total is not None:
+            grad = grad + ev.jacobian_transpose(gx_total)[1:-1]
+        return cost, grad, smooth, parts, ev
+
+
 def optimize(
     Q0: npt.ArrayLike,
     evaluate: Evaluator,
@@ -449,44 +507,13 @@ def optimize(
     E = Q[[0, -1]]  # (2, d) fixed endpoints
     Q[1:-1] = project_joint_limits(Q[1:-1], A_inv, lo, hi)
 
-    profiles = dict(config.profiles)
-
-    def total(Qf: np.ndarray) -> tuple[float, np.ndarray, float, dict[str, float], Evaluation]:
-        ev = evaluate(Qf)
-        smooth = config.w_smooth * smoothness_cost(
-            Qf, dt, w_velocity=config.w_velocity, w_acceleration=config.w_acceleration
-        )
-        grad = A @ Qf[1:-1] + C @ E
-        parts: dict[str, float] = {}
-        cost = smooth
-        gx_total = None
-        for name, field in ev.fields.items():
-            w = config.weight(name) * penalty
-            potential = profiles.get(name)
-            band = config.epsilon if potential is None else potential.band
-            if w == 0 or float(field.distance[1:-1].min()) > band:
-                parts[name] = 0.0  # nothing within the band: zero cost and gradient
-                continue
-            c, gx = obstacle_workspace_gradient(
-                ev.positions,
-                field,
-                dt,
-                epsilon=config.epsilon,
-                v_ref=config.v_ref,
-                potential=potential,
-            )
-            parts[name] = w * c
-            cost += w * c
-            gx_total = w * gx if gx_total is None else gx_total + w * gx
-        if gx_total is not None:
-            grad = grad + ev.jacobian_transpose(gx_total)[1:-1]
-        return cost, grad, smooth, parts, ev
+    total = _Objective(evaluate, config, float(dt), A, C, E, dict(config.profiles))
 
     penalty = 1.0
     increases = 0
     last_increase = 0
     t_iter, longest = time.perf_counter(), 0.0  # the first evaluation is about one iteration
-    cost, grad, smooth, parts, ev = total(Q)
+    cost, grad, smooth, parts, ev = total(Q, penalty)
     evaluations = 1
     start_bad = _max_penetration(ev, slice(0, 1)) > 0
     goal_bad = _max_penetration(ev, slice(n - 1, n)) > 0
@@ -519,7 +546,7 @@ def optimize(
         X_new = project_joint_limits(Q[1:-1] - step * scale, A_inv, lo, hi)
         Q_new = Q.copy()
         Q_new[1:-1] = X_new
-        c_new, g_new, s_new, p_new, ev_new = total(Q_new)
+        c_new, g_new, s_new, p_new, ev_new = total(Q_new, penalty)
         evaluations += 1
         accepted = bool(np.isfinite(c_new) and c_new < cost)
         if accepted:
@@ -573,7 +600,7 @@ def optimize(
                 # converged inside an obstacle: raise the penalty and keep descending
                 increases += 1
                 penalty *= config.penalty_growth
-                cost, grad, smooth, parts, ev = total(Q)
+                cost, grad, smooth, parts, ev = total(Q, penalty)
                 evaluations += 1
                 direction = A_inv @ grad
                 alpha = config.max_step / max(float(np.max(np.abs(direction))), 1e-12)
