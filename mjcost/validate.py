@@ -228,39 +228,169 @@ def validate_trajectory(
             without position servos.
     """
     cfg = ValidationConfig() if config is None else config
+    Q = _checked_trajectory(problem, Q, label)
+    mode, note = _resolve_mode(problem, cfg.mode)
+    if note:
+        _log.warning("%s: %s", label, note)
+    play = _playback(problem, Q, cfg, mode)
+    wall = time.perf_counter()
+    sim = _simulate(problem, play, dynamic=mode == "dynamic")
+    sim_seconds = time.perf_counter() - wall
+
+    scene = problem.scene
+    grid, step, wp_frames, q_ref = play.grid, play.step, play.waypoint_frames, play.q_ref
+    clear_kin = sphere_clearance(problem, q_ref, play.centers)
+    cyl_kin = cylinder_clearance(problem, q_ref, play.human.cylinder)
+    track = np.abs(sim.q - q_ref).max(axis=1)
+    query_us = {k: v / 1e3 for k, v in sim.query_ns.items()}
+    pen_sim = np.maximum(-sim.clearance, 0.0)
+    radius = problem.radius
+    summary: dict[str, Any] = {
+        "label": label,
+        "mode": mode,
+        "note": note,
+        "frames": int(len(grid)),
+        "timestep_s": step,
+        "duration_s": float(grid[-1] - grid[0]),
+        "interpolation": cfg.interpolation,
+        "velocity_feedforward": bool(cfg.velocity_feedforward and mode == "dynamic"),
+        "radius_m": float(radius),
+        "part_radii_m": {
+            sp.part: float(r)
+            for sp, r in zip(scene.active_spheres, problem.sphere_radii, strict=True)
+        },
+        "waypoint_min_clearance_m": float(clear_kin[wp_frames].min()),
+        "kinematic_min_clearance_m": float(clear_kin.min()),
+        "simulated_min_clearance_m": float(sim.clearance.min()),
+        "simulated_min_clearance_at_waypoints_m": float(sim.clearance[wp_frames].min()),
+        "geom_min_clearance_m": float(sim.geom_clearance.min()),
+        "kinematic_max_penetration_m": float(max(0.0, -clear_kin.min())),
+        "simulated_max_penetration_m": float(pen_sim.max()),
+        "simulated_time_penetrating_s": float(np.count_nonzero(sim.clearance < 0) * step),
+        "penetration_tolerance_m": cfg.penetration_tolerance,
+        "within_tolerance": bool(pen_sim.max() <= cfg.penetration_tolerance),
+        "max_contact_force_n": float(sim.force.max()),
+        "contact_impulse_ns": float(sim.force.sum() * step),
+        "max_tracking_error_rad": float(track.max()),
+        "rms_tracking_error_rad": float(np.sqrt(np.mean(track**2))),
+        "cylinder_min_clearance_m": float(cyl_kin.min()),
+        "cylinder_time_inside_s": float(np.count_nonzero(cyl_kin < 0) * step),
+        "query_us_per_frame": {
+            k: {"mean": float(v.mean()), "median": float(np.median(v))} for k, v in query_us.items()
+        },
+        "sim_seconds": sim_seconds,
+    }
+    return ValidationResult(
+        label=label,
+        mode=mode,
+        note=note,
+        waypoints=Q.copy(),
+        times=grid,
+        timestep=step,
+        waypoint_frames=wp_frames,
+        q_ref=q_ref,
+        q_sim=sim.q,
+        clearance_kinematic=clear_kin,
+        clearance_sim=sim.clearance,
+        geom_clearance_sim=sim.geom_clearance,
+        cylinder_clearance_kinematic=cyl_kin,
+        cylinder_clearance_sim=sim.cylinder_clearance,
+        contact_force=sim.force,
+        tracking_error=track,
+        query_us=query_us,
+        radius=float(radius),
+        penetration_tolerance=cfg.penetration_tolerance,
+        summary=summary,
+    )
+
+
+def _checked_trajectory(problem: PlanningProblem, Q: npt.ArrayLike, label: str) -> np.ndarray:
+    """(n, d) [rad] ``Q`` as floats, after checking it and the scene's active costmap."""
     scene = problem.scene
     if scene.active is None:
         raise InvalidParameterError(
             f"the scene has no active costmap sphere; call scene.set_active with one of "
             f"{list(scene.tasks)}"
         )
-    Q = np.asarray(Q, dtype=float)
-    if Q.shape != (problem.n, scene.n_arm) or not np.all(np.isfinite(Q)):
+    arr = np.asarray(Q, dtype=float)
+    if arr.shape != (problem.n, scene.n_arm) or not np.all(np.isfinite(arr)):
         raise InvalidParameterError(
             f"trajectory {label!r} must be a finite ({problem.n}, {scene.n_arm}) array "
-            f"(one row per waypoint of the problem's grid), got {Q.shape}"
+            f"(one row per waypoint of the problem's grid), got {arr.shape}"
         )
-    mode, note = _resolve_mode(problem, cfg.mode)
-    if note:
-        _log.warning("%s: %s", label, note)
-    m, d = scene.model, scene.data
+    return arr
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class _Playback:
+    """What the simulation plays: the dense time grid, the arm's reference and the person.
+
+    Attributes:
+        grid: (F,) [s] simulation frames; ``step`` [s] apart.
+        waypoint_frames: (n,) frame of each waypoint.
+        q_ref: (F, d) [rad] interpolated reference; ``ctrl`` (F, d) what the servos get.
+        human: The person sampled on ``grid``; ``centers`` (F, S, 3) [m] the costmap spheres.
+    """
+
+    grid: np.ndarray
+    step: float
+    waypoint_frames: np.ndarray
+    q_ref: np.ndarray
+    ctrl: np.ndarray
+    human: Any
+    centers: np.ndarray
+
+
+def _playback(
+    problem: PlanningProblem, Q: np.ndarray, cfg: ValidationConfig, mode: str
+) -> _Playback:
+    m = problem.scene.model
     max_step = float(m.opt.timestep if cfg.max_timestep is None else cfg.max_timestep)
     grid, wp_frames, step = substep_times(problem.times, max_step)
     q_ref = interpolate_joints(problem.times, Q, grid, cfg.interpolation)
     human = problem.replay.sample(grid)
-    n_frames = len(grid)
-    radius = problem.radius
+    ctrl = q_ref
+    if mode == "dynamic" and cfg.velocity_feedforward:
+        act = problem.scene.arm_actuator_ids
+        lead = -m.actuator_biasprm[act, 2] / m.actuator_gainprm[act, 0]  # (d,) kv / kp [s]
+        ctrl = q_ref + lead * np.gradient(q_ref, grid, axis=0)
+    centers = problem.sphere_centers(human)  # (F, S, 3)
+    return _Playback(grid, step, wp_frames, q_ref, ctrl, human, centers)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class _Simulated:
+    """Per-frame results of :func:`_simulate` (F frames).
+
+    Attributes:
+        q: (F, d) [rad] simulated arm joints.
+        clearance, cylinder_clearance, geom_clearance: (F,) [m] to the sphere(s) and the
+            cylinder from the body points, and to the sphere geoms from the arm geoms.
+        force: (F,) [N] contact force between the arm and the costmap.
+        query_ns: Query name -> (F,) [ns] time of each per-frame query.
+    """
+
+    q: np.ndarray
+    clearance: np.ndarray
+    cylinder_clearance: np.ndarray
+    geom_clearance: np.ndarray
+    force: np.ndarray
+    query_ns: dict[str, np.ndarray]
+
+
+def _simulate(problem: PlanningProblem, play: _Playback, *, dynamic: bool) -> _Simulated:
+    """Play ``play`` on ``problem.scene.data`` and measure every frame; the scene's state and
+    the model's timestep are restored afterwards."""
+    scene = problem.scene
+    m, d = scene.model, scene.data
+    q_ref, ctrl, human, centers = play.q_ref, play.ctrl, play.human, play.centers
+    n_frames = len(play.grid)
     radii = problem.point_radii
     sphere_geoms = np.array([sp.geom_id for sp in scene.active_spheres])  # one per body part
-    centers = problem.sphere_centers(human)  # (n_frames, S, 3)
     sphere_radii = problem.sphere_radii
     cyl_geom = scene.cylinder_geom_id
     arm_geoms = _arm_collision_geoms(problem)
     qadr, act = scene.arm_qpos_adr, scene.arm_actuator_ids
-    ctrl = q_ref
-    if mode == "dynamic" and cfg.velocity_feedforward:
-        lead = -m.actuator_biasprm[act, 2] / m.actuator_gainprm[act, 0]  # (d,) kv / kp [s]
-        ctrl = q_ref + lead * np.gradient(q_ref, grid, axis=0)
 
     q_sim = np.empty_like(q_ref)
     clear_sim = np.empty(n_frames)
@@ -273,12 +403,10 @@ def validate_trajectory(
     no_jac = np.empty((1, len(radii), 3, 0))  # distances only: an empty Jacobian
     clock = time.perf_counter_ns
     geom_distance = mujoco.mj_geomDistance
-    dynamic = mode == "dynamic"
 
     saved_step = m.opt.timestep
-    wall = time.perf_counter()
     try:
-        m.opt.timestep = step
+        m.opt.timestep = play.step
         mujoco.mj_resetData(m, d)
         scene.set_arm_q(q_ref[0])
         for k in range(n_frames):
@@ -336,69 +464,7 @@ def validate_trajectory(
     finally:
         m.opt.timestep = saved_step
         scene.reset()
-    sim_seconds = time.perf_counter() - wall
-
-    clear_kin = sphere_clearance(problem, q_ref, centers)
-    cyl_kin = cylinder_clearance(problem, q_ref, human.cylinder)
-    track = np.abs(q_sim - q_ref).max(axis=1)
-    query_us = {k: v / 1e3 for k, v in ns.items()}
-    pen_sim = np.maximum(-clear_sim, 0.0)
-    summary: dict[str, Any] = {
-        "label": label,
-        "mode": mode,
-        "note": note,
-        "frames": int(n_frames),
-        "timestep_s": step,
-        "duration_s": float(grid[-1] - grid[0]),
-        "interpolation": cfg.interpolation,
-        "velocity_feedforward": bool(cfg.velocity_feedforward and mode == "dynamic"),
-        "radius_m": float(radius),
-        "part_radii_m": {
-            sp.part: float(r) for sp, r in zip(scene.active_spheres, sphere_radii, strict=True)
-        },
-        "waypoint_min_clearance_m": float(clear_kin[wp_frames].min()),
-        "kinematic_min_clearance_m": float(clear_kin.min()),
-        "simulated_min_clearance_m": float(clear_sim.min()),
-        "simulated_min_clearance_at_waypoints_m": float(clear_sim[wp_frames].min()),
-        "geom_min_clearance_m": float(geom_clear.min()),
-        "kinematic_max_penetration_m": float(max(0.0, -clear_kin.min())),
-        "simulated_max_penetration_m": float(pen_sim.max()),
-        "simulated_time_penetrating_s": float(np.count_nonzero(clear_sim < 0) * step),
-        "penetration_tolerance_m": cfg.penetration_tolerance,
-        "within_tolerance": bool(pen_sim.max() <= cfg.penetration_tolerance),
-        "max_contact_force_n": float(force.max()),
-        "contact_impulse_ns": float(force.sum() * step),
-        "max_tracking_error_rad": float(track.max()),
-        "rms_tracking_error_rad": float(np.sqrt(np.mean(track**2))),
-        "cylinder_min_clearance_m": float(cyl_kin.min()),
-        "cylinder_time_inside_s": float(np.count_nonzero(cyl_kin < 0) * step),
-        "query_us_per_frame": {
-            k: {"mean": float(v.mean()), "median": float(np.median(v))} for k, v in query_us.items()
-        },
-        "sim_seconds": sim_seconds,
-    }
-    return ValidationResult(
-        label=label,
-        mode=mode,
-        note=note,
-        waypoints=Q.copy(),
-        times=grid,
-        timestep=step,
-        waypoint_frames=wp_frames,
-        q_ref=q_ref,
-        q_sim=q_sim,
-        clearance_kinematic=clear_kin,
-        clearance_sim=clear_sim,
-        geom_clearance_sim=geom_clear,
-        cylinder_clearance_kinematic=cyl_kin,
-        cylinder_clearance_sim=cyl_sim,
-        contact_force=force,
-        tracking_error=track,
-        query_us=query_us,
-        radius=float(radius),
-        penetration_tolerance=cfg.penetration_tolerance,
-        summary=summary,
-    )
+    return _Simulated(q_sim, clear_sim, cyl_sim, geom_clear, force, ns)
 
 
 def validate_trajectories(
