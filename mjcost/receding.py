@@ -12,7 +12,10 @@ At each control tick ``now`` the arm is at the commanded configuration ``q`` (ve
    the costmap radius by the prediction's uncertainty, growing with look-ahead;
 4. runs covariant CHOMP iterations (:func:`mjcost.chomp.optimize`), at least one, until the
    budget would be exceeded (``TIME_LIMIT``), it converges or it is clear (early stop); CHOMP
-   keeps the best feasible trajectory it saw;
+   keeps the best feasible trajectory it saw. The costmap weight carries a penalty across
+   ticks (TrajOpt's penalty method, split over the receding horizon): it grows while the new
+   plans fail the committed check and shrinks back while they pass, so a plan the smoothness
+   term holds inside the sphere is pushed around it instead of parking the arm behind it;
 5. checks the part of the plan the arm commits to (the first ``commit_s`` seconds) against the
    predicted sphere inflated by the estimate's own uncertainty (``sigma0``; the growing part of
    the inflation is CHOMP's soft margin); when it penetrates (and does not lead out of a sphere the arm is already
@@ -36,7 +39,7 @@ import time
 import numpy as np
 import numpy.typing as npt
 
-from mjcost.chomp import Status, chomp_potential, optimize
+from mjcost.chomp import ChompConfig, Status, chomp_potential, optimize
 from mjcost.errors import InvalidParameterError
 from mjcost.planner import PlanningProblem, sphere_distance_only
 from mjcost.playback import interpolate_joints
@@ -224,6 +227,7 @@ class RecedingPlanner:
         self.t_end = float(t_end)
         self.predictor = predictor
         self._prev: tuple[np.ndarray, np.ndarray] | None = None  # (times, plan)
+        self._penalty = 1.0  # costmap weight factor carried across ticks (see _costmap_config)
         self._goal_points: np.ndarray | None = None  # (P, 3) body points at the goal
 
     def seed(self, times: npt.ArrayLike, plan: npt.ArrayLike) -> None:
@@ -289,6 +293,30 @@ class RecedingPlanner:
         room = np.maximum(d.min(axis=1) - _GOAL_MARGIN, 0.0)  # (n,) [m]
         return np.minimum(pred.inflation, room)
 
+    def _costmap_config(self) -> ChompConfig:
+        """CHOMP's parameters with the costmap weight times the carried penalty.
+
+        Within one run CHOMP raises its obstacle weights when it converges inside a field (the
+        penalty method of TrajOpt), but a tick runs a few iterations only and starts again at
+        penalty 1: a plan held inside the predicted sphere by the smoothness term stays there
+        tick after tick and the arm parks behind it. The receding optimization is one
+        optimization split into ticks, so its penalty is too: every tick whose new plan fails
+        the committed check multiplies it by ``penalty_growth`` (at most
+        ``penalty_growth ** max_penalty_increases``), every clear one divides it back.
+        """
+        c = self.config.chomp
+        if self._penalty == 1.0:
+            return c
+        weights = dict(c.obstacle_weights)
+        weights["costmap"] = c.weight("costmap") * self._penalty
+        return dataclasses.replace(c, obstacle_weights=tuple(weights.items()))
+
+    def _update_penalty(self, clear: bool) -> None:
+        c = self.config.chomp
+        top = c.penalty_growth**c.max_penalty_increases
+        grown = self._penalty / c.penalty_growth if clear else self._penalty * c.penalty_growth
+        self._penalty = float(np.clip(grown, 1.0, top))
+
     def _penetration(self, Q: np.ndarray, centres: np.ndarray, radii: np.ndarray) -> np.ndarray:
         """(k,) [m] deepest penetration of the (inflated) predicted sphere per configuration."""
         pos = self.problem.distance.frames(Q).positions
@@ -326,7 +354,8 @@ class RecedingPlanner:
         pred = self.predictor.predict(now, times, cfg.horizon_s)
         pred = dataclasses.replace(pred, inflation=self._goal_capped(pred))
         radius = self.problem.radius
-        evaluate = self.problem.evaluator(cfg.chomp, hand=pred.centres, inflation=pred.inflation)
+        chomp = self._costmap_config()
+        evaluate = self.problem.evaluator(chomp, hand=pred.centres, inflation=pred.inflation)
         left = cfg.budget_ms * 1e-3 - (time.perf_counter() - t0)
         result = optimize(
             Q0,
@@ -334,7 +363,7 @@ class RecedingPlanner:
             span / (n - 1),
             self.limits.lower,
             self.limits.upper,
-            cfg.chomp,
+            chomp,
             time_limit=max(0.75 * left - 1e-3, 0.0),  # headroom for the checks, preemption
         )
         plan = result.trajectory
@@ -347,6 +376,7 @@ class RecedingPlanner:
         pen = self._penetration(plan[rows], pred.centres[rows], radii)
         start_pen, commit_pen = float(pen[0]), float(pen[1:].max())
         feasible = commit_pen <= 0.0 or commit_pen < start_pen  # clear, or leading out
+        self._update_penalty(commit_pen <= 0.0)
         fallback = Fallback.NONE
         ok = result.status is not Status.FAILED
         if ok:  # the next warm start, used or not: the optimization carries on across ticks

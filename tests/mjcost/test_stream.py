@@ -168,6 +168,37 @@ def test_streamed_run_reaches_the_goal_within_the_limits_and_clear_of_the_true_s
     assert cmp["ratios"]["path_length_m"] is not None and cmp["ratios"]["path_length_m"] < 2.0
 
 
+def test_a_plan_held_inside_the_sphere_does_not_park_the_arm_behind_it() -> None:
+    """A messy handshake where the way to the goal passes the partner's hand: with a few CHOMP
+    iterations a tick and the costmap weight reset every tick, the plan stayed inside the
+    predicted sphere, every tick was STOP and the arm parked 0.63 m short of the goal
+    (GOAL_MISSED). The penalty carried across ticks takes it around the hand."""
+    from irl.demos import two_person_demo
+    from irl.synth import SynthOptions, synth_recording
+    from mjcost.chomp import ChompConfig
+    from mjcost.scenario import DEFAULT_BASE_HEIGHT_OFFSET
+
+    rec = synth_recording(
+        0.31, np.random.default_rng(9), action=58, n_frames=45, options=SynthOptions.messy()
+    )
+    demo = two_person_demo(rec)
+    h, r = demo.human_body, demo.robot_body
+    placement = Placement.default(rec, h, r, base_height_offset=DEFAULT_BASE_HEIGHT_OFFSET)
+    replay = HumanReplay(rec, h, r, placement)
+    p = PlanningProblem(build_scene(0.31, placement=placement), replay, replay.time_grid(32))
+    offline = p.plan()
+    assert offline.verdict.success  # the goal can be reached around the hand
+    # 4 iterations a tick, independent of the machine's load (the budget never binds)
+    chomp = ChompConfig(extra_iter_after_free=5, max_iter=4)
+    cfg = StreamConfig(budget_ms=1000.0, chomp=chomp)
+    res = run_stream(p, RecordingStream(replay), offline.goal.q, config=cfg)
+    s = res.summary
+    assert s["status"] == "REACHED", (s["status"], s["goal_error_m"], s["fallbacks"])
+    assert s["goal_error_m"] <= cfg.goal_tolerance_m
+    assert s["max_penetration_m"] <= cfg.penetration_tolerance_m
+    assert s["fallbacks"].get("STOP", 0) <= 5  # 80 of 90 ticks before
+
+
 def test_a_budget_below_one_iteration_is_an_error_naming_the_flag(toy_problem) -> None:
     p = toy_problem
     with pytest.raises(InvalidParameterError, match="--budget-ms"):
