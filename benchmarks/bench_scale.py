@@ -5,7 +5,8 @@ Run by hand: ``.venv/bin/python benchmarks/bench_scale.py`` (the issue's sizes: 
 ``--recordings N --boot B --workers W --noop K``.
 
 1. ``N`` synthetic recordings planned and validated (no video) by ``run_task`` end to end
-   (executor start-up included, parse and SDF caches warm for everyone): serially, with
+   (executor start-up included, parse and SDF caches warm for everyone; each executor opened
+   as ``mjcost run`` opens it, with ``mjcost.batch.WORKER_MODULES`` preloaded): serially, with
    ``--jobs W`` (a process pool) and with ``--dask local:W``; results must be identical.
 2. The bootstrap of one task (50 demonstrations): ``B`` warm-started refits, the function
    ``irl.learn.learn_radius`` runs for each resample, mapped over the serial executor and Dask.
@@ -73,6 +74,7 @@ def _results(report) -> list[str]:
 
 
 def bench_recordings(root: Path, n: int, workers: int) -> dict[str, float]:
+    from mjcost.batch import WORKER_MODULES
     from mjcost.runner import run_task
     from mjcost.tasks import load_task
 
@@ -87,7 +89,8 @@ def bench_recordings(root: Path, n: int, workers: int) -> dict[str, float]:
         (f"--dask local:{workers}", 1, f"local:{workers}"),
     ):
         t0 = time.perf_counter()
-        with open_executor(jobs, dask, dashboard=False) as ex:
+        # as `mjcost run` opens it: the planner's modules preloaded on every worker
+        with open_executor(jobs, dask, dashboard=False, preload=WORKER_MODULES) as ex:
             fan_out(ex, _noop, list(range(workers)))  # workers up (start-up shown separately)
             t_up = time.perf_counter() - t0
             report = run_task(task, root / label.replace(" ", "_"), executor=ex, log=lambda m: None)

@@ -10,6 +10,14 @@ Everything that fans out (parsing files, learning tasks, planning recordings) ta
   (default: one per core) on this machine, through ``Client.get_executor()``;
 * ``dask = "tcp://host:8786"`` (or another scheme Dask speaks): an existing scheduler.
 
+``preload`` names the modules the tasks need (for ``mjcost run``: the planner, MuJoCo...).
+They are imported here before any worker starts, so the workers of a process pool and of a
+LocalCluster, both forked from this process (``fork`` where the platform has it, as the pool
+does), start with them; on an existing cluster a worker plugin imports them on every worker,
+before the first task and on workers that join or restart later. The executor is handed out
+once every worker has them: start-up is paid when the executor is opened, not by the first
+tasks.
+
 Dask is the optional extra ``mjcost[dask]``; asking for it without it installed raises
 :class:`~irl.errors.MissingDependencyError` with the install command. A task whose worker
 process dies is resubmitted by Dask (up to ``distributed.scheduler.allowed-failures`` times);
@@ -24,8 +32,11 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import importlib
 import logging
+import multiprocessing
 import os
+import sys
 import threading
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
@@ -44,6 +55,7 @@ __all__ = [
     "open_executor",
     "fan_out",
     "task_seed",
+    "executor_workers",
 ]
 
 T = TypeVar("T")
@@ -54,6 +66,9 @@ DASK_INSTALL_HINT = (
     "running on Dask needs the optional extra: pip install 'mjcost[dask]' "
     "(installs dask and distributed)"
 )
+
+_MP_METHOD = "distributed.worker.multiprocessing-method"
+_FORK = "fork" in multiprocessing.get_all_start_methods()
 
 _DASK_FORMS = '"local" (one worker per core), "local:N" (N worker processes) or a scheduler address such as "tcp://host:8786"'
 
@@ -136,6 +151,7 @@ def open_executor(
     *,
     dashboard: bool = True,
     log: Callable[[str], None] | None = None,
+    preload: Sequence[str] = (),
 ) -> Iterator[Executor]:
     """The executor for ``jobs`` / ``dask``, closed (with any cluster it started) on exit.
 
@@ -146,6 +162,8 @@ def open_executor(
         dashboard: Serve the dashboard of a LocalCluster (on 127.0.0.1, port 8787 or the next
             free one; needs bokeh). Off for tests.
         log: Where the dashboard link is reported (default: nowhere).
+        preload: Modules every worker imports before the executor is handed out (see the
+            module docstring).
 
     Raises:
         InvalidParameterError: ``jobs`` < 1 or a malformed ``dask``.
@@ -153,6 +171,8 @@ def open_executor(
     """
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise InvalidParameterError(f"jobs must be an integer >= 1, got {jobs!r}")
+    for m in preload:  # forked workers (pool, LocalCluster) inherit them
+        importlib.import_module(m)
     if dask is None:
         if jobs == 1:
             with SerialExecutor() as ex:
@@ -165,8 +185,14 @@ def open_executor(
     distributed = _import_distributed()
     if not logging.getLogger().isEnabledFor(logging.DEBUG):  # Dask's INFO lines are noise here
         logging.getLogger("distributed").setLevel(logging.WARNING)
+    import dask as dask_config
+
     with contextlib.ExitStack() as stack:
         if spec.local:
+            if _FORK and dask_config.config.get(_MP_METHOD) == "spawn":  # Dask's default
+                # Fork the workers from this process like the process pool does: they start
+                # with what it imported instead of a fresh interpreter importing everything.
+                stack.enter_context(dask_config.config.set({_MP_METHOD: "fork"}))
             cluster = stack.enter_context(
                 distributed.LocalCluster(
                     n_workers=spec.n_workers or os.cpu_count() or 1,
@@ -185,6 +211,10 @@ def open_executor(
                     f"dask {dask}: cannot reach the Dask scheduler ({exc}); start one with "
                     f"`dask scheduler` or give {_DASK_FORMS}"
                 ) from None
+        if preload:
+            from irl._dask_preload import ImportModules
+
+            client.register_plugin(ImportModules(preload))  # waits for the running workers
         if log is not None and dashboard:
             link = getattr(client, "dashboard_link", None)
             if link:
@@ -260,6 +290,29 @@ def fan_out(
         if on_done is not None:
             on_done(i, outcome)
     return [o for o in outcomes if o is not None]
+
+
+def executor_workers(executor: Executor) -> int | None:
+    """How many tasks ``executor`` runs at once: 1 for :class:`SerialExecutor`, the pool size
+    of a process or thread pool, the worker threads of a Dask cluster (as connected now);
+    None when it cannot tell."""
+    if isinstance(executor, SerialExecutor):
+        return 1
+    n = getattr(executor, "_max_workers", None)  # concurrent.futures pools
+    if isinstance(n, int) and n > 0:
+        return n
+    client = _dask_client(executor)
+    if client is not None:
+        return max(1, sum(client.nthreads().values()))
+    return None
+
+
+def _dask_client(executor: Executor) -> Any:
+    """The Client behind a Dask ``ClientExecutor`` (without importing Dask), else None."""
+    cf = sys.modules.get("distributed.cfexecutor")
+    if cf is not None and isinstance(executor, cf.ClientExecutor):
+        return executor._client
+    return None
 
 
 def task_seed(seed: int | np.random.Generator, key: int) -> np.random.SeedSequence:

@@ -24,6 +24,7 @@ import numpy as np
 import numpy.typing as npt
 
 from irl.errors import DemonstrationError, InvalidParameterError
+from irl.executors import executor_workers
 from irl.grid import FeatureGrid, StateActionSequence
 from irl.maxent import IrlResult, MaxEntIRL
 from irl.mdp import DeterministicMDP, goal_row_terminals, grid_mdp
@@ -203,7 +204,8 @@ def learn_radius(
         rng: Source of the bootstrap resampling (one seed, split per resample).
         jobs: Processes for the bootstrap refits when no ``executor`` is given (a
             :class:`~concurrent.futures.ProcessPoolExecutor` is made when > 1).
-        executor: Runs the bootstrap refits (any :class:`concurrent.futures.Executor`).
+        executor: Runs the bootstrap refits (any :class:`concurrent.futures.Executor`), two
+            chunks per worker it runs at once.
 
     Raises:
         DemonstrationError: No demonstrations, a bad trajectory, or one that never reaches
@@ -256,7 +258,7 @@ def learn_radius(
                 n_boot=config.n_boot,
                 level=config.level,
                 executor=executor,
-                chunks=1 if executor is None else 2 * jobs,
+                chunks=1 if executor is None else 2 * (executor_workers(executor) or jobs),
                 converged=_converged,
             )
         finally:

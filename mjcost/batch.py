@@ -35,6 +35,7 @@ from mjcost.tasks import Task
 
 __all__ = [
     "DONE_MARKER",
+    "WORKER_MODULES",
     "RecordingJob",
     "RecordingFailure",
     "UnreadableRecordingError",
@@ -43,6 +44,10 @@ __all__ = [
     "run_recording",
     "run_recordings",
 ]
+
+#: What :func:`run_recording` imports (MuJoCo, the planner, validation): preloaded on the
+#: workers when the executor opens (``irl.executors.open_executor(preload=...)``).
+WORKER_MODULES = ("mjcost.batch", "mjcost.runner", "mjcost.plan_io", "mjcost.validate")
 
 #: The completion marker of a recording's plan directory, written after every other output.
 DONE_MARKER = "done.json"

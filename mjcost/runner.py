@@ -326,7 +326,9 @@ def run_task(
     say = print if log is None else log
     if executor is not None:
         return _run_task(task, out, recordings, render, say, executor)
-    with open_executor(task.run.jobs, task.run.dask, log=say) as ex:
+    from mjcost.batch import WORKER_MODULES
+
+    with open_executor(task.run.jobs, task.run.dask, log=say, preload=WORKER_MODULES) as ex:
         return _run_task(task, out, recordings, render, say, ex)
 
 

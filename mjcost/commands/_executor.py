@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from concurrent.futures import Executor
 
 __all__ = ["add_executor_arguments", "executor_from_args"]
@@ -23,10 +23,15 @@ def add_executor_arguments(p: argparse.ArgumentParser, *, jobs_help: str) -> Non
 
 @contextlib.contextmanager
 def executor_from_args(
-    args: argparse.Namespace, *, jobs: int = 1, dask: str | None = None
+    args: argparse.Namespace,
+    *,
+    jobs: int = 1,
+    dask: str | None = None,
+    preload: Sequence[str] = (),
 ) -> Iterator[Executor]:
     """The executor of ``--jobs`` / ``--dask`` (falling back to ``jobs`` / ``dask``), closed on
-    exit. ``--jobs`` alone overrides a ``dask`` default (the task file's ``[run] dask``)."""
+    exit, its workers with ``preload`` imported. ``--jobs`` alone overrides a ``dask`` default
+    (the task file's ``[run] dask``)."""
     from irl.executors import open_executor
 
     if args.dask is not None:
@@ -34,6 +39,9 @@ def executor_from_args(
     elif args.jobs is not None:
         dask = None
     with open_executor(
-        jobs if args.jobs is None else args.jobs, dask, log=lambda m: print(m, flush=True)
+        jobs if args.jobs is None else args.jobs,
+        dask,
+        log=lambda m: print(m, flush=True),
+        preload=preload,
     ) as ex:
         yield ex

@@ -71,11 +71,14 @@ def run(args: argparse.Namespace) -> int:
     if args.check:
         print(f"{args.task}: valid task {task.task.name!r}")
         return 0
+    from mjcost.batch import WORKER_MODULES
     from mjcost.commands._executor import executor_from_args
     from mjcost.runner import run_task
 
     out = args.out if args.out is not None else Path("runs") / task.slug
-    with executor_from_args(args, jobs=task.run.jobs, dask=task.run.dask) as executor:
+    with executor_from_args(
+        args, jobs=task.run.jobs, dask=task.run.dask, preload=WORKER_MODULES
+    ) as executor:
         report = run_task(
             task,
             out,

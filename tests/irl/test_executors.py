@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import sys
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
@@ -12,6 +13,7 @@ from irl.errors import InvalidParameterError, MissingDependencyError
 from irl.executors import (
     DASK_INSTALL_HINT,
     SerialExecutor,
+    executor_workers,
     fan_out,
     open_executor,
     parse_dask,
@@ -114,3 +116,65 @@ def test_a_task_that_kills_every_worker_is_reported_not_raised(dask_executor) ->
     assert not outs[0].ok and "KilledWorker" in outs[0].error
     # The cluster is still usable afterwards.
     assert [o.value for o in fan_out(dask_executor, _square_or_fail, [2])] == [4]
+
+
+class _CountingPool(ThreadPoolExecutor):
+    """A thread pool that counts the tasks submitted to it."""
+
+    def __init__(self, max_workers: int) -> None:
+        super().__init__(max_workers=max_workers)
+        self.submitted = 0
+
+    def submit(self, fn, /, *args, **kwargs):
+        self.submitted += 1
+        return super().submit(fn, *args, **kwargs)
+
+
+def _in_modules(name: str) -> bool:
+    return name in sys.modules
+
+
+def test_executor_workers_counts_what_runs_at_once(dask_executor) -> None:
+    with open_executor(jobs=1) as ex:
+        assert executor_workers(ex) == 1
+    with open_executor(jobs=2) as ex:
+        assert executor_workers(ex) == 2
+    with _CountingPool(3) as ex:
+        assert executor_workers(ex) == 3
+    from irl.executors import _dask_client
+
+    _dask_client(dask_executor).wait_for_workers(2, timeout=120)  # after a killed-worker test
+    assert executor_workers(dask_executor) == 2
+    assert executor_workers(object()) is None  # type: ignore[arg-type]
+
+
+def test_the_bootstrap_is_chunked_by_the_executors_workers_not_by_jobs() -> None:
+    rng = np.random.default_rng(3)
+    feats = []
+    for _ in range(12):  # straight approaches that stop 0.3 m from the partner's hand
+        t = np.linspace(0.0, 1.0, int(rng.integers(30, 50)))[:, None]
+        r = np.array([1.2, 0.0, 0.0]) * (1 - t) + np.array([0.3, 0.0, 0.0]) * t
+        r = r + rng.normal(0.0, 0.003, r.shape)
+        feats.append(np.column_stack([np.linalg.norm(r - r[-1], axis=1), r[:, 0]]))
+    from irl.learn import LearnConfig, learn_radius
+
+    with _CountingPool(3) as pool:
+        res = learn_radius(feats, LearnConfig(n_boot=8), rng, executor=pool)  # jobs = 1
+    assert pool.submitted == 6  # two chunks per worker of the pool (2 * jobs = 2 before)
+    assert res.bootstrap is not None
+
+
+def test_preloaded_modules_are_imported_on_every_dask_worker(dask_executor) -> None:
+    from irl._dask_preload import ImportModules
+    from irl.executors import _dask_client
+
+    assert "tabnanny" not in sys.modules  # nothing else imports it
+    assert not any(o.value for o in fan_out(dask_executor, _in_modules, ["tabnanny"] * 4))
+    _dask_client(dask_executor).register_plugin(ImportModules(["tabnanny"]))
+    assert all(o.value for o in fan_out(dask_executor, _in_modules, ["tabnanny"] * 4))
+
+
+def test_open_executor_preloads_modules_for_the_pool_it_forks() -> None:
+    assert "pyclbr" not in sys.modules
+    with open_executor(jobs=2, preload=["pyclbr"]) as ex:
+        assert all(o.value for o in fan_out(ex, _in_modules, ["pyclbr"] * 4))
