@@ -2,12 +2,12 @@
 
 Both queries start from prepared geometry: the sphere from its centre (h's hand at the frame),
 the cylinder from its centre, orientation, half height and radius (the replay's
-:class:`~mjcost.skeleton.SpineCylinder` at the frame); both return the signed distance and the
+:class:`~mjcost.sim.skeleton.SpineCylinder` at the frame); both return the signed distance and the
 normal of every arm body point, or the distance from every arm collision geom through MuJoCo's
 ``mj_geomDistance``. The cylinder's rebuild from the skeleton (which the paper's baseline needs
 every frame; the sphere only reads the hand joint) is timed on its own, not inside the query.
 
-The frames are those :func:`mjcost.validate.validate_trajectory` simulates for a planned
+The frames are those :func:`mjcost.check.validate.validate_trajectory` simulates for a planned
 trajectory of the toy recording; per frame, as validation does (one frame per call: the median
 over the frames, robust to preemption on a shared machine), and for all frames at once (one
 call: its time / frames). Same repeat policy for every contender: ``--repeat`` rounds, the
@@ -24,19 +24,19 @@ import time
 import mujoco
 import numpy as np
 
-from irl.synth import reach_recording
-from mjcost.distance import cylinder_distance
-from mjcost.planner import PlanningProblem, sphere_distance_only
-from mjcost.playback import interpolate_joints, substep_times
-from mjcost.replay import HumanReplay, Placement
-from mjcost.scene import build_scene
-from mjcost.skeleton import spine_cylinder
-from mjcost.validate import (
+from irl.data.synth import reach_recording
+from mjcost.check.playback import interpolate_joints, substep_times
+from mjcost.check.validate import (
     _GEOM_DISTMAX,
     ValidationConfig,
     _arm_collision_geoms,
     validate_trajectory,
 )
+from mjcost.plan.planner import PlanningProblem, sphere_distance_only
+from mjcost.sim.distance import cylinder_distance
+from mjcost.sim.replay import HumanReplay, Placement
+from mjcost.sim.scene import build_scene
+from mjcost.sim.skeleton import spine_cylinder
 
 _RADIUS = 0.6  # [m] as in tests/mjcost/test_validate.py: the initial trajectory enters it
 

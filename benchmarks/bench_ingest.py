@@ -1,12 +1,12 @@
-"""Benchmark: NTU .skeleton parse throughput of irl.ntu against a line-by-line reader.
+"""Benchmark: NTU .skeleton parse throughput of irl.data.ntu against a line-by-line reader.
 
 The baseline is a straightforward reader in the style of st-gcn's
 ``tools/utils/ntu_read_skeleton.py`` (Python loops, ``float()`` per value, a dict per body and
 per joint), timed in the same run on the same synthetic files, with the same repeats. Two
 corpora: the synthetic corpus of ``mjcost synth`` (2-3 bodies, 40-120 frames, ~440 KB per file)
 and files of real NTU size (../shared/reference/mocap-data.md §8: 2 bodies, 52-70 frames,
-~300 KB), where per-file costs weigh more. irl.ntu is timed with its numba token scanner (the
-default) and with the numpy one. Also times :func:`irl.ntu.load_corpus` with two worker
+~300 KB), where per-file costs weigh more. irl.data.ntu is timed with its numba token scanner (the
+default) and with the numpy one. Also times :func:`irl.data.ntu.load_corpus` with two worker
 processes (cold cache) and from a warm cache.
 
 Run: ``.venv/bin/python benchmarks/bench_ingest.py [--files 40] [--repeat 5]``. Target: the
@@ -22,9 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from irl import ntu
-from irl.ntu import load_corpus, read_skeleton, write_skeleton
-from irl.synth import synth_recording, write_synthetic_corpus
+from irl.data import ntu
+from irl.data.ntu import load_corpus, read_skeleton, write_skeleton
+from irl.data.synth import synth_recording, write_synthetic_corpus
 
 
 def baseline_read_skeleton(file: str | Path) -> dict:
@@ -140,8 +140,8 @@ def main() -> None:
             t_fast, t_np, t_base, t_base_xyz = _best_interleaved(readers, group, args.repeat)
             n = len(group)
             print(f"{label}: {n} files, {size:.1f} MB ({size * 1e3 / n:.0f} KB/file), best of {args.repeat}")  # fmt: skip
-            print(f"  irl.ntu.read_skeleton          {size / t_fast:7.1f} MB/s  ({t_fast * 1e3 / n:6.2f} ms/file)")  # fmt: skip
-            print(f"  irl.ntu, numpy token scan      {size / t_np:7.1f} MB/s  ({t_np * 1e3 / n:6.2f} ms/file)")  # fmt: skip
+            print(f"  irl.data.ntu.read_skeleton          {size / t_fast:7.1f} MB/s  ({t_fast * 1e3 / n:6.2f} ms/file)")  # fmt: skip
+            print(f"  irl.data.ntu, numpy token scan      {size / t_np:7.1f} MB/s  ({t_np * 1e3 / n:6.2f} ms/file)")  # fmt: skip
             print(f"  baseline read_skeleton (dicts) {size / t_base:7.1f} MB/s  ({t_base * 1e3 / n:6.2f} ms/file)")  # fmt: skip
             print(f"  baseline read_xyz (+ array)    {size / t_base_xyz:7.1f} MB/s")
             print(f"  speed-up vs read_skeleton: {t_base / t_fast:.1f}x   vs read_xyz: {t_base_xyz / t_fast:.1f}x   (target >= 5x); numpy scan: {t_base / t_np:.1f}x")  # fmt: skip

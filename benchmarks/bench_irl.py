@@ -5,12 +5,12 @@ walls, horizon 100, start in one corner: S*A*H = 2.25 M (s, a, t). Contenders, t
 run with the same repeat policy (``--repeat`` rounds; in each round every contender runs once,
 in turn, so load from other processes hits them alike; best and median over the rounds):
 
-* mjcost's scaled recursion (:mod:`irl.maxent`), numpy path and numba kernel;
-* a plain sparse numpy ME-IRL (:mod:`irl.plain`): the same successor table, one
+* mjcost's scaled recursion (:mod:`irl.model.maxent`), numpy path and numba kernel;
+* a plain sparse numpy ME-IRL (:mod:`irl.model.plain`): the same successor table, one
   ``scipy.special.logsumexp`` per step, the policy stored, a ``np.bincount`` forward pass: the
   way a careful user would write it; and the same with a hand-written max-shifted log-sum-exp
   (scipy's has a large per-call overhead), the stronger of the two baselines;
-* a dense-transition reference of the same recursion (:mod:`irl.dense`, the approach of
+* a dense-transition reference of the same recursion (:mod:`irl.model.dense`, the approach of
   imitation 1.0.1, ~12 s there);
 * the time numpy needs just to evaluate S*A*H exponentials (a floor for any log-space method).
 
@@ -28,11 +28,15 @@ from collections.abc import Callable
 
 import numpy as np
 
-from irl.dense import dense_soft_value_iteration, dense_state_visitation, dense_transitions
-from irl.grid import FeatureGrid
-from irl.maxent import soft_value_iteration, state_visitation
-from irl.mdp import grid_mdp
-from irl.plain import max_shifted_logsumexp, plain_soft_value_iteration, plain_state_visitation
+from irl.model.dense import dense_soft_value_iteration, dense_state_visitation, dense_transitions
+from irl.model.grid import FeatureGrid
+from irl.model.maxent import soft_value_iteration, state_visitation
+from irl.model.mdp import grid_mdp
+from irl.model.plain import (
+    max_shifted_logsumexp,
+    plain_soft_value_iteration,
+    plain_state_visitation,
+)
 
 
 def _rounds(fns: dict[str, Callable[[], object]], repeat: int) -> dict[str, np.ndarray]:

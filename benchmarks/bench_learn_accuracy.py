@@ -3,13 +3,13 @@ real Kinect capture, beside two naive estimators on the same demonstrations.
 
 For every variant (clean, spread, closer-few, jitter spurious, teleport spurious, tilt, all
 combined) and seed, a task radius R is drawn uniformly from [0.15, 0.5] m (off the grid), a
-corpus of ``--demos`` synthetic recordings is generated in memory (``irl.synth``), each becomes
-a demonstration (``irl.demos``: actor selection, roles) and the radius is learned with the
+corpus of ``--demos`` synthetic recordings is generated in memory (``irl.data.synth``), each becomes
+a demonstration (``irl.data.demos``: actor selection, roles) and the radius is learned with the
 default configuration (robust psi, bootstrap interval over ``--boot`` resamples on ``--jobs``
 processes). Contenders on the same demonstrations:
 
-* ``me-irl``: ``irl.learn.learn_radius`` (the reported radius: boundary cell from the reward,
-  placed inside it by the inliers' closest approaches, see ``irl.radius``);
+* ``me-irl``: ``irl.costmap.learn.learn_radius`` (the reported radius: boundary cell from the reward,
+  placed inside it by the inliers' closest approaches, see ``irl.costmap.radius``);
 * ``me-irl centre``: the same fit's boundary cell centre (the answer before issue 10's fix);
 * ``me-irl edge``: the same fit's boundary between the cells (lower edge of the first high cell);
 * ``naive min``: the smallest per-demonstration closest approach, rounded to the grid;
@@ -34,10 +34,10 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from irl.demos import feature_trajectory, two_person_demo
+from irl.costmap.learn import LearnConfig, learn_radius
+from irl.data.demos import feature_trajectory, two_person_demo
+from irl.data.synth import SynthOptions, synth_recording
 from irl.errors import MjcostError
-from irl.learn import LearnConfig, learn_radius
-from irl.synth import SynthOptions, synth_recording
 
 _M = SynthOptions.messy()
 VARIANTS: dict[str, SynthOptions] = {

@@ -1,6 +1,6 @@
 """Planning benchmark: success by status and by simulation, end-to-end times, a strict floor.
 
-A fixed, seeded set of scenarios (``irl.synth`` two-person recordings, the built-in 7-DOF arm,
+A fixed, seeded set of scenarios (``irl.data.synth`` two-person recordings, the built-in 7-DOF arm,
 64 waypoints, costmap radii 0.2/0.35/0.5 m) is planned with the default settings. Kinds:
 
 * ``retarget`` / ``line``: the paper's scenario (goal = the demonstrator's terminal hand);
@@ -24,8 +24,8 @@ For each scenario, timed end to end around ``PlanningProblem.plan`` (goal IK, in
 fallbacks, restarts, CHOMP, time parameterization, the executed-timing check and any
 re-optimization; the scene and the problem are built before the clock starts):
 
-* success: the plan's status is SUCCESS (:mod:`mjcost.verdict`) *and* the executed timing
-  simulated with ``mjcost.validate`` (position servos, the person on the recording's clock)
+* success: the plan's status is SUCCESS (:mod:`mjcost.plan.verdict`) *and* the executed timing
+  simulated with ``mjcost.check.validate`` (position servos, the person on the recording's clock)
   stays within the validation's penetration tolerance;
 * strict floor: (cost evaluations) x (waypoints) x one ``mj_kinematics`` call, the call timed in
   the same run: the least any MuJoCo-based planner doing that many evaluations must spend.
@@ -41,14 +41,14 @@ import time
 import mujoco
 import numpy as np
 
-from irl.demos import two_person_demo
-from irl.recording import Recording
-from irl.synth import ROLE_DEMONSTRATOR, ROLE_PARTNER, synth_recording
-from mjcost.planner import PlanningProblem
-from mjcost.replay import HumanReplay, Placement
-from mjcost.scenario import DEFAULT_BASE_HEIGHT_OFFSET
-from mjcost.scene import build_scene
-from mjcost.validate import validate_trajectory
+from irl.data.demos import two_person_demo
+from irl.data.recording import Recording
+from irl.data.synth import ROLE_DEMONSTRATOR, ROLE_PARTNER, synth_recording
+from mjcost.check.validate import validate_trajectory
+from mjcost.plan.planner import PlanningProblem
+from mjcost.plan.scenario import DEFAULT_BASE_HEIGHT_OFFSET
+from mjcost.sim.replay import HumanReplay, Placement
+from mjcost.sim.scene import build_scene
 
 KINDS = ("retarget", "line", "random-start", "short", "walking", "spurious", "unreachable")
 REACHABLE_M = 0.75  # [m] from the shoulder joint: reachable demonstrator goal

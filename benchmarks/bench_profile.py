@@ -1,7 +1,7 @@
 """Learned radial profile vs CHOMP's ε potential: the same scenarios planned with each.
 
 A synthetic corpus (``--demos`` recordings, kept distance ``--radius``) is learned once; its
-radius sizes the costmap and its radial profile (:mod:`irl.profile`) is one contender, the
+radius sizes the costmap and its radial profile (:mod:`irl.costmap.profile`) is one contender, the
 default ε potential (``[planner] clearance``) the other. Then ``--scenarios`` fresh synthetic
 recordings of the same task are planned with both (the paper's scenario: home start, goal =
 r's terminal hand, retargeted initial trajectory, same seeds). Reported per contender: success
@@ -19,12 +19,12 @@ import time
 
 import numpy as np
 
-from irl.corpus import learn_corpus
-from irl.learn import LearnConfig
-from irl.profile import task_profile
-from irl.synth import synth_recording, write_synthetic_corpus
-from mjcost.chomp import ChompConfig
-from mjcost.scenario import Scenario
+from irl.costmap.corpus import learn_corpus
+from irl.costmap.learn import LearnConfig
+from irl.costmap.profile import task_profile
+from irl.data.synth import synth_recording, write_synthetic_corpus
+from mjcost.plan.chomp import ChompConfig
+from mjcost.plan.scenario import Scenario
 
 
 def main() -> None:

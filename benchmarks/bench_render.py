@@ -3,7 +3,7 @@
 Both render the same frames of a planned trajectory around a toy recording with the same
 renderer settings (shadows off, the default of ``mjcost render``):
 
-* mjcost: :func:`mjcost.render.render_video` — interpolation of q and of the person onto the
+* mjcost: :func:`mjcost.check.render.render_video` — interpolation of q and of the person onto the
   video grid, the clearance of every frame, state setting (mocap, bone sizes, arm), the sphere's
   colour switch, ``mj_forward``, ``update_scene``, ``render``, the panel labels, H.264 encoding
   through imageio-ffmpeg and the contact sheet;
@@ -30,13 +30,13 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported
 import mujoco
 import numpy as np
 
-from irl.synth import reach_recording
-from mjcost.check_config import RenderConfig
-from mjcost.planner import PlanningProblem
-from mjcost.playback import frame_times, interpolate_joints
-from mjcost.render import render_video
-from mjcost.replay import HumanReplay, Placement
-from mjcost.scene import build_scene
+from irl.data.synth import reach_recording
+from mjcost.check.config import RenderConfig
+from mjcost.check.playback import frame_times, interpolate_joints
+from mjcost.check.render import render_video
+from mjcost.plan.planner import PlanningProblem
+from mjcost.sim.replay import HumanReplay, Placement
+from mjcost.sim.scene import build_scene
 
 
 def _problem() -> tuple[PlanningProblem, dict[str, np.ndarray]]:

@@ -6,10 +6,10 @@ Run by hand: ``.venv/bin/python benchmarks/bench_scale.py`` (the issue's sizes: 
 
 1. ``N`` synthetic recordings planned and validated (no video) by ``run_task`` end to end
    (executor start-up included, parse and SDF caches warm for everyone; each executor opened
-   as ``mjcost run`` opens it, with ``mjcost.batch.WORKER_MODULES`` preloaded): serially, with
+   as ``mjcost run`` opens it, with ``mjcost.app.batch.WORKER_MODULES`` preloaded): serially, with
    ``--jobs W`` (a process pool) and with ``--dask local:W``; results must be identical.
 2. The bootstrap of one task (50 demonstrations): ``B`` warm-started refits, the function
-   ``irl.learn.learn_radius`` runs for each resample, mapped over the serial executor and Dask.
+   ``irl.costmap.learn.learn_radius`` runs for each resample, mapped over the serial executor and Dask.
 3. Dask's overhead per task: ``K`` no-op tasks through the executor, per task.
 4. From the measured per-recording cost and the Dask efficiency, the projected wall time of the
    25,000 NTU RGB+D 120 two-person clips on 1, 16 and 256 workers.
@@ -30,10 +30,10 @@ from pathlib import Path
 
 import numpy as np
 
+from irl.costmap.learn import LearnConfig, learn_radius
+from irl.costmap.learn import _refit as learn_refit
+from irl.data.synth import write_synthetic_corpus
 from irl.executors import fan_out, open_executor, task_seed
-from irl.learn import LearnConfig, learn_radius
-from irl.learn import _refit as learn_refit
-from irl.synth import write_synthetic_corpus
 
 NTU120_TWO_PERSON_CLIPS = 25_000
 
@@ -74,9 +74,9 @@ def _results(report) -> list[str]:
 
 
 def bench_recordings(root: Path, n: int, workers: int) -> dict[str, float]:
-    from mjcost.batch import WORKER_MODULES
-    from mjcost.runner import run_task
-    from mjcost.tasks import load_task
+    from mjcost.app.batch import WORKER_MODULES
+    from mjcost.app.runner import run_task
+    from mjcost.app.tasks import load_task
 
     write_synthetic_corpus(root / "data", {56: 0.3}, n_demos=n, rng=np.random.default_rng(11))
     task = load_task(_task_file(root))
@@ -107,9 +107,9 @@ def bench_recordings(root: Path, n: int, workers: int) -> dict[str, float]:
 
 
 def bench_bootstrap(root: Path, n_boot: int, workers: int) -> dict[str, float]:
-    from irl.corpus import demonstrations
-    from irl.demos import feature_trajectory
-    from irl.ntu import load_corpus
+    from irl.costmap.corpus import demonstrations
+    from irl.data.demos import feature_trajectory
+    from irl.data.ntu import load_corpus
 
     files = write_synthetic_corpus(
         root / "boot", {107: 0.5}, n_demos=50, rng=np.random.default_rng(12)

@@ -14,10 +14,10 @@ from collections.abc import Callable
 
 import numpy as np
 
-from irl.synth import reach_recording
-from mjcost.distance import ArmDistance
-from mjcost.replay import HumanReplay
-from mjcost.scene import build_scene
+from irl.data.synth import reach_recording
+from mjcost.sim.distance import ArmDistance
+from mjcost.sim.replay import HumanReplay
+from mjcost.sim.scene import build_scene
 
 _T = 100  # waypoints, as in MoveIt's CHOMP (3 s at 0.03 s)
 

@@ -1,6 +1,6 @@
 """Streaming benchmark: replanning at 30 Hz around a person revealed frame by frame.
 
-A fixed, seeded set of recordings (``irl.synth``, three radii; half of them clean — no sensor
+A fixed, seeded set of recordings (``irl.data.synth``, three radii; half of them clean — no sensor
 dropouts — and half messy: the generator's dropouts plus this file's own perturbations: h's
 hand untracked for a run of frames, extra jitter, and h's hand reaching towards the arm midway)
 is streamed with the default settings (``mjcost stream``: 33 ms budget, 1 s horizon). For each:
@@ -29,17 +29,17 @@ import time
 
 import numpy as np
 
-from irl.demos import two_person_demo
-from irl.recording import Recording
-from irl.synth import synth_recording
-from mjcost.planner import PlanningProblem
-from mjcost.prediction import MODELS, PredictorConfig, prediction_errors
-from mjcost.replay import HumanReplay, Placement
-from mjcost.scenario import DEFAULT_BASE_HEIGHT_OFFSET
-from mjcost.scene import build_scene
-from mjcost.stream_source import HAND_JOINT, RecordingStream
-from mjcost.streaming import oracle_comparison, run_stream
-from mjcost.validate import validate_trajectory
+from irl.data.demos import two_person_demo
+from irl.data.recording import Recording
+from irl.data.synth import synth_recording
+from mjcost.check.validate import validate_trajectory
+from mjcost.live.prediction import MODELS, PredictorConfig, prediction_errors
+from mjcost.live.source import HAND_JOINT, RecordingStream
+from mjcost.live.streaming import oracle_comparison, run_stream
+from mjcost.plan.planner import PlanningProblem
+from mjcost.plan.scenario import DEFAULT_BASE_HEIGHT_OFFSET
+from mjcost.sim.replay import HumanReplay, Placement
+from mjcost.sim.scene import build_scene
 
 _RADII = (0.2, 0.35, 0.5)
 _HAND_CHAIN = (10, 11, 23, 24)  # WristRight, HandRight, HandTipRight, ThumbRight

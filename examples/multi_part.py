@@ -19,10 +19,10 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # off-screen rendering; must precede 
 import imageio.v3 as iio
 import numpy as np
 
+from irl.data.synth import synth_recording
 from irl.io import atomic_path
-from irl.synth import synth_recording
-from mjcost.planner import sphere_distance_only
-from mjcost.scenario import Scenario
+from mjcost.plan.planner import sphere_distance_only
+from mjcost.plan.scenario import Scenario
 
 
 def main(argv: list[str] | None = None) -> int:

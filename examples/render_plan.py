@@ -25,14 +25,14 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # off-screen rendering; must precede 
 
 import numpy as np
 
+from irl.data.synth import reach_recording
 from irl.io import atomic_path
-from irl.synth import reach_recording
-from mjcost.check_config import RenderConfig
-from mjcost.planner import PlanningProblem
-from mjcost.render import render_video
-from mjcost.replay import HumanReplay, Placement
-from mjcost.scene import build_scene
-from mjcost.validate import validate_trajectories, write_validation
+from mjcost.check.config import RenderConfig
+from mjcost.check.render import render_video
+from mjcost.check.validate import validate_trajectories, write_validation
+from mjcost.plan.planner import PlanningProblem
+from mjcost.sim.replay import HumanReplay, Placement
+from mjcost.sim.scene import build_scene
 
 HUMAN_BODY, ROBOT_BODY = 0, 1
 

@@ -20,13 +20,13 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # off-screen rendering; must precede 
 import imageio.v3 as iio
 import numpy as np
 
-from irl.demos import two_person_demo
+from irl.data.demos import two_person_demo
+from irl.data.ntu import read_skeleton, write_skeleton
+from irl.data.synth import synth_recording
 from irl.io import atomic_path
-from irl.ntu import read_skeleton, write_skeleton
-from irl.synth import synth_recording
-from mjcost.replay import HumanReplay, Placement
-from mjcost.scenario import DEFAULT_BASE_HEIGHT_OFFSET
-from mjcost.scene import build_scene
+from mjcost.plan.scenario import DEFAULT_BASE_HEIGHT_OFFSET
+from mjcost.sim.replay import HumanReplay, Placement
+from mjcost.sim.scene import build_scene
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,6 +1,6 @@
 """The optimizers' one vocabulary: why an iterative optimizer stopped, and one iteration's record.
 
-ME-IRL's minimisers (:mod:`irl.optimize`) and CHOMP (:mod:`mjcost.chomp`) both return a
+ME-IRL's minimisers (:mod:`irl.model.optimize`) and CHOMP (:mod:`mjcost.plan.chomp`) both return a
 :class:`Status` and a tuple of :class:`IterLog` records instead of raising when they do not
 converge, in the manner of ``mujoco.minimize``. The names are what ``radii.json`` and
 ``metrics.json`` record, so they are stable.
@@ -40,7 +40,7 @@ class Status(enum.Enum):
 
 @dataclasses.dataclass(frozen=True)
 class IterLog:
-    """One optimizer iteration (CHOMP adds its terms in :class:`mjcost.chomp.ChompIterLog`).
+    """One optimizer iteration (CHOMP adds its terms in :class:`mjcost.plan.chomp.ChompIterLog`).
 
     Attributes:
         iteration: 1-based iteration number.

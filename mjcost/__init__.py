@@ -7,7 +7,7 @@ releases. They load on first use, so ``import mjcost`` does not import MuJoCo.
 from __future__ import annotations
 
 from irl._exports import lazy_exports
-from mjcost.glbackend import configure_gl_backend as _configure_gl_backend
+from mjcost.check.glbackend import configure_gl_backend as _configure_gl_backend
 
 # MuJoCo picks its OpenGL backend when first imported: default to headless EGL (or OSMesa)
 # before any mjcost module imports mujoco, unless the user set MUJOCO_GL.
@@ -17,32 +17,32 @@ _configure_gl_backend()
 _PUBLIC = {
     "MjcostError": "mjcost.errors",
     # a task, end to end
-    "Task": "mjcost.tasks",
-    "TaskSection": "mjcost.tasks",
-    "IrlSection": "mjcost.tasks",
-    "CostmapSection": "mjcost.tasks",
-    "RobotSection": "mjcost.tasks",
-    "HumanSection": "mjcost.tasks",
-    "PlannerSection": "mjcost.tasks",
-    "RenderSection": "mjcost.tasks",
-    "RunSection": "mjcost.tasks",
-    "load_task": "mjcost.tasks",
-    "run_task": "mjcost.runner",
-    "TaskReport": "mjcost.runner",
+    "Task": "mjcost.app.tasks",
+    "TaskSection": "mjcost.app.tasks",
+    "IrlSection": "mjcost.app.tasks",
+    "CostmapSection": "mjcost.app.tasks",
+    "RobotSection": "mjcost.app.tasks",
+    "HumanSection": "mjcost.app.tasks",
+    "PlannerSection": "mjcost.app.tasks",
+    "RenderSection": "mjcost.app.tasks",
+    "RunSection": "mjcost.app.tasks",
+    "load_task": "mjcost.app.tasks",
+    "run_task": "mjcost.app.runner",
+    "TaskReport": "mjcost.app.runner",
     # the world and a plan
-    "Scenario": "mjcost.scenario",
-    "build_scene": "mjcost.scene",
-    "PlanningProblem": "mjcost.planner",
-    "ChompConfig": "mjcost.chomp",
-    "PlanStatus": "mjcost.verdict",
-    "JointLimits": "mjcost.limits",
+    "Scenario": "mjcost.plan.scenario",
+    "build_scene": "mjcost.sim.scene",
+    "PlanningProblem": "mjcost.plan.planner",
+    "ChompConfig": "mjcost.plan.chomp",
+    "PlanStatus": "mjcost.plan.verdict",
+    "JointLimits": "mjcost.sim.limits",
     # checking and showing it
-    "ValidationConfig": "mjcost.check_config",
-    "validate_trajectory": "mjcost.validate",
-    "validate_trajectories": "mjcost.validate",
-    "RenderConfig": "mjcost.check_config",
-    "render_video": "mjcost.render",
-    "run_stream": "mjcost.streaming",
+    "ValidationConfig": "mjcost.check.config",
+    "validate_trajectory": "mjcost.check.validate",
+    "validate_trajectories": "mjcost.check.validate",
+    "RenderConfig": "mjcost.check.config",
+    "render_video": "mjcost.check.render",
+    "run_stream": "mjcost.live.streaming",
 }
 
 __all__ = list(_PUBLIC)

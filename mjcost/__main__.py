@@ -2,6 +2,6 @@
 
 import sys
 
-from mjcost.cli import main
+from mjcost.app.cli import main
 
 sys.exit(main())

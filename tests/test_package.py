@@ -75,8 +75,9 @@ def test_one_error_hierarchy() -> None:
 
 def test_one_status_vocabulary() -> None:
     """ME-IRL and CHOMP share one Status enum and one iteration-log base."""
-    from irl import optimize, status
-    from mjcost import chomp
+    from irl import status
+    from irl.model import optimize
+    from mjcost.plan import chomp
 
     assert not any(
         isinstance(v, type) and issubclass(v, __import__("enum").Enum) and v.__name__ == "Status"

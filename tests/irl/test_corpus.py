@@ -7,10 +7,10 @@ import json
 import numpy as np
 import pytest
 
-from irl.corpus import learn_corpus, radii_document, task_key
+from irl.costmap.corpus import learn_corpus, radii_document, task_key
+from irl.costmap.learn import LearnConfig
+from irl.data.synth import write_synthetic_corpus
 from irl.errors import InvalidParameterError, SkeletonFormatError
-from irl.learn import LearnConfig
-from irl.synth import write_synthetic_corpus
 
 _TRUTH = {107: 0.5, 113: 0.2, 58: 0.35}
 _CFG = LearnConfig(n_boot=4)

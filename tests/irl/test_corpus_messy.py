@@ -6,14 +6,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from irl.corpus import learn_corpus, radii_document
+from irl.costmap.corpus import learn_corpus, radii_document
+from irl.costmap.learn import LearnConfig
+from irl.costmap.radius import extract_radius_robust
+from irl.data.ntu import write_skeleton
+from irl.data.recording import Recording
+from irl.data.synth import SynthOptions, synth_recording, write_synthetic_corpus
 from irl.errors import InvalidParameterError, NoBoundaryError
-from irl.grid import FeatureGrid
-from irl.learn import LearnConfig
-from irl.ntu import write_skeleton
-from irl.radius import extract_radius_robust
-from irl.recording import Recording
-from irl.synth import SynthOptions, synth_recording, write_synthetic_corpus
+from irl.model.grid import FeatureGrid
 
 
 def test_all_rejected_task_is_skipped_with_reasons_and_others_are_kept(tmp_path):

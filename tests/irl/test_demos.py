@@ -1,4 +1,4 @@
-"""Actor selection, roles, end-effector tracks and goals (irl.demos)."""
+"""Actor selection, roles, end-effector tracks and goals (irl.data.demos)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from irl.demos import (
+from irl.data.demos import (
     MIN_BODY_FRAMES,
     TwoPersonDemo,
     feature_trajectory,
@@ -15,9 +15,9 @@ from irl.demos import (
     select_actors,
     two_person_demo,
 )
+from irl.data.recording import Recording
+from irl.data.synth import ROLE_DEMONSTRATOR, ROLE_PARTNER, ROLE_SPURIOUS, synth_recording
 from irl.errors import DemonstrationError, InvalidParameterError
-from irl.recording import Recording
-from irl.synth import ROLE_DEMONSTRATOR, ROLE_PARTNER, ROLE_SPURIOUS, synth_recording
 
 HAND = 11
 

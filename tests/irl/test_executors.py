@@ -85,7 +85,7 @@ def test_dask_without_dask_installed_says_how_to_install_it(monkeypatch, tmp_pat
     with pytest.raises(MissingDependencyError, match=r"pip install 'mjcost\[dask\]'"):
         with open_executor(dask="local:2"):
             pass
-    from mjcost.cli import main
+    from mjcost.app.cli import main
 
     (tmp_path / "data").mkdir()
     assert main(["learn", str(tmp_path / "data"), "--dask", "local:2", "--quiet"]) == 2
@@ -156,7 +156,7 @@ def test_the_bootstrap_is_chunked_by_the_executors_workers_not_by_jobs() -> None
         r = np.array([1.2, 0.0, 0.0]) * (1 - t) + np.array([0.3, 0.0, 0.0]) * t
         r = r + rng.normal(0.0, 0.003, r.shape)
         feats.append(np.column_stack([np.linalg.norm(r - r[-1], axis=1), r[:, 0]]))
-    from irl.learn import LearnConfig, learn_radius
+    from irl.costmap.learn import LearnConfig, learn_radius
 
     with _CountingPool(3) as pool:
         res = learn_radius(feats, LearnConfig(n_boot=8), rng, executor=pool)  # jobs = 1

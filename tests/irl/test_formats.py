@@ -5,16 +5,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from irl.bvh_format import read_bvh, read_bvh_pair, write_bvh
-from irl.c3d_format import read_c3d, write_c3d
-from irl.corpus import learn_corpus
-from irl.demos import two_person_demo
+from irl.costmap.corpus import learn_corpus
+from irl.costmap.learn import LearnConfig
+from irl.data.bvh_format import read_bvh, read_bvh_pair, write_bvh
+from irl.data.c3d_format import read_c3d, write_c3d
+from irl.data.demos import two_person_demo
+from irl.data.formats import DataFormat, load_recordings, pair_files
+from irl.data.recording import JOINT_NAMES, Recording, from_camera_frame, to_camera_frame
+from irl.data.resample import resample_recording
+from irl.data.synth import synth_recording, write_synthetic_corpus
 from irl.errors import InvalidParameterError, SkeletonFormatError
-from irl.formats import DataFormat, load_recordings, pair_files
-from irl.learn import LearnConfig
-from irl.recording import JOINT_NAMES, Recording, from_camera_frame, to_camera_frame
-from irl.resample import resample_recording
-from irl.synth import synth_recording, write_synthetic_corpus
 
 _CFG = LearnConfig(n_boot=0)
 _HAND = JOINT_NAMES.index("HandRight")
@@ -66,7 +66,7 @@ def test_c3d_is_the_ntu_geometry_at_120_hz(corpora) -> None:
 def _two_people(n: int = 40) -> np.ndarray:
     """(n, 2, 25, 3) [m] y-up joints of two standing people 1 m apart, moving a little (person
     shaped, so actor selection takes both)."""
-    from irl.synth import _standing
+    from irl.data.synth import _standing
 
     rng = np.random.default_rng(0)
     people = []
@@ -250,8 +250,8 @@ def test_bad_bvh_files(tmp_path) -> None:
 
 
 def test_generated_c3d_has_gaps_and_unlabelled_markers(tmp_path) -> None:
-    from irl.c3d_format import read_c3d_points
-    from irl.synth_formats import write_synthetic_c3d
+    from irl.data.c3d_format import read_c3d_points
+    from irl.data.synth_formats import write_synthetic_c3d
 
     rng = np.random.default_rng(5)
     rec = synth_recording(0.4, rng, p_spurious=1.0, p_untracked=1.0)

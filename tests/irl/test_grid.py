@@ -8,8 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from irl.errors import DemonstrationError, InvalidParameterError
-from irl.grid import FeatureGrid, neighbour_offsets, rasterize
-from irl.mdp import grid_mdp
+from irl.model.grid import FeatureGrid, neighbour_offsets, rasterize
+from irl.model.mdp import grid_mdp
 
 
 def test_round_z_matches_the_paper() -> None:

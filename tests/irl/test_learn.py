@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from irl.costmap.learn import LearnConfig, learn_radius
 from irl.errors import DemonstrationError, InvalidParameterError
-from irl.learn import LearnConfig, learn_radius
 
 
 def _approach(rho: float, rng: np.random.Generator) -> np.ndarray:

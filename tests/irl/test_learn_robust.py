@@ -8,11 +8,11 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 import pytest
 
-from irl.grid import FeatureGrid, episode_bins
-from irl.learn import LearnConfig, learn_radius
-from irl.level import estimate_up, level_rotation
-from irl.radius import bootstrap_radius
-from irl.synth import SynthOptions, synth_recording
+from irl.costmap.learn import LearnConfig, learn_radius
+from irl.costmap.radius import bootstrap_radius
+from irl.data.level import estimate_up, level_rotation
+from irl.data.synth import SynthOptions, synth_recording
+from irl.model.grid import FeatureGrid, episode_bins
 
 
 def _approach(rho: float, rng: np.random.Generator, T: int = 40) -> np.ndarray:

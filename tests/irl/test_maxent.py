@@ -7,10 +7,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from irl.dense import dense_soft_value_iteration, dense_state_visitation, dense_transitions
 from irl.errors import DemonstrationError, InvalidParameterError
-from irl.grid import FeatureGrid, StateActionSequence
-from irl.maxent import (
+from irl.model.dense import dense_soft_value_iteration, dense_state_visitation, dense_transitions
+from irl.model.grid import FeatureGrid, StateActionSequence
+from irl.model.maxent import (
     MaxEntIRL,
     build_problem,
     nll_and_gradient,
@@ -19,7 +19,7 @@ from irl.maxent import (
     soft_value_iteration,
     state_visitation,
 )
-from irl.mdp import DeterministicMDP, goal_row_terminals, grid_mdp
+from irl.model.mdp import DeterministicMDP, goal_row_terminals, grid_mdp
 from irl.status import Status
 
 
@@ -257,7 +257,7 @@ def test_scaled_recursion_equals_the_log_space_one(rng, scale) -> None:
 @pytest.mark.parametrize("terminal", [False, True])
 def test_numba_kernels_equal_the_numpy_reference(rng, terminal) -> None:
     """The compiled passes compute the same numbers as the tested numpy path."""
-    from irl import _kernels
+    from irl.model import _kernels
 
     assert _kernels.AVAILABLE, "numba is a declared dependency and must be importable"
     g = FeatureGrid.from_bounds([0, 0], [0.7, 0.5], 0.05)

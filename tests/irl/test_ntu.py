@@ -1,4 +1,4 @@
-"""NTU .skeleton reader/writer and corpus loader (irl.ntu) and the action table (irl.actions)."""
+"""NTU .skeleton reader/writer and corpus loader (irl.data.ntu) and the action table (irl.data.actions)."""
 
 from __future__ import annotations
 
@@ -11,10 +11,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from irl import _ntu_kernel, ntu
-from irl.actions import TWO_PERSON_ACTIONS, action_name, is_two_person, parse_action_id
-from irl.errors import InvalidParameterError, SkeletonFormatError
-from irl.ntu import (
+from irl.data import _ntu_kernel, ntu
+from irl.data.actions import TWO_PERSON_ACTIONS, action_name, is_two_person, parse_action_id
+from irl.data.ntu import (
     CorpusResult,
     default_cache_dir,
     load_corpus,
@@ -22,8 +21,9 @@ from irl.ntu import (
     read_skeleton,
     write_skeleton,
 )
-from irl.recording import NtuName, Recording
-from irl.synth import synth_recording, write_synthetic_corpus
+from irl.data.recording import NtuName, Recording
+from irl.data.synth import synth_recording, write_synthetic_corpus
+from irl.errors import InvalidParameterError, SkeletonFormatError
 
 # ---------------------------------------------------------------------------------------------
 # A real-format file written by hand: 4 frames (one with no body), bodies A, B, C (C only in
@@ -512,7 +512,7 @@ def test_corrupt_cache_entry_is_ignored_and_rewritten(corpus, tmp_path, caplog):
     first = load_corpus(good[:1], cache_dir=cache, progress=False).recordings[0]
     (entry,) = cache.glob("*.npz")
     entry.write_bytes(b"PK\x03\x04 not really a zip")
-    with caplog.at_level(logging.WARNING, logger="irl.ntu"):
+    with caplog.at_level(logging.WARNING, logger="irl.data.ntu"):
         again = load_corpus(good[:1], cache_dir=cache, progress=False).recordings[0]
     assert "corrupt cache entry" in caplog.text
     np.testing.assert_array_equal(again.xyz, first.xyz)

@@ -7,13 +7,13 @@ import dataclasses
 import numpy as np
 import pytest
 
-from irl.corpus import learn_corpus, radii_document
-from irl.demos import two_person_demo
+from irl.costmap.corpus import learn_corpus, radii_document
+from irl.costmap.learn import LearnConfig
+from irl.costmap.parts import parse_parts, part_features
+from irl.data.demos import two_person_demo
+from irl.data.recording import joint_index
+from irl.data.synth import keep_away, synth_recording, write_synthetic_corpus
 from irl.errors import InvalidParameterError
-from irl.learn import LearnConfig
-from irl.parts import parse_parts, part_features
-from irl.recording import joint_index
-from irl.synth import keep_away, synth_recording, write_synthetic_corpus
 
 HAND, HEAD, Z = 0.2, 0.5, 0.05
 

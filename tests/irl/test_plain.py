@@ -1,14 +1,18 @@
-"""The plain log-sum-exp baseline agrees with the scaled recursion of irl.maxent."""
+"""The plain log-sum-exp baseline agrees with the scaled recursion of irl.model.maxent."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from irl.grid import FeatureGrid
-from irl.maxent import soft_value_iteration, state_visitation
-from irl.mdp import DeterministicMDP, goal_row_terminals, grid_mdp
-from irl.plain import max_shifted_logsumexp, plain_soft_value_iteration, plain_state_visitation
+from irl.model.grid import FeatureGrid
+from irl.model.maxent import soft_value_iteration, state_visitation
+from irl.model.mdp import DeterministicMDP, goal_row_terminals, grid_mdp
+from irl.model.plain import (
+    max_shifted_logsumexp,
+    plain_soft_value_iteration,
+    plain_state_visitation,
+)
 
 
 def _check_agreement(mdp: DeterministicMDP, r: np.ndarray, H: int, p0: np.ndarray) -> None:

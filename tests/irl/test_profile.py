@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from irl.costmap.profile import RadialProfile, learn_profile
 from irl.errors import InvalidParameterError
-from irl.grid import FeatureGrid
-from irl.profile import RadialProfile, learn_profile
+from irl.model.grid import FeatureGrid
 
 
 def _grid() -> FeatureGrid:

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from irl.costmap.gridworld import GridWorldConfig, run_gridworld
+from irl.costmap.radius import bootstrap_radius, extract_radius, reward_gradient_phi1, visited_rows
 from irl.errors import InvalidParameterError, NoBoundaryError
-from irl.grid import FeatureGrid
-from irl.gridworld import GridWorldConfig, run_gridworld
-from irl.radius import bootstrap_radius, extract_radius, reward_gradient_phi1, visited_rows
+from irl.model.grid import FeatureGrid
 
 
 def _step_reward(grid: FeatureGrid, radius: float, jump: float) -> np.ndarray:

@@ -1,12 +1,12 @@
-"""The scripted reach recording (irl.synth.reach_recording) that tests and examples use."""
+"""The scripted reach recording (irl.data.synth.reach_recording) that tests and examples use."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
+from irl.data.synth import reach_recording, standing_pose
 from irl.errors import InvalidParameterError
-from irl.synth import reach_recording, standing_pose
 
 
 def test_layout_is_kinect_camera_space() -> None:

@@ -1,4 +1,4 @@
-"""Synthetic two-person recordings (irl.synth) and the ``mjcost synth`` command."""
+"""Synthetic two-person recordings (irl.data.synth) and the ``mjcost synth`` command."""
 
 from __future__ import annotations
 
@@ -7,16 +7,16 @@ import re
 import numpy as np
 import pytest
 
-import mjcost.cli
-from irl.errors import InvalidParameterError
-from irl.ntu import read_skeleton, write_skeleton
-from irl.recording import NtuName
-from irl.synth import (
+import mjcost.app.cli
+from irl.data.ntu import read_skeleton, write_skeleton
+from irl.data.recording import NtuName
+from irl.data.synth import (
     ROLE_DEMONSTRATOR,
     ROLE_PARTNER,
     synth_recording,
     write_synthetic_corpus,
 )
+from irl.errors import InvalidParameterError
 
 HAND = 11
 _NAME_RE = re.compile(r"S(\d{3})C(\d{3})P(\d{3})R(\d{3})A(\d{3})\.skeleton")
@@ -179,10 +179,10 @@ def test_write_synthetic_corpus_names_and_content(tmp_path):
 
 def test_cli_synth_writes_files(tmp_path, monkeypatch, capsys):
     """``mjcost synth`` writes --demos files per --action and says what it wrote."""
-    assert "synth" in mjcost.cli._COMMANDS
-    monkeypatch.setattr(mjcost.cli, "_COMMANDS", ("synth",))  # other commands are not needed
+    assert "synth" in mjcost.app.cli._COMMANDS
+    monkeypatch.setattr(mjcost.app.cli, "_COMMANDS", ("synth",))  # other commands are not needed
     out = tmp_path / "synth"
-    code = mjcost.cli.main(
+    code = mjcost.app.cli.main(
         ["synth", str(out), "--action", "107=0.5", "--action", "A113=0.2", "--demos", "2",
          "--seed", "4"]
     )  # fmt: skip
@@ -195,15 +195,15 @@ def test_cli_synth_writes_files(tmp_path, monkeypatch, capsys):
     assert "A113 (cheers and drink): 2 files" in text and "wrote 4 files" in text
     # Same seed, same files.
     again = tmp_path / "again"
-    mjcost.cli.main(["synth", str(again), "--action", "107=0.5", "--action", "A113=0.2",
+    mjcost.app.cli.main(["synth", str(again), "--action", "107=0.5", "--action", "A113=0.2",
                      "--demos", "2", "--seed", "4"])  # fmt: skip
     assert [f.read_bytes() for f in files] == [(again / f.name).read_bytes() for f in files]
 
 
 @pytest.mark.parametrize("bad", ["107", "107=abc", "1=0.5", "107=-0.2", "knife=0.5"])
 def test_cli_synth_rejects_bad_action_spec(bad, tmp_path, monkeypatch, capsys):
-    monkeypatch.setattr(mjcost.cli, "_COMMANDS", ("synth",))
+    monkeypatch.setattr(mjcost.app.cli, "_COMMANDS", ("synth",))
     with pytest.raises(SystemExit) as info:
-        mjcost.cli.main(["synth", str(tmp_path), "--action", bad])
+        mjcost.app.cli.main(["synth", str(tmp_path), "--action", bad])
     assert info.value.code == 2
     assert "--action" in capsys.readouterr().err

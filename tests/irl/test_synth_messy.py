@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from irl.data.synth import ROLE_SPURIOUS, SynthOptions, synth_recording, tilt_rotation
 from irl.errors import InvalidParameterError
-from irl.synth import ROLE_SPURIOUS, SynthOptions, synth_recording, tilt_rotation
 
 
 def test_default_options_are_clean_and_draw_nothing():

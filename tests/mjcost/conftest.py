@@ -10,9 +10,9 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
-from irl.recording import Recording
-from irl.synth import reach_recording
-from mjcost.scene import Scene, build_scene
+from irl.data.recording import Recording
+from irl.data.synth import reach_recording
+from mjcost.sim.scene import Scene, build_scene
 
 
 def _make_recording(**kwargs) -> Recording:
@@ -25,7 +25,7 @@ def _make_recording(**kwargs) -> Recording:
 def make_recording() -> Callable[..., Recording]:
     """Factory of two-person recordings: 25 joints per body, camera frame (y up, z away from the
     camera), 30 Hz, h = body 0, r = body 1, r's right hand (joint 11) moving towards h.
-    Keywords go to :func:`irl.synth.reach_recording`."""
+    Keywords go to :func:`irl.data.synth.reach_recording`."""
     return _make_recording
 
 
@@ -38,8 +38,8 @@ def recording() -> Recording:
 @pytest.fixture(scope="session")
 def synth_a107_file(tmp_path_factory):
     """A synthetic NTU file (A107, demonstrator keeps 0.45 m) shared by the session's tests."""
-    from irl.ntu import write_skeleton
-    from irl.synth import synth_recording
+    from irl.data.ntu import write_skeleton
+    from irl.data.synth import synth_recording
 
     path = tmp_path_factory.mktemp("rec") / "S001C001P001R001A107.skeleton"
     write_skeleton(path, synth_recording(0.45, np.random.default_rng(11), action=107))

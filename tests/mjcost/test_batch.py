@@ -14,10 +14,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from irl.synth import write_synthetic_corpus
-from mjcost.batch import DONE_MARKER, recording_jobs, run_recordings
-from mjcost.runner import run_task
-from mjcost.tasks import load_task
+from irl.data.synth import write_synthetic_corpus
+from mjcost.app.batch import DONE_MARKER, recording_jobs, run_recordings
+from mjcost.app.runner import run_task
+from mjcost.app.tasks import load_task
 
 N_REC = 2
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from irl.status import Status
-from mjcost.chomp import (
+from mjcost.plan.chomp import (
     ChompConfig,
     Evaluation,
     FieldDistances,
@@ -169,8 +169,8 @@ def test_config_errors_name_the_parameter() -> None:
 
 
 def test_a_profile_replaces_the_epsilon_potential_with_an_exact_gradient(rng) -> None:
-    from irl.profile import RadialProfile
-    from mjcost.chomp import obstacle_workspace_gradient
+    from irl.costmap.profile import RadialProfile
+    from mjcost.plan.chomp import obstacle_workspace_gradient
 
     profile = RadialProfile(np.array([-0.1, -0.05, 0.0, 0.02]), np.array([0.12, 0.05, 0.01, 0.0]))
     centre, radius = np.array([0.45, 0.35, 0.0]), 0.15

@@ -7,7 +7,7 @@ import json
 import matplotlib.image as mpimg
 import numpy as np
 
-from mjcost.cli import main
+from mjcost.app.cli import main
 
 
 def test_gridworld_command_writes_metrics_and_figures(tmp_path, capsys) -> None:

@@ -6,8 +6,8 @@ import json
 
 import numpy as np
 
-from irl.synth import write_synthetic_corpus
-from mjcost.cli import main
+from irl.data.synth import write_synthetic_corpus
+from mjcost.app.cli import main
 
 
 def test_learn_command_writes_radii_and_plots(tmp_path, capsys, monkeypatch) -> None:

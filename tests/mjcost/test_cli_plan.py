@@ -7,10 +7,10 @@ import json
 import numpy as np
 import pytest
 
-from irl.ntu import write_skeleton
-from irl.synth import synth_recording
-from mjcost.cli import main
-from mjcost.plan_io import read_plan_dir
+from irl.data.ntu import write_skeleton
+from irl.data.synth import synth_recording
+from mjcost.app.cli import main
+from mjcost.plan.files import read_plan_dir
 
 
 @pytest.fixture(scope="module")

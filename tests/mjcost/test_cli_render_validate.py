@@ -10,9 +10,9 @@ import imageio_ffmpeg
 import numpy as np
 import pytest
 
-from irl.ntu import write_skeleton
-from irl.synth import reach_recording
-from mjcost.cli import main
+from irl.data.ntu import write_skeleton
+from irl.data.synth import reach_recording
+from mjcost.app.cli import main
 
 
 @pytest.fixture(scope="module")

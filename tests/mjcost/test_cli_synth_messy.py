@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import argparse
 
-from irl.synth import SynthOptions
-from mjcost.cli import main
-from mjcost.commands import synth
+from irl.data.synth import SynthOptions
+from mjcost.app.cli import main
+from mjcost.app.commands import synth
 
 
 def _parse(argv: list[str]) -> argparse.Namespace:

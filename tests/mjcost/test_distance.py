@@ -6,10 +6,10 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjcost.distance import ArmDistance, ArmPoints, cylinder_distance, sphere_distance
 from mjcost.errors import InvalidParameterError
-from mjcost.scene import Scene
-from mjcost.skeleton import SpineCylinder
+from mjcost.sim.distance import ArmDistance, ArmPoints, cylinder_distance, sphere_distance
+from mjcost.sim.scene import Scene
+from mjcost.sim.skeleton import SpineCylinder
 
 _EPS = 1e-6  # [rad] central-difference step
 
@@ -194,7 +194,7 @@ _SHAPES_ARM = """
 
 
 def test_bounding_spheres_contain_every_solid(tmp_path, rng) -> None:
-    from mjcost.scene import ArmConfig, build_scene
+    from mjcost.sim.scene import ArmConfig, build_scene
 
     path = tmp_path / "shapes.xml"
     path.write_text(_SHAPES_ARM)
@@ -226,8 +226,8 @@ def test_bounding_spheres_contain_every_solid(tmp_path, rng) -> None:
 
 def test_jacobian_transpose_from_frames_equals_explicit_jacobians(rng) -> None:
     """The planner's J^T v from joint frames matches the explicit MuJoCo-checked Jacobians."""
-    from mjcost.distance import ArmDistance
-    from mjcost.scene import build_scene
+    from mjcost.sim.distance import ArmDistance
+    from mjcost.sim.scene import build_scene
 
     scene = build_scene(0.4)
     dist = ArmDistance(scene, spacing=0.06)

@@ -1,4 +1,4 @@
-"""``mjcost export`` and :mod:`mjcost.export`: every format read back by its own consumer."""
+"""``mjcost export`` and :mod:`mjcost.check.export`: every format read back by its own consumer."""
 
 from __future__ import annotations
 
@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 import trimesh
 
-from mjcost import export
-from mjcost.cli import main
-from mjcost.plan_io import read_plan_dir
-from mjcost.scenario import Scenario
+from mjcost.app.cli import main
+from mjcost.check import export
+from mjcost.plan.files import read_plan_dir
+from mjcost.plan.scenario import Scenario
 
 
 @pytest.fixture(scope="module")

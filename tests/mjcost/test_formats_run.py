@@ -7,9 +7,9 @@ import json
 import numpy as np
 import pytest
 
-from irl.synth import write_synthetic_corpus
-from mjcost.cli import main
-from mjcost.scenario import Scenario
+from irl.data.synth import write_synthetic_corpus
+from mjcost.app.cli import main
+from mjcost.plan.scenario import Scenario
 
 
 @pytest.fixture
@@ -64,11 +64,11 @@ def test_synth_then_learn_without_a_task_file(tmp_path, cache, fmt, capsys) -> N
 
 
 def test_a_240_hz_recording_goes_onto_the_planner_grid_without_invented_samples() -> None:
-    from irl.demos import two_person_demo
-    from irl.recording import Recording
-    from irl.synth import synth_recording
-    from irl.synth_formats import upsample_joints
-    from mjcost.replay import HumanReplay, Placement, Sample
+    from irl.data.demos import two_person_demo
+    from irl.data.recording import Recording
+    from irl.data.synth import synth_recording
+    from irl.data.synth_formats import upsample_joints
+    from mjcost.sim.replay import HumanReplay, Placement, Sample
 
     src = synth_recording(0.3, np.random.default_rng(4), p_untracked=0, p_dropped=0, p_spurious=0)
     xyz, ok = upsample_joints(src, 240.0)

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from irl.synth import reach_recording
-from mjcost.goal_search import REACH_TOLERANCE, closest_clear_configuration
-from mjcost.planner import PlanningProblem
-from mjcost.replay import HumanReplay, Placement
-from mjcost.scene import build_scene
+from irl.data.synth import reach_recording
+from mjcost.plan.goal_search import REACH_TOLERANCE, closest_clear_configuration
+from mjcost.plan.planner import PlanningProblem
+from mjcost.sim.replay import HumanReplay, Placement
+from mjcost.sim.scene import build_scene
 
 
 def _problem(radius: float = 0.3, n: int = 24) -> PlanningProblem:

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from mjcost import _kernels
-from mjcost.distance import spheres_signed_distance
-from mjcost.sdf import GridSDF
+from mjcost.sim import _kernels
+from mjcost.sim.distance import spheres_signed_distance
+from mjcost.sim.sdf import GridSDF
 
 
 def test_kernels_are_compiled() -> None:
@@ -51,7 +51,7 @@ def test_spheres_distance_matches_the_numpy_reference() -> None:
 
 
 def test_epsilon_obstacle_matches_the_numpy_reference() -> None:
-    from mjcost.chomp import FieldDistances, chomp_potential, obstacle_workspace_gradient
+    from mjcost.plan.chomp import FieldDistances, chomp_potential, obstacle_workspace_gradient
 
     rng = np.random.default_rng(2)
     x = np.cumsum(rng.normal(scale=0.01, size=(20, 7, 3)), axis=0)
@@ -67,8 +67,8 @@ def test_epsilon_obstacle_matches_the_numpy_reference() -> None:
 
 
 def test_frames_and_jacobian_transpose_match_mujoco_jacobians() -> None:
-    from mjcost.distance import ArmDistance
-    from mjcost.scene import build_scene
+    from mjcost.sim.distance import ArmDistance
+    from mjcost.sim.scene import build_scene
 
     scene = build_scene(0.3)
     dist = ArmDistance(scene, spacing=0.06)

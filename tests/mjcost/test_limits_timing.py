@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from mjcost.errors import InvalidParameterError, ModelError
-from mjcost.limits import NUMERIC_FIELDS, JointLimits, arm_joint_limits, read_joint_limits
-from mjcost.scene import ArmConfig
-from mjcost.timing import time_parameterize
-from mjcost.verdict import PlanChecks, PlanStatus, judge
+from mjcost.plan.timing import time_parameterize
+from mjcost.plan.verdict import PlanChecks, PlanStatus, judge
+from mjcost.sim.limits import NUMERIC_FIELDS, JointLimits, arm_joint_limits, read_joint_limits
+from mjcost.sim.scene import ArmConfig
 
 PANDA_VEL = [2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61]
 PANDA_ACC = [15, 7.5, 10, 12.5, 15, 20, 20]

@@ -8,9 +8,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from irl.recording import JOINT_NAMES
-from mjcost.scene import model_path
-from mjcost.skeleton import BONE_BODY_NAMES, JOINT_BODY_NAMES
+from irl.data.recording import JOINT_NAMES
+from mjcost.sim.scene import model_path
+from mjcost.sim.skeleton import BONE_BODY_NAMES, JOINT_BODY_NAMES
 
 # Craig (modified) DH rows (a, d, alpha) of the Franka Panda, chomp-and-mujoco.md section 6.
 _PANDA_DH = [

@@ -8,16 +8,16 @@ import jsonschema
 import numpy as np
 import pytest
 
-from mjcost import export
-from mjcost.check_config import ValidationConfig
-from mjcost.cli import main
-from mjcost.commands.plan import task_from_radii
-from mjcost.distance import sphere_signed_distance, spheres_signed_distance
+from mjcost.app.cli import main
+from mjcost.app.commands.plan import task_from_radii
+from mjcost.check import export
+from mjcost.check.config import ValidationConfig
+from mjcost.check.validate import validate_trajectories
 from mjcost.errors import InvalidParameterError, NameNotFoundError
-from mjcost.plan_io import read_plan_dir
-from mjcost.planner import sphere_distance_only
-from mjcost.scene import build_scene
-from mjcost.validate import validate_trajectories
+from mjcost.plan.files import read_plan_dir
+from mjcost.plan.planner import sphere_distance_only
+from mjcost.sim.distance import sphere_signed_distance, spheres_signed_distance
+from mjcost.sim.scene import build_scene
 
 
 def test_scene_puts_one_sphere_per_part_on_the_joint_bodies() -> None:
@@ -126,7 +126,7 @@ def test_bad_part_option_is_one_line(recording_file, tmp_path, capsys) -> None:
 
 def test_learn_parts_then_plan_avoids_hand_and_head(tmp_path, capsys) -> None:
     """Done-when of issue 14: distinct hand and head radii learned, then both avoided."""
-    from irl.synth import write_synthetic_corpus
+    from irl.data.synth import write_synthetic_corpus
 
     data = tmp_path / "data"
     files = write_synthetic_corpus(

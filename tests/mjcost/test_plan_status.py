@@ -7,14 +7,14 @@ import json
 import numpy as np
 import pytest
 
-from irl.ntu import write_skeleton
-from irl.recording import Recording
-from irl.synth import reach_recording, synth_recording
-from mjcost.cli import main
-from mjcost.planner import PlanningProblem
-from mjcost.replay import HumanReplay, Placement
-from mjcost.scenario import DEFAULT_BASE_HEIGHT_OFFSET
-from mjcost.scene import build_scene
+from irl.data.ntu import write_skeleton
+from irl.data.recording import Recording
+from irl.data.synth import reach_recording, synth_recording
+from mjcost.app.cli import main
+from mjcost.plan.planner import PlanningProblem
+from mjcost.plan.scenario import DEFAULT_BASE_HEIGHT_OFFSET
+from mjcost.sim.replay import HumanReplay, Placement
+from mjcost.sim.scene import build_scene
 
 _SHOULDER_R, _HAND_R, _HAND_L = 8, 11, 7
 

@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from irl.data.synth import reach_recording
 from irl.status import Status
-from irl.synth import reach_recording
-from mjcost.chomp import ChompConfig, obstacle_cost, smoothness_cost, smoothness_matrix
-from mjcost.planner import PlanningProblem, trajectory_metrics
-from mjcost.replay import HumanReplay, Placement
-from mjcost.scene import build_scene
+from mjcost.plan.chomp import ChompConfig, obstacle_cost, smoothness_cost, smoothness_matrix
+from mjcost.plan.planner import PlanningProblem, trajectory_metrics
+from mjcost.sim.replay import HumanReplay, Placement
+from mjcost.sim.scene import build_scene
 
 
 def _problem(radius=0.3, n=24, **rec_kwargs) -> PlanningProblem:

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from mjcost.check.playback import frame_times, interpolate_joints, substep_times
 from mjcost.errors import InvalidParameterError
-from mjcost.playback import frame_times, interpolate_joints, substep_times
 
 
 def _waypoints(rng, n: int = 9, d: int = 3) -> tuple[np.ndarray, np.ndarray]:

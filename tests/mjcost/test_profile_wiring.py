@@ -6,12 +6,12 @@ import json
 
 import pytest
 
-from irl.profile import RadialProfile
-from mjcost.cli import main
+from irl.costmap.profile import RadialProfile
+from mjcost.app.cli import main
+from mjcost.app.runner import _chomp_config
+from mjcost.app.tasks import CostmapSection, Task, TaskSection
 from mjcost.errors import InvalidParameterError
-from mjcost.plan_io import read_plan_dir
-from mjcost.runner import _chomp_config
-from mjcost.tasks import CostmapSection, Task, TaskSection
+from mjcost.plan.files import read_plan_dir
 
 _KNOTS = {"distance_m": [-0.1, -0.05, 0.0, 0.02], "cost": [0.12, 0.05, 0.01, 0.0]}
 

@@ -13,23 +13,23 @@ import mujoco
 import numpy as np
 import pytest
 
-from irl.synth import reach_recording
-from mjcost.errors import InvalidParameterError, NameNotFoundError, RenderBackendError
-from mjcost.glbackend import (
+from irl.data.synth import reach_recording
+from mjcost.check.glbackend import (
     check_gl_backend,
     choose_render_backend,
     probe_gl_backend,
 )
-from mjcost.planner import PlanningProblem
-from mjcost.playback import sphere_clearance
-from mjcost.render import (
+from mjcost.check.playback import sphere_clearance
+from mjcost.check.render import (
     FrameRenderer,
     RenderConfig,
     contact_sheet,
     render_video,
 )
-from mjcost.replay import HumanReplay, Placement
-from mjcost.scene import build_scene
+from mjcost.errors import InvalidParameterError, NameNotFoundError, RenderBackendError
+from mjcost.plan.planner import PlanningProblem
+from mjcost.sim.replay import HumanReplay, Placement
+from mjcost.sim.scene import build_scene
 
 _RADIUS = 0.6  # [m] the initial (retargeted) trajectory enters it, the optimized one does not
 

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from irl.recording import Recording
+from irl.data.recording import Recording
 from mjcost.errors import InvalidParameterError
-from mjcost.replay import HumanReplay, Placement, Sample, facing_direction, interpolate_valid
-from mjcost.scene import Scene, build_scene
-from mjcost.skeleton import JOINT_BODY_NAMES
+from mjcost.sim.replay import HumanReplay, Placement, Sample, facing_direction, interpolate_valid
+from mjcost.sim.scene import Scene, build_scene
+from mjcost.sim.skeleton import JOINT_BODY_NAMES
 
 H, R = 0, 1  # reach recordings: partner h = body 0, demonstrator r = body 1
 _PANDA_REACH = 0.855  # [m] from the shoulder joint (joint2)

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from irl.synth import ROLE_DEMONSTRATOR, ROLE_PARTNER, SynthOptions, synth_recording
-from mjcost.replay import HumanReplay
+from irl.data.synth import ROLE_DEMONSTRATOR, ROLE_PARTNER, SynthOptions, synth_recording
+from mjcost.sim.replay import HumanReplay
 
 
 def _spine_tilt_deg(replay: HumanReplay, body: int) -> float:

@@ -7,9 +7,9 @@ import json
 import numpy as np
 import pytest
 
-from irl.synth import write_synthetic_corpus
-from mjcost.cli import main
-from mjcost.tasks import load_task
+from irl.data.synth import write_synthetic_corpus
+from mjcost.app.cli import main
+from mjcost.app.tasks import load_task
 
 
 @pytest.fixture
@@ -45,10 +45,12 @@ def test_small_task_runs_end_to_end_and_reuses_the_learned_radius(
     assert "SUCCESS" in md and "color:red" not in md
 
     # Same inputs again: the radius comes from the cache, learning is not repeated.
-    import irl.learn
+    import irl.costmap.learn
 
-    monkeypatch.setattr(irl.learn, "learn_radius", lambda *a, **k: pytest.fail("learned again"))
-    from mjcost.runner import run_task
+    monkeypatch.setattr(
+        irl.costmap.learn, "learn_radius", lambda *a, **k: pytest.fail("learned again")
+    )
+    from mjcost.app.runner import run_task
 
     again = run_task(load_task(task_file), tmp_path / "run2", recordings=0, log=lambda m: None)
     assert again.cached and again.radius_m == pytest.approx(report["radius_m"])

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from irl.ntu import write_skeleton
-from irl.synth import synth_recording
+from irl.data.ntu import write_skeleton
+from irl.data.synth import synth_recording
 from mjcost.errors import InvalidParameterError
-from mjcost.scenario import Scenario
+from mjcost.plan.scenario import Scenario
 
 
 @pytest.fixture(scope="module")

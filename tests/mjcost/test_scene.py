@@ -6,12 +6,12 @@ import mujoco
 import numpy as np
 import pytest
 
-from irl.recording import JOINT_NAMES
-from irl.synth import standing_pose
-from mjcost.distance import ArmDistance
+from irl.data.recording import JOINT_NAMES
+from irl.data.synth import standing_pose
 from mjcost.errors import InvalidParameterError, ModelError, NameNotFoundError
-from mjcost.scene import ARM_COLLISION, ArmConfig, Scene, build_scene, model_path
-from mjcost.skeleton import BONE_BODY_NAMES, BONES, JOINT_BODY_NAMES, SpineCylinder
+from mjcost.sim.distance import ArmDistance
+from mjcost.sim.scene import ARM_COLLISION, ArmConfig, Scene, build_scene, model_path
+from mjcost.sim.skeleton import BONE_BODY_NAMES, BONES, JOINT_BODY_NAMES, SpineCylinder
 
 _USER_ARM = """
 <mujoco model="user_arm">

@@ -6,7 +6,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjcost.sdf import build_static_sdf, static_geom_ids
+from mjcost.sim.sdf import build_static_sdf, static_geom_ids
 
 _XML = """
 <mujoco>
@@ -62,7 +62,7 @@ def test_gradient_matches_finite_differences(sdf, rng) -> None:
 
 def test_grid_is_cached_on_disk(sdf, monkeypatch) -> None:
     grid, m, geoms, cache = sdf
-    import mjcost.sdf as mod
+    import mjcost.sim.sdf as mod
 
     monkeypatch.setattr(mod, "_signed_distance", lambda *a, **k: pytest.fail("recomputed"))
     again = build_static_sdf(

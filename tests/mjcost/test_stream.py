@@ -7,18 +7,18 @@ import json
 import numpy as np
 import pytest
 
-from irl.ntu import write_skeleton
-from irl.recording import N_JOINTS
-from irl.synth import reach_recording
-from mjcost.cli import main
+from irl.data.ntu import write_skeleton
+from irl.data.recording import N_JOINTS
+from irl.data.synth import reach_recording
+from mjcost.app.cli import main
 from mjcost.errors import InvalidParameterError
-from mjcost.planner import PlanningProblem
-from mjcost.prediction import HandPredictor, PredictorConfig, Track, prediction_errors
-from mjcost.receding import MotionLimits, StreamConfig, limit_step, motion_limits
-from mjcost.replay import HumanReplay, Placement
-from mjcost.scene import build_scene
-from mjcost.stream_source import HAND_JOINT, Frame, FrameSource, RecordingStream
-from mjcost.streaming import StreamStatus, oracle_comparison, run_stream
+from mjcost.live.prediction import HandPredictor, PredictorConfig, Track, prediction_errors
+from mjcost.live.receding import MotionLimits, StreamConfig, limit_step, motion_limits
+from mjcost.live.source import HAND_JOINT, Frame, FrameSource, RecordingStream
+from mjcost.live.streaming import StreamStatus, oracle_comparison, run_stream
+from mjcost.plan.planner import PlanningProblem
+from mjcost.sim.replay import HumanReplay, Placement
+from mjcost.sim.scene import build_scene
 
 # h (body 0) loses its right hand for frames 20..25 of the reach recording.
 _DROPOUT = ((0, HAND_JOINT, 20, 26),)
@@ -127,8 +127,8 @@ def toy_problem() -> PlanningProblem:
 def test_streamed_run_reaches_the_goal_within_the_limits_and_clear_of_the_true_sphere(
     toy_problem, tmp_path
 ) -> None:
-    from mjcost.check_config import RenderConfig
-    from mjcost.stream_render import render_stream_video
+    from mjcost.check.config import RenderConfig
+    from mjcost.live.video import render_stream_video
 
     p = toy_problem
     offline = p.plan()
@@ -173,10 +173,10 @@ def test_a_plan_held_inside_the_sphere_does_not_park_the_arm_behind_it() -> None
     iterations a tick and the costmap weight reset every tick, the plan stayed inside the
     predicted sphere, every tick was STOP and the arm parked 0.63 m short of the goal
     (GOAL_MISSED). The penalty carried across ticks takes it around the hand."""
-    from irl.demos import two_person_demo
-    from irl.synth import SynthOptions, synth_recording
-    from mjcost.chomp import ChompConfig
-    from mjcost.scenario import DEFAULT_BASE_HEIGHT_OFFSET
+    from irl.data.demos import two_person_demo
+    from irl.data.synth import SynthOptions, synth_recording
+    from mjcost.plan.chomp import ChompConfig
+    from mjcost.plan.scenario import DEFAULT_BASE_HEIGHT_OFFSET
 
     rec = synth_recording(
         0.31, np.random.default_rng(9), action=58, n_frames=45, options=SynthOptions.messy()
@@ -229,8 +229,8 @@ def test_cli_stream_on_a_recording_shorter_than_the_horizon(tmp_path, capsys) ->
 
 
 def test_task_mode_stream_streams_every_planned_recording(tmp_path, monkeypatch) -> None:
+    from mjcost.app.tasks import load_task
     from mjcost.errors import TaskFileError
-    from mjcost.tasks import load_task
 
     monkeypatch.setenv("MJCOST_CACHE_DIR", str(tmp_path / "cache"))
     rec = reach_recording(n_frames=30)

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
+from mjcost.app.tasks import Task, default_task_dict, load_task
 from mjcost.errors import TaskFileError
-from mjcost.tasks import Task, default_task_dict, load_task
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "tasks"
 

@@ -9,13 +9,9 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
-from irl.synth import reach_recording
-from mjcost.check_config import ValidationConfig
-from mjcost.errors import InvalidParameterError
-from mjcost.planner import PlanningProblem, trajectory_metrics
-from mjcost.replay import HumanReplay, Placement
-from mjcost.scene import ArmConfig, build_scene, model_path
-from mjcost.validate import (
+from irl.data.synth import reach_recording
+from mjcost.check.config import ValidationConfig
+from mjcost.check.validate import (
     QUERY_NAMES,
     ValidationResult,
     validate_trajectories,
@@ -23,6 +19,10 @@ from mjcost.validate import (
     validation_report,
     write_validation,
 )
+from mjcost.errors import InvalidParameterError
+from mjcost.plan.planner import PlanningProblem, trajectory_metrics
+from mjcost.sim.replay import HumanReplay, Placement
+from mjcost.sim.scene import ArmConfig, build_scene, model_path
 
 _RADIUS = 0.6  # [m] large enough that r's retargeted reach (the initial trajectory) enters it
 

@@ -1,0 +1,213 @@
+"""``mjcost plan``: optimize an arm trajectory around a replayed recording's costmap."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from mjcost.plan.options import GOAL_POLICIES, INIT_METHODS
+from mjcost.plan.scenario import Scenario
+from mjcost.plan.verdict import DEFAULT_GOAL_TOLERANCE
+
+__all__ = ["register", "run"]
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``plan`` subcommand."""
+    from mjcost.app.commands._inputs import add_scenario_arguments, finite_float
+
+    p = sub.add_parser(
+        "plan",
+        help="plan a CHOMP trajectory around the human's learned costmap",
+        description=(
+            "Replay a recording's partner h with a costmap sphere on the hand, put the arm where "
+            "the demonstrator r stood, and optimize a trajectory that stays smooth and out of the "
+            "costmap. Without --start/--goal-* the paper's scenario: start at the arm's home, "
+            "goal = r's terminal hand position, initial trajectory retargeted from r's hand path. "
+            "The path is then timed under the arm's joint limits (slower than the recording where "
+            "the limits ask for it) and checked at that timing. Exit codes: 0 the plan succeeded "
+            "(goal reached within --goal-tolerance, clear of the costmap and obstacles at the "
+            "executed timing, every joint limit held); 2 bad input (nothing written); 3 the "
+            "outputs were written but the plan falls short: its status (INFEASIBLE, "
+            "GOAL_UNREACHABLE, IN_COLLISION, IN_COSTMAP, LIMITS_EXCEEDED, FAILED) says why."
+        ),
+    )
+    add_scenario_arguments(p)
+    p.add_argument(
+        "--start", type=finite_float, nargs="+", metavar="Q", help="start configuration [rad]"
+    )
+    g = p.add_mutually_exclusive_group()
+    g.add_argument(
+        "--goal-xyz", type=finite_float, nargs=3, metavar=("X", "Y", "Z"), help="goal [m]"
+    )
+    g.add_argument(
+        "--goal-q", type=finite_float, nargs="+", metavar="Q", help="goal configuration [rad]"
+    )
+    p.add_argument("--init", choices=INIT_METHODS, default=INIT_METHODS[0])
+    p.add_argument("--goal-policy", choices=GOAL_POLICIES, default=GOAL_POLICIES[0])
+    p.add_argument(
+        "--placement",
+        help="demonstrator: the arm stands where r stood (the default); facing: h stands in "
+        "front of an arm at the origin (mjcost.plan.scenario.Scenario.placement)",
+    )
+    p.add_argument(
+        "--human-xy",
+        type=finite_float,
+        nargs=2,
+        metavar=("X", "Y"),
+        help="with --placement facing: where h stands [m] (default: the scenario's, 1.2 0)",
+    )
+    p.add_argument(
+        "--profile",
+        help="penalty shape: epsilon (CHOMP's potential, the default) or learned (the radial "
+        "profile stored in --radii by `mjcost learn`)",
+    )
+    p.add_argument("--waypoints", type=int, default=Scenario.n_waypoints)
+    p.add_argument(
+        "--goal-tolerance",
+        type=finite_float,
+        default=DEFAULT_GOAL_TOLERANCE,
+        metavar="M",
+        help="end-effector goal tolerance of a successful plan [m] (default %(default)s)",
+    )
+    p.add_argument("--out", type=Path, default=Path("plan_out"), help="output directory")
+    p.set_defaults(run=run)
+
+
+def task_from_radii(
+    path: Path, action: str | None
+) -> tuple[str, float, tuple[tuple[str, float], ...]]:
+    """(task, radius, parts) for ``action`` from a radii.json file (version 1 or 2).
+
+    ``parts`` are the (joint name, radius [m]) pairs of a version-2 entry's ``"parts"``, empty
+    for version 1 (one sphere on the right hand).
+    """
+    import json
+
+    from mjcost.errors import InvalidParameterError
+
+    try:
+        data = json.loads(Path(path).read_text())
+    except FileNotFoundError as exc:
+        raise InvalidParameterError(
+            f"radii file {path} does not exist (run `mjcost learn`)"
+        ) from exc
+    except json.JSONDecodeError as exc:
+        raise InvalidParameterError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg})") from exc
+    tasks = data.get("tasks", {}) if isinstance(data, dict) else {}
+    if not tasks:
+        raise InvalidParameterError(f"{path} lists no tasks")
+    if action is None:
+        if len(tasks) == 1:
+            action = next(iter(tasks))
+        else:
+            raise InvalidParameterError(
+                f"{path} has several tasks; choose one with --action: {', '.join(tasks)}"
+            )
+    key = action if action in tasks else f"A{int(action):03d}" if action.isdigit() else action
+    if key not in tasks:
+        raise InvalidParameterError(
+            f"task {action!r} is not in {path}; valid choices: {', '.join(tasks)}"
+        )
+    entry = tasks[key]
+    parts = tuple(
+        (str(name), float(part["radius_m"]))
+        for name, part in (entry.get("parts") or {}).items()
+        if part.get("radius_m") is not None
+    )
+    return key, float(parts[0][1] if parts else entry["radius_m"]), parts
+
+
+def profile_from_radii(path: Path, action: str | None):
+    """The learned :class:`irl.costmap.profile.RadialProfile` of a task in radii.json (its first part's
+    with ``"parts"``).
+
+    Raises:
+        InvalidParameterError: The file has no profile for the task (learned before profiles).
+    """
+    import json
+
+    from irl.costmap.profile import RadialProfile
+    from mjcost.errors import InvalidParameterError
+
+    key, _, parts = task_from_radii(path, action)
+    entry = json.loads(Path(path).read_text())["tasks"][key]
+    if parts:
+        entry = entry["parts"][parts[0][0]]
+    if "profile" not in entry:
+        raise InvalidParameterError(
+            f"{path}: task {key} has no learned profile; run `mjcost learn` again to add one"
+        )
+    return RadialProfile.from_dict(entry["profile"])
+
+
+def run(args: argparse.Namespace) -> int:
+    """Plan and write the plan directory."""
+    from mjcost.app.commands._inputs import scenario_from_args
+    from mjcost.errors import InvalidParameterError
+    from mjcost.plan.files import write_plan_dir
+
+    placement = {} if args.placement is None else {"placement": args.placement}
+    if args.human_xy is not None:
+        placement["human_xy"] = tuple(args.human_xy)
+    scenario = scenario_from_args(args, n_waypoints=args.waypoints, **placement)
+    radius = scenario.radius
+    if not args.goal_tolerance > 0:
+        raise InvalidParameterError(f"--goal-tolerance must be > 0 [m], got {args.goal_tolerance}")
+    config = None
+    if args.profile not in (None, "epsilon"):
+        if args.profile != "learned":
+            raise InvalidParameterError(
+                f"unknown --profile {args.profile!r}; valid choices: epsilon, learned"
+            )
+        if args.radii is None:
+            raise InvalidParameterError("--profile learned reads the profile from --radii FILE")
+        from mjcost.plan.chomp import ChompConfig
+
+        config = ChompConfig(profiles=(("costmap", profile_from_radii(args.radii, args.action)),))
+    world = scenario.build()
+    problem = world.problem()
+    try:
+        outcome = problem.plan(
+            config=config,
+            q_start=args.start,
+            goal_q=args.goal_q,
+            goal_xyz=args.goal_xyz,
+            init=args.init,
+            goal_policy=args.goal_policy,
+            goal_tolerance=args.goal_tolerance,
+        )
+    except InvalidParameterError as exc:  # name the options, not the library's arguments
+        msg = str(exc).replace("q_start", "--start").replace("goal_q", "--goal-q")
+        raise InvalidParameterError(msg.replace("goal_xyz", "--goal-xyz")) from None
+    files = write_plan_dir(args.out, scenario, outcome)
+    m0, m1 = outcome.metrics["initial"], outcome.metrics["optimized"]
+    goal = outcome.goal
+    if goal.projected:
+        print(
+            f"goal: r's terminal hand lay inside the {radius:.2f} m costmap; moved it "
+            f"{goal.shift_m * 100:.1f} cm out to the boundary (--goal-policy keep to keep it)"
+        )
+    elif goal.in_costmap:
+        print("goal: inside the costmap (kept: --goal-policy keep); the plan cannot be clear")
+    print(
+        f"{'':10s} {'penetration':>12s} {'clearance':>10s} {'jerk':>10s} {'path':>7s}\n"
+        f"{'initial':10s} {m0['max_penetration_m'] * 1000:9.1f} mm {m0['min_clearance_m']:8.3f} m "
+        f"{m0['mean_sq_jerk']:10.3g} {m0['path_length_m']:5.2f} m\n"
+        f"{'optimized':10s} {m1['max_penetration_m'] * 1000:9.1f} mm {m1['min_clearance_m']:8.3f} m "
+        f"{m1['mean_sq_jerk']:10.3g} {m1['path_length_m']:5.2f} m"
+    )
+    print(
+        f"executed in {m1['executed_duration_s']:.2f} s for a {m1['recording_duration_s']:.2f} s "
+        f"clip (stretch {m1['stretch']:.2f}); peak joint speed {m1['max_velocity_ratio']:.2f}x, "
+        f"acceleration {m1['max_acceleration_ratio']:.2f}x, jerk {m1['max_jerk_ratio']:.2f}x "
+        "the limits"
+    )
+    print(
+        f"status {m1['status']} after {m1['iterations']} iterations in "
+        f"{m1['plan_time_s'] * 1000:.0f} ms; wrote {files['trajectory']} and {files['metrics']}"
+    )
+    if not outcome.success:
+        print(f"the plan falls short: {m1['status']}: {m1['status_message']}")
+        return 3
+    return 0

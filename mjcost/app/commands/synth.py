@@ -1,0 +1,179 @@
+"""``mjcost synth``: write synthetic two-person NTU ``.skeleton`` files with a known radius.
+
+Example::
+
+    mjcost synth data/synth --action 107=0.5 --action 113=0.2 --demos 50 --seed 0
+    mjcost synth data/messy --action 58=0.31 --messy --seed 7   # the properties of real capture
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from irl.data.formats import FORMATS
+
+__all__ = ["register", "run", "parse_action_radius"]
+
+
+def parse_action_radius(text: str) -> tuple[int, float]:
+    """Parse ``ACTION=RADIUS`` (e.g. ``107=0.5`` or ``A107=0.5``) for ``--action``.
+
+    Raises:
+        argparse.ArgumentTypeError: Malformed text, unknown two-person action or bad radius;
+            the message lists the valid action ids.
+    """
+    from irl.data.actions import TWO_PERSON_ACTIONS, parse_action_id
+    from irl.errors import InvalidParameterError
+
+    action, sep, radius = text.partition("=")
+    if not sep:
+        raise argparse.ArgumentTypeError(
+            f"expected ACTION=RADIUS such as 107=0.5 (radius in metres), got {text!r}"
+        )
+    try:
+        aid = parse_action_id(action)
+    except InvalidParameterError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    if aid not in TWO_PERSON_ACTIONS:
+        valid = ", ".join(str(a) for a in TWO_PERSON_ACTIONS)
+        raise argparse.ArgumentTypeError(
+            f"action {aid} is not a two-person NTU class; valid ids: {valid}"
+        )
+    try:
+        r = float(radius)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected a radius in metres after '=', got {radius!r}"
+        ) from None
+    if not 0.0 < r <= 1.0:
+        raise argparse.ArgumentTypeError(f"radius must be in (0, 1] m, got {r}")
+    return aid, r
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``synth`` subcommand."""
+    parser = subparsers.add_parser(
+        "synth",
+        help="write synthetic two-person NTU skeleton files with a known kept distance",
+        description=(
+            "Write NTU RGB+D .skeleton files of two people in which the demonstrator's right "
+            "hand approaches the partner's and keeps a known distance (the ground-truth "
+            "radius) from it. Files are named SsssCcccPpppRrrrAaaa.skeleton."
+        ),
+    )
+    parser.add_argument("out_dir", metavar="OUT_DIR", help="output directory (created)")
+    parser.add_argument(
+        "--action",
+        dest="actions",
+        metavar="ACTION=RADIUS",
+        action="append",
+        type=parse_action_radius,
+        required=True,
+        help="two-person action id and its kept distance in metres, e.g. 107=0.5; repeatable",
+    )
+    parser.add_argument("--demos", type=int, default=50, help="files per action (default: 50)")
+    parser.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
+    from irl.data.synth import SynthOptions
+
+    d, m = SynthOptions(), SynthOptions.messy()
+    g = parser.add_argument_group(
+        "properties of real capture (default: off, the clean corpus; --messy turns all on, "
+        "the flags below override single ones)"
+    )
+    g.add_argument("--messy", action="store_true", help="all of the properties below")
+    g.add_argument(
+        "--spread",
+        type=float,
+        metavar="SIGMA",
+        help=f"per-demonstrator spread [m]: each keeps R + |N(0, SIGMA)| (--messy: {m.spread_m})",
+    )
+    g.add_argument(
+        "--closer",
+        type=float,
+        metavar="SHARE",
+        help=f"share of demonstrations that come to 0.5-0.8 R (--messy: {m.p_closer})",
+    )
+    g.add_argument(
+        "--jitter-spurious",
+        type=float,
+        metavar="P",
+        help="probability of a jittering standing figure 1-2 m behind the pair "
+        f"(--messy: {m.p_jitter_spurious})",
+    )
+    g.add_argument(
+        "--teleport-spurious",
+        type=float,
+        metavar="P",
+        help=f"probability of a body that jumps metres between frames (--messy: "
+        f"{m.p_teleport_spurious})",
+    )
+    g.add_argument(
+        "--tilt",
+        type=float,
+        nargs=2,
+        metavar=("LOW", "HIGH"),
+        help=f"camera pitch range [deg] (default {d.tilt_deg[0]:g} {d.tilt_deg[1]:g}; --messy: "
+        f"{m.tilt_deg[0]:g} {m.tilt_deg[1]:g})",
+    )
+    parser.add_argument(
+        "--format",
+        choices=FORMATS,
+        default=FORMATS[0],
+        help="ntu: .skeleton files; c3d: Plug-in Gait markers at 120 Hz, mm, z up; bvh: a "
+        "pair of files NAME_p1.bvh / NAME_p2.bvh per demonstration, 120 Hz, cm, y up "
+        "(default: ntu)",
+    )
+    parser.set_defaults(run=run)
+
+
+def synth_options(args: argparse.Namespace):
+    """The :class:`irl.data.synth.SynthOptions` of the parsed flags (``--messy`` then overrides)."""
+    import dataclasses
+
+    from irl.data.synth import SynthOptions
+
+    opts = SynthOptions.messy() if args.messy else SynthOptions()
+    over = {
+        "spread_m": args.spread,
+        "p_closer": args.closer,
+        "p_jitter_spurious": args.jitter_spurious,
+        "p_teleport_spurious": args.teleport_spurious,
+        "tilt_deg": None if args.tilt is None else tuple(args.tilt),
+    }
+    return dataclasses.replace(opts, **{k: v for k, v in over.items() if v is not None})
+
+
+def run(args: argparse.Namespace) -> int:
+    """Write the files and print what was written."""
+    import numpy as np
+
+    from irl.data.actions import action_name
+    from irl.data.synth import SynthOptions, write_synthetic_corpus
+    from irl.errors import InvalidParameterError
+
+    if args.demos < 1:
+        raise InvalidParameterError(f"--demos must be >= 1, got {args.demos}")
+    radii: dict[int, float] = {}
+    for aid, radius in args.actions:
+        if aid in radii and radii[aid] != radius:
+            raise InvalidParameterError(
+                f"--action {aid} given twice with different radii ({radii[aid]} and {radius})"
+            )
+        radii[aid] = radius
+    opts = synth_options(args)
+    paths = write_synthetic_corpus(
+        args.out_dir,
+        radii,
+        n_demos=args.demos,
+        rng=np.random.default_rng(args.seed),
+        options=opts,
+        format=args.format,
+    )
+    for aid, radius in radii.items():
+        n = sum(1 for p in paths if p.stem.split("_")[0].endswith(f"A{aid:03d}"))
+        print(f"A{aid:03d} ({action_name(aid)}): {n} files, kept distance {radius:.3f} m")
+    if opts != SynthOptions():
+        print(f"with {opts}")
+    size = sum(p.stat().st_size for p in paths) / 1e6
+    print(f"wrote {len(paths)} files ({size:.1f} MB) to {args.out_dir}")
+    return 0
