@@ -10,11 +10,11 @@
 
   Collision bits: arm geoms are contype=2 conaffinity=1, so they never collide with each other
   (2 & 1 = 0) but do collide with the world (table, floor: contype=1 conaffinity=2) and with the
-  costmap spheres added by mjcost.scene (contype=1 conaffinity=2).
+  costmap spheres added by mjcost.sim.scene (contype=1 conaffinity=2).
 
   Actuators: position servos with the Menagerie gains (kp, kv) plus gravity compensation on every
   link, so commanded joint positions are tracked closely.
-  Joint limits (mjcost.limits): positions are the joints' ranges; velocity [rad/s], acceleration
+  Joint limits (mjcost.sim.limits): positions are the joints' ranges; velocity [rad/s], acceleration
   [rad/s^2] and jerk [rad/s^3] limits are the Panda's published values (Franka Control Interface
   specification), one per joint in file order, in the <custom> numerics mjcost_velocity_limit,
   mjcost_acceleration_limit and mjcost_jerk_limit. Your own arm file can carry the same fields.
