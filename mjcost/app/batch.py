@@ -103,11 +103,6 @@ class RecordingFailure:
         return {"recording": str(self.recording), "reason": self.reason}
 
 
-def _per_joint(value: float | tuple[float, ...] | None) -> tuple[float, ...] | None:
-    """A task file's limit (one number for every joint, or one per joint) as a tuple."""
-    return None if value is None else tuple(float(v) for v in np.atleast_1d(value))
-
-
 def _name_key(name: str) -> int:
     return int.from_bytes(hashlib.sha256(name.encode()).digest()[:8], "little")
 
@@ -265,7 +260,7 @@ def run_recording(job: RecordingJob) -> Any:
         _validate_executed,
     )
     from mjcost.plan.files import write_plan_dir
-    from mjcost.plan.scenario import Scenario
+    from mjcost.plan.scenario import Scenario, per_joint
 
     task, path = job.task, job.recording
     marker = job.plan_dir / DONE_MARKER
@@ -286,9 +281,9 @@ def run_recording(job: RecordingJob) -> Any:
         placement=task.human.placement,
         human_xy=task.human.human_xy,
         base_height=task.human.base_height,
-        velocity_limit=_per_joint(task.robot.velocity_limit),
-        acceleration_limit=_per_joint(task.robot.acceleration_limit),
-        jerk_limit=_per_joint(task.robot.jerk_limit),
+        velocity_limit=per_joint(task.robot.velocity_limit),
+        acceleration_limit=per_joint(task.robot.acceleration_limit),
+        jerk_limit=per_joint(task.robot.jerk_limit),
     )
     world = scenario.build(recording=rec)
     problem = world.problem()

@@ -55,6 +55,7 @@ from mjcost.check.playback import (
 from mjcost.errors import InvalidParameterError
 from mjcost.plan.planner import PlanningProblem, sphere_distance_only, trajectory_metrics
 from mjcost.sim.distance import cylinder_distance
+from mjcost.sim.replay import HumanTrajectory
 from mjcost.sim.skeleton import spine_cylinder
 
 __all__ = [
@@ -337,7 +338,7 @@ class _Playback:
     waypoint_frames: np.ndarray
     q_ref: np.ndarray
     ctrl: np.ndarray
-    human: Any
+    human: HumanTrajectory
     centers: np.ndarray
 
 

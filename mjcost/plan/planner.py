@@ -897,11 +897,7 @@ def sphere_distance_only(
     # +z rather than a zero normal: CHOMP must still push a point out of the centre.
     if np.ndim(centers) == 3:
         d, normal = spheres_signed_distance(
-            positions,
-            point_radii,
-            centers,
-            np.asarray(radius, dtype=float),
-            at_centre=(0.0, 0.0, 1.0),
+            positions, point_radii, centers, radius, at_centre=(0.0, 0.0, 1.0)
         )
         return FieldDistances(distance=d, normal=normal)
     d, normal = sphere_signed_distance(

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -30,6 +30,7 @@ __all__ = [
     "load_recording",
     "DEFAULT_BASE_HEIGHT_OFFSET",
     "MIN_FRAMES",
+    "per_joint",
     "PLACEMENTS",
 ]
 
@@ -42,6 +43,11 @@ PLACEMENTS = ("demonstrator", "facing")
 #: Lowers the arm base so its shoulder joint (joint2, 0.333 m above the Panda's base) sits at
 #: the demonstrator's shoulder height: r's hand path then lies inside the arm's reach.
 DEFAULT_BASE_HEIGHT_OFFSET = -0.333
+
+
+def per_joint(value: float | Sequence[float] | None) -> tuple[float, ...] | None:
+    """A joint limit given once for every joint or once per joint, as a tuple (None: not set)."""
+    return None if value is None else tuple(float(x) for x in np.atleast_1d(value))
 
 
 def load_recording(
@@ -156,10 +162,9 @@ class Scenario:
         if not np.all(np.isfinite(self.human_xy)):
             raise InvalidParameterError(f"human_xy must be finite [m], got {self.human_xy}")
         for name in ("velocity_limit", "acceleration_limit", "jerk_limit"):
-            v = getattr(self, name)
+            v = per_joint(getattr(self, name))
             if v is None:
                 continue
-            v = tuple(float(x) for x in np.atleast_1d(np.asarray(v, dtype=float)))
             if not v or not all(np.isfinite(x) and x > 0 for x in v):
                 raise InvalidParameterError(
                     f"{name} (--{name.replace('_', '-')} / robot.{name}) must be finite values > 0, "
@@ -192,11 +197,7 @@ class Scenario:
             return None
         from mjcost.sim.scene import ArmConfig
 
-        if self.ee_site is None or not self.arm_joints:
-            raise InvalidParameterError(
-                f"the arm {self.arm_path} needs its end-effector site (ee_site) and its joint "
-                "names (arm_joints)"
-            )
+        assert self.ee_site is not None and self.arm_joints  # checked in __post_init__
         return ArmConfig(path=Path(self.arm_path), ee_site=self.ee_site, joints=self.arm_joints)
 
     def to_dict(self) -> dict[str, Any]:

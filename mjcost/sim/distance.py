@@ -224,7 +224,7 @@ def sphere_signed_distance(
     positions: np.ndarray,
     point_radii: np.ndarray,
     centers: np.ndarray,
-    radius: float | np.ndarray,
+    radius: npt.ArrayLike,
     *,
     at_centre: tuple[float, float, float] = _CENTRE_NORMAL,
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -250,7 +250,7 @@ def spheres_signed_distance(
     positions: np.ndarray,
     point_radii: np.ndarray,
     centers: np.ndarray,
-    radii: np.ndarray,
+    radii: npt.ArrayLike,
     *,
     at_centre: tuple[float, float, float] = _CENTRE_NORMAL,
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -312,8 +312,7 @@ def sphere_distance(
         raise InvalidParameterError(
             f"centers must have shape ({positions.shape[0]}, 3), got {centers.shape}"
         )
-    r = radius if isinstance(radius, (int, float)) else np.asarray(radius, dtype=float)
-    distance, normal = sphere_signed_distance(positions, point_radii, centers, r)
+    distance, normal = sphere_signed_distance(positions, point_radii, centers, radius)
     gradient = np.einsum("tpi,tpin->tpn", normal, jacobians, optimize=False)
     return PointDistances(
         distance=distance,
