@@ -104,15 +104,9 @@ def test_public_api_loads_lazily_and_new_task_uses_only_it() -> None:
     lazy, n_irl, n_mjcost = out.stdout.split()
     assert lazy == "False" and int(n_irl) >= 10 and int(n_mjcost) >= 10
     example = Path(__file__).resolve().parents[1] / "examples" / "new_task.py"
-    modules = {
-        node.module
-        for node in ast.walk(ast.parse(example.read_text(encoding="utf-8")))
-        if isinstance(node, ast.ImportFrom) and node.module
-    } | {
-        a.name
-        for node in ast.walk(ast.parse(example.read_text(encoding="utf-8")))
-        if isinstance(node, ast.Import)
-        for a in node.names
+    nodes = list(ast.walk(ast.parse(example.read_text(encoding="utf-8"))))
+    modules = {n.module for n in nodes if isinstance(n, ast.ImportFrom) and n.module} | {
+        a.name for n in nodes if isinstance(n, ast.Import) for a in n.names
     }
     ours = {m for m in modules if m.split(".")[0] in ("irl", "mjcost")}
     assert ours == {"irl", "mjcost"}, ours
