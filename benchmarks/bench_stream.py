@@ -15,6 +15,13 @@ is streamed with the default settings (``mjcost stream``: 33 ms budget, 1 s hori
 * the hand prediction error (hold / constant velocity / damped velocity) at several look-aheads
   and how often the inflated sphere covers it.
 
+A recording in which the true sphere enters the arm's immovable points (its base, the first
+link's axis: :meth:`PlanningProblem.blocked_by_costmap` deeper than the 1 cm tolerance) cannot
+meet the penetration target with any motion; such recordings are counted, and the targets are
+printed over all recordings and over the others. The path ratio is a comparison with a plan
+that works: it is printed over the recordings where the oracle itself met the penetration and
+goal targets, and over all.
+
 Targets (issue 13): replan p95 <= 33 ms, deadline misses <= 1 % of frames, max penetration
 <= 1 cm and 0 frames deeper in >= 95 % of recordings, goal (<= 2 cm) reached in >= 95 %, path
 length <= 1.3x the offline oracle.
@@ -133,6 +140,7 @@ def main() -> None:
         problem = PlanningProblem(scene, replay, replay.time_grid(64))
         start = clear_start(problem, np.random.default_rng(1000 + i))
         offline = problem.plan(q_start=start)
+        blocked = problem.blocked_by_costmap()
         res = run_stream(problem, RecordingStream(replay), offline.goal.q, q_start=start)
         tol = res.summary["goal_tolerance_m"]
         cmp = oracle_comparison(problem, offline, res, tol)
@@ -156,6 +164,7 @@ def main() -> None:
             "naive_goal": naive_goal,
             "fallbacks": s["fallbacks"],
             "untracked": s["untracked_frames"],
+            "blocked": blocked > s["penetration_tolerance_m"],
         }
         rows.append(row)
         ratio = "  n/a" if row["path_ratio"] is None else f"{row['path_ratio']:5.2f}"
@@ -165,7 +174,7 @@ def main() -> None:
             f"pen {s['max_penetration_m'] * 1e3:5.1f} mm (offline {off['max_penetration_m'] * 1e3:5.1f}, "
             f"naive {naive['max_penetration_m'] * 1e3:6.1f})  goal {s['goal_error_m'] * 1e3:6.1f} mm "
             f"(offline {off['goal_error_m'] * 1e3:5.1f})  path x{ratio}  {s['status']}  "
-            f"fallbacks {s['fallbacks']}",
+            f"fallbacks {s['fallbacks']}" + ("  BLOCKED" if row["blocked"] else ""),
             flush=True,
         )
 
@@ -175,16 +184,21 @@ def main() -> None:
     misses = sum(r["misses"] for r in rows)
     pen_ok = np.array([r["pen"] <= 0.01 and r["deep"] == 0 for r in rows])
     goal_ok = np.array([r["goal"] <= 0.02 for r in rows])
-    ratios = np.array([r["path_ratio"] for r in rows if r["path_ratio"] is not None])
     off_pen_ok = np.array([r["off_pen"] <= 0.01 for r in rows])
     off_goal_ok = np.array([r["off_goal"] <= 0.02 for r in rows])
+    free = ~np.array([r["blocked"] for r in rows])
+    has_ratio = np.array([r["path_ratio"] is not None for r in rows])
+    ratios = np.array([r["path_ratio"] for r in rows if r["path_ratio"] is not None])
+    works = has_ratio & off_pen_ok & off_goal_ok
+    ratios_ok = np.array([r["path_ratio"] for r, w in zip(rows, works, strict=True) if w])
     naive_pen_ok = np.array([r["naive_pen"] <= 0.01 for r in rows])
     naive_goal_ok = np.array([r["naive_goal"] <= 0.02 for r in rows])
     kinds = {k: sum(r["kind"] == k for r in rows) for k in ("clean", "messy")}
     print(
         f"\nrecordings: {n} ({kinds['clean']} clean, {kinds['messy']} messy; radii "
         f"{', '.join(f'{x:g}' for x in _RADII)} m), {frames} streamed frames, "
-        f"{time.perf_counter() - wall:.0f} s wall"
+        f"{time.perf_counter() - wall:.0f} s wall; {int((~free).sum())} blocked (the sphere "
+        "enters the arm's immovable points deeper than 1 cm: no motion can meet the target)"
     )
     print("| metric | streamed | offline oracle | naive: plan once, blind | target |")
     print("|---|---|---|---|---|")
@@ -201,6 +215,12 @@ def main() -> None:
         f"{pen_ok.mean() * 100:.0f} % | {off_pen_ok.mean() * 100:.0f} % | "
         f"{naive_pen_ok.mean() * 100:.0f} % | >= 95 % |"
     )
+    if not free.all() and free.any():
+        print(
+            f"| the same, {int(free.sum())} recordings not blocked | "
+            f"{pen_ok[free].mean() * 100:.0f} % | {off_pen_ok[free].mean() * 100:.0f} % | "
+            f"{naive_pen_ok[free].mean() * 100:.0f} % | >= 95 % |"
+        )
     print(
         f"| worst max penetration [mm] | {max(r['pen'] for r in rows) * 1e3:.1f} | "
         f"{max(r['off_pen'] for r in rows) * 1e3:.1f} | {max(r['naive_pen'] for r in rows) * 1e3:.1f} "
@@ -210,10 +230,16 @@ def main() -> None:
         f"| goal reached (<= 2 cm) | {goal_ok.mean() * 100:.0f} % | {off_goal_ok.mean() * 100:.0f} % "
         f"| {naive_goal_ok.mean() * 100:.0f} % (planned end) | >= 95 % |"
     )
+    if ratios_ok.size:
+        print(
+            f"| path length / oracle, median (max), {ratios_ok.size} recordings where the oracle "
+            f"met the targets | {np.median(ratios_ok):.2f} ({ratios_ok.max():.2f}) | 1 | – | "
+            "<= 1.3 |"
+        )
     if ratios.size:
         print(
-            f"| path length / oracle, median (max) | {np.median(ratios):.2f} ({ratios.max():.2f}) | "
-            f"1 | – | <= 1.3 |"
+            f"| path length / oracle, median (max), all {ratios.size} | {np.median(ratios):.2f} "
+            f"({ratios.max():.2f}) | 1 | – | |"
         )
     print(
         f"| fallback ticks (previous / retreat / stop) | "

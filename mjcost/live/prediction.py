@@ -15,7 +15,10 @@ stream and extrapolates them:
   ``lost_after_s`` without a sample the velocity is dropped (the person is assumed to stay where
   last seen: the conservative choice when someone leaves the scene). When the source ends (a
   recording's last frame), the person is taken to stay as last seen, with the inflation of a
-  fresh sample.
+  fresh sample;
+* speed: the estimated velocity is part of the :class:`Prediction`; the planner adds
+  ``reaction_s`` x its component towards the arm (:mod:`mjcost.live.receding`), since any
+  velocity estimate lags a hand that starts a reach.
 
 The defaults (5 mm + 0.15 m/s) cover 92-95 % of the damped model's errors up to 0.5 s ahead and
 79 % at 1 s on the clean and messy recordings of ``benchmarks/bench_stream.py``, which prints the
@@ -70,6 +73,11 @@ class PredictorConfig:
         sigma_rate_m_s: [m/s] inflation growth per second since the last sample.
         sigma_max_m: [m] largest inflation.
         lost_after_s: [s] without a hand sample for this long, the velocity is dropped.
+        reaction_s: [s] the hand's speed towards the arm times this is added to the inflation
+            at every look-ahead and to the committed check's margin: the way a hand covers
+            while the arm notices it and gets out of the way (the speed term of
+            speed-and-separation monitoring, ISO/TS 15066). A velocity estimate lags a hand that
+            starts to move; this term keeps the arm out of reach of one already moving.
     """
 
     model: str = "damped_velocity"
@@ -79,6 +87,7 @@ class PredictorConfig:
     sigma_rate_m_s: float = 0.15
     sigma_max_m: float = 0.1
     lost_after_s: float = 0.5
+    reaction_s: float = 0.2
 
     def __post_init__(self) -> None:
         if self.model not in MODELS:
@@ -89,7 +98,7 @@ class PredictorConfig:
             v = getattr(self, name)
             if not (np.isfinite(v) and v > 0):
                 raise InvalidParameterError(f"PredictorConfig.{name} must be > 0 [s], got {v}")
-        for name in ("sigma0_m", "sigma_rate_m_s", "sigma_max_m"):
+        for name in ("sigma0_m", "sigma_rate_m_s", "sigma_max_m", "reaction_s"):
             v = getattr(self, name)
             if not (np.isfinite(v) and v >= 0):
                 raise InvalidParameterError(f"PredictorConfig.{name} must be >= 0, got {v}")
@@ -104,12 +113,14 @@ class Prediction:
         centres: (n, 3) [m] predicted sphere centres.
         inflation: (n,) [m] added to the costmap radius.
         track: What the estimate rests on.
+        velocity: (3,) [m/s] the hand's estimated velocity (zero when held or lost).
     """
 
     times: np.ndarray
     centres: np.ndarray
     inflation: np.ndarray
     track: Track
+    velocity: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(3))
 
 
 class HandPredictor:
@@ -193,7 +204,9 @@ class HandPredictor:
             reach = s
         centres = p + reach[:, None] * v
         inflation = np.minimum(cfg.sigma_max_m, cfg.sigma0_m + cfg.sigma_rate_m_s * s)
-        return Prediction(times=times, centres=centres, inflation=inflation, track=self.track)
+        return Prediction(
+            times=times, centres=centres, inflation=inflation, track=self.track, velocity=v
+        )
 
 
 def prediction_errors(

@@ -9,19 +9,24 @@ At each control tick ``now`` the arm is at the commanded configuration ``q`` (ve
    waypoint moved onto ``q`` with a smooth blend (on the first call: the plan given to
    :meth:`RecedingPlanner.seed`, else a straight joint-space line);
 3. predicts the hand (:class:`mjcost.live.prediction.HandPredictor`) at every waypoint and inflates
-   the costmap radius by the prediction's uncertainty, growing with look-ahead;
+   the costmap radius by the prediction's uncertainty, growing with look-ahead, plus a speed
+   term: ``reaction_s`` x the hand's speed towards the arm (speed-and-separation monitoring).
+   The goal stays reachable: beyond the committed part the prediction is kept off the goal
+   (a guess about the future must not close the task's goal and bend the plan into a detour;
+   the arm approaches and waits where the committed check stops it), and a hand at rest by
+   the goal cannot close it by uncertainty alone;
 4. runs covariant CHOMP iterations (:func:`mjcost.plan.chomp.optimize`), at least one, until the
    budget would be exceeded (``TIME_LIMIT``), it converges or it is clear (early stop); CHOMP
    keeps the best feasible trajectory it saw. The costmap weight carries a penalty across
    ticks (TrajOpt's penalty method, split over the receding horizon): it grows while the new
    plans fail the committed check and shrinks back while they pass, so a plan the smoothness
    term holds inside the sphere is pushed around it instead of parking the arm behind it;
-5. checks the part of the plan the arm commits to (the first ``commit_s`` seconds) against the
-   predicted sphere inflated by the estimate's own uncertainty (``sigma0``; the growing part of
-   the inflation is CHOMP's soft margin); when it penetrates (and does not lead out of a sphere the arm is already
-   in), the previous plan is used if it is clear, else a **safe fallback**: retreat along the
-   gradient of the costmap potential at ``q`` when the arm is within the clearance band, or
-   stop;
+5. checks the part of the plan the arm commits to (the first ``commit_s`` seconds, at every
+   control tick) against the predicted sphere inflated by the estimate's own uncertainty
+   (``sigma0``) and the speed term (the growing part of the inflation is CHOMP's soft
+   margin); when it penetrates (and does not lead out of a sphere the arm is already in), the
+   previous plan is used if it is clear, else a **safe fallback**: retreat along the gradient
+   of the costmap potential at ``q`` when the arm is within the clearance band, or stop;
 6. turns the plan into the next command with :func:`limit_step`: the commanded configuration
    moves by at most the velocity limit and changes its velocity by at most the acceleration
    limit per tick, so nothing ever jumps.
@@ -44,8 +49,9 @@ from mjcost.check.playback import interpolate_joints
 from mjcost.errors import InvalidParameterError
 from mjcost.live.config import StreamConfig
 from mjcost.live.prediction import HandPredictor, Prediction, Track
-from mjcost.plan.chomp import ChompConfig, chomp_potential, optimize
-from mjcost.plan.planner import PlanningProblem, sphere_distance_only
+from mjcost.plan.chomp import ChompConfig, FieldDistances, chomp_potential, optimize
+from mjcost.plan.planner import PlanningProblem
+from mjcost.sim.distance import PointFrames
 
 __all__ = [
     "Fallback",
@@ -59,6 +65,8 @@ __all__ = [
 # The Panda's joint velocity [rad/s] and acceleration [rad/s^2] limits (Franka datasheet).
 # [m] the inflated sphere stays this far short of the goal configuration's body points.
 _GOAL_MARGIN = 0.002
+# [m] smallest radius of the sphere beyond the committed part when it is shrunk off the goal.
+_MIN_RADIUS = 0.01
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -178,7 +186,8 @@ class Replan:
             part of the new plan.
         track: The hand estimate this rests on.
         prediction_centre: (3,) [m] predicted centre at the look-ahead ``commit_s``.
-        prediction_radius: [m] inflated radius there.
+        prediction_radius: [m] inflated radius there (speed term included).
+        speed_margin_m: [m] the speed term: ``reaction_s`` x the hand's speed towards the arm.
     """
 
     time: float
@@ -193,6 +202,7 @@ class Replan:
     track: Track
     prediction_centre: np.ndarray
     prediction_radius: float
+    speed_margin_m: float
 
 
 class RecedingPlanner:
@@ -284,18 +294,73 @@ class RecedingPlanner:
         Q[0], Q[-1] = q, self.goal_q
         return np.clip(Q, self.limits.lower, self.limits.upper)
 
-    def _goal_capped(self, pred: Prediction) -> np.ndarray:
-        """(n,) inflation capped so the inflated sphere never swallows the goal itself: the
-        goal is the task's (already clear) request; the inflation guards the way there."""
+    def _goal_room(self, centres: np.ndarray) -> np.ndarray:
+        """(n,) [m] how far spheres of the costmap radius at ``centres`` (n, 3) stay off the goal
+        configuration's body points, less ``_GOAL_MARGIN`` (< 0: the sphere covers the goal)."""
         if self._goal_points is None:
             self._goal_points = self.problem.distance.frames(self.goal_q[None]).positions[0]
-        gap = self._goal_points[None] - pred.centres[:, None]  # (n, P, 3)
+        gap = self._goal_points[None] - centres[:, None]  # (n, P, 3)
         d = np.linalg.norm(gap, axis=-1) - self.problem.point_radii - self.problem.radius
-        room = np.maximum(d.min(axis=1) - _GOAL_MARGIN, 0.0)  # (n,) [m]
-        return np.minimum(pred.inflation, room)
+        return d.min(axis=1) - _GOAL_MARGIN
+
+    def _off_goal(self, centres: np.ndarray) -> np.ndarray:
+        """(n, 3) [m] each displacement from ``centres[0]`` (the hand as estimated now)
+        shortened so the sphere stops ``_GOAL_MARGIN`` short of the goal's body points, unless
+        the sphere covers them already now."""
+        if self._goal_points is None:
+            self._goal_room(centres[:1])
+        assert self._goal_points is not None
+        reach = self.problem.point_radii + self.problem.radius + _GOAL_MARGIN  # (P,) [m]
+        c0 = centres[0]
+        u = centres - c0  # (n, 3) [m] predicted displacements
+        a = c0 - self._goal_points  # (P, 3)
+        uu = np.einsum("ij,ij->i", u, u)[:, None]  # (n, 1)
+        b = u @ a.T  # (n, P)
+        c = np.einsum("ij,ij->i", a, a) - reach**2  # (P,) > 0 where the goal is clear now
+        disc = b * b - uu * c[None]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            # first crossing of the sphere surface along the displacement, as a fraction of it
+            hit = (-b - np.sqrt(np.maximum(disc, 0.0))) / uu
+        closes = (c[None] > 0) & (b < 0) & (disc > 0) & (uu > 1e-18)
+        f = np.minimum(1.0, np.where(closes, hit, np.inf).min(axis=1))  # (n,)
+        return c0 + np.maximum(f, 0.0)[:, None] * u
+
+    def _speed_term(self, q: np.ndarray, pred: Prediction) -> float:
+        """[m] ``reaction_s`` x the hand's speed towards the arm: its velocity along the way
+        from the hand to the arm's nearest body point at ``q`` (a hand moving away or past
+        threatens nothing)."""
+        pos = self.problem.distance.frames(q[None]).positions[0]  # (P, 3) [m]
+        gap = pos - pred.centres[0]
+        dist = np.linalg.norm(gap, axis=1)
+        j = int(np.argmin(dist - self.problem.point_radii))
+        towards = float(pred.velocity @ gap[j]) / max(float(dist[j]), 1e-9)  # [m/s]
+        return self.predictor.config.reaction_s * max(towards, 0.0)
+
+    def _sphere(self, pred: Prediction, keep: int, speed_m: float) -> Prediction:
+        """The predicted sphere CHOMP plans against, with the goal kept reachable: the goal
+        is the task's (already clear) request, and a guess about the future must not close it.
+
+        * The first ``keep`` waypoints (the committed part) get the prediction as it is, with
+          the uncertainty part of the inflation capped by the goal's room, plus the speed term
+          ``speed_m`` (:meth:`_speed_term`): a hand at rest next to the goal must not close it
+          by uncertainty alone; a hand moving at the arm may.
+        * Beyond them, each predicted displacement is shortened so the sphere stops short of
+          the goal (:meth:`_off_goal`; a hand that does go over the goal is seen doing so), and
+          where the sphere still covers the goal its radius is shrunk off it. A plan whose far
+          end is held inside a sphere that covers the goal is bent into a detour by CHOMP,
+          while the arm only needs to approach and wait where the committed check stops it.
+        """
+        centres = pred.centres.copy()
+        centres[keep:] = self._off_goal(pred.centres)[keep:]
+        room = self._goal_room(centres)
+        inflation = np.minimum(pred.inflation + speed_m, room)
+        inflation[:keep] = np.minimum(pred.inflation, np.maximum(room, 0.0))[:keep] + speed_m
+        inflation = np.maximum(inflation, _MIN_RADIUS - self.problem.radius)
+        return dataclasses.replace(pred, centres=centres, inflation=inflation)
 
     def _costmap_config(self) -> ChompConfig:
-        """CHOMP's parameters with the costmap weight times the carried penalty.
+        """CHOMP's parameters with the obstacle weights (the costmap's and the static
+        obstacles', which the committed check also guards) times the carried penalty.
 
         Within one run CHOMP raises its obstacle weights when it converges inside a field (the
         penalty method of TrajOpt), but a tick runs a few iterations only and starts again at
@@ -308,8 +373,7 @@ class RecedingPlanner:
         c = self.config.chomp
         if self._penalty == 1.0:
             return c
-        weights = dict(c.obstacle_weights)
-        weights["costmap"] = c.weight("costmap") * self._penalty
+        weights = {name: c.weight(name) * self._penalty for name in ("costmap", "static")}
         return dataclasses.replace(c, obstacle_weights=tuple(weights.items()))
 
     def _update_penalty(self, clear: bool) -> None:
@@ -318,25 +382,38 @@ class RecedingPlanner:
         grown = self._penalty / c.penalty_growth if clear else self._penalty * c.penalty_growth
         self._penalty = float(np.clip(grown, 1.0, top))
 
+    def _fields(
+        self, Q: np.ndarray, centres: np.ndarray, radii: npt.ArrayLike
+    ) -> tuple[PointFrames, dict[str, FieldDistances]]:
+        """Body-point frames of ``Q`` (k, d) and their distances to the predicted sphere
+        (``centres`` (k, 3), ``radii`` [m]) and to the static obstacles."""
+        frames = self.problem.distance.frames(Q)
+        grow = np.asarray(radii, dtype=float) - self.problem.radius
+        fields = self.problem.fields(frames.positions, hand=centres, inflation=grow)
+        return frames, fields
+
     def _penetration(self, Q: np.ndarray, centres: np.ndarray, radii: np.ndarray) -> np.ndarray:
-        """(k,) [m] deepest penetration of the (inflated) predicted sphere per configuration."""
-        pos = self.problem.distance.frames(Q).positions
-        d = sphere_distance_only(pos, self.problem.point_radii, centres, radii).distance
-        return np.maximum(-d.min(axis=1), 0.0)
+        """(k,) [m] deepest penetration per configuration of the (inflated) predicted sphere or
+        a static obstacle (the pedestal, a table: CHOMP avoids them, and so must a plan that is
+        used or a fallback that is taken)."""
+        _, fields = self._fields(Q, centres, radii)
+        d = np.min([f.distance.min(axis=1) for f in fields.values()], axis=0)
+        return np.maximum(-d, 0.0)
 
     def _retreat(self, q: np.ndarray, centre: np.ndarray, radius: float) -> np.ndarray | None:
-        """A target one tick away along the costmap potential's descent, or None when clear
+        """A target one tick away along the descent of CHOMP's obstacle potential (the
+        predicted sphere and the static obstacles, weighted as in CHOMP), or None when clear
         of the clearance band (then stopping is safe)."""
-        eps = self.config.chomp.epsilon
-        frames = self.problem.distance.frames(q[None])
-        field = sphere_distance_only(
-            frames.positions, self.problem.point_radii, centre[None], radius
-        )
-        if float(field.distance.min()) > eps:
+        chomp = self.config.chomp
+        eps = chomp.epsilon
+        frames, fields = self._fields(q[None], centre[None], [radius])
+        if float(fields["costmap"].distance.min()) > eps:
             return None
-        _, dc = chomp_potential(field.distance, eps)  # (1, P)
-        g = self.problem.distance.apply_jacobian_transpose(frames, dc[..., None] * field.normal)
-        g = g[0]
+        g = np.zeros_like(q)
+        for name, field in fields.items():
+            _, dc = chomp_potential(field.distance, eps)  # (1, P)
+            push = chomp.weight(name) * dc[..., None] * field.normal
+            g += self.problem.distance.apply_jacobian_transpose(frames, push)[0]
         scale = float(np.max(np.abs(g) / self.limits.velocity))
         if scale < 1e-12:
             return None
@@ -352,8 +429,12 @@ class RecedingPlanner:
         n = int(np.clip(round(span / cfg.dt) + 1, 3, cfg.max_waypoints))
         times = now + np.linspace(0.0, span, n)
         Q0 = self._warm_start(times, q)
-        pred = self.predictor.predict(now, times, cfg.horizon_s)
-        pred = dataclasses.replace(pred, inflation=self._goal_capped(pred))
+        ahead = times - now
+        # the waypoints up to the first one at or past commit_s keep the full sphere
+        keep = min(n, int(np.searchsorted(ahead, cfg.commit_s - 1e-9)) + 1)
+        raw = self.predictor.predict(now, times, cfg.horizon_s)
+        speed_m = self._speed_term(q, raw)
+        pred = self._sphere(raw, keep, speed_m)
         radius = self.problem.radius
         chomp = self._costmap_config()
         evaluate = self.problem.evaluator(chomp, hand=pred.centres, inflation=pred.inflation)
@@ -369,13 +450,21 @@ class RecedingPlanner:
         )
         optimized = result.trajectory
         plan: np.ndarray | None = optimized
-        ahead = times - now
-        rows = slice(0, max(2, int(np.searchsorted(ahead, cfg.commit_s, side="right"))))
-        # The hard check uses the estimate's own uncertainty (sigma0) only: the growing part of
-        # the inflation is CHOMP's soft margin. Demanding it as a hard limit could park the arm
-        # for good wherever every way on touches the inflated sphere.
-        radii = radius + np.minimum(pred.inflation[rows], self.predictor.config.sigma0_m)
-        pen = self._penetration(optimized[rows], pred.centres[rows], radii)
+        # The committed check, at every tick of the first commit_s (the waypoints can be further
+        # apart than the hand moves in between), against the predicted sphere inflated by its
+        # guard: sigma0 (capped by the goal's room) and the speed term. The growing part of the
+        # inflation is CHOMP's soft margin; demanding it as a hard limit could park the arm for
+        # good wherever every way on touches it.
+        ticks = now + cfg.dt * np.arange(max(2, int(np.ceil(cfg.commit_s / cfg.dt - 1e-9)) + 1))
+        ticks = np.minimum(ticks, times[-1])
+        watch = self._sphere(self.predictor.predict(now, ticks, cfg.horizon_s), len(ticks), 0.0)
+        radii = radius + np.minimum(watch.inflation, self.predictor.config.sigma0_m) + speed_m
+
+        def committed(Q: np.ndarray) -> np.ndarray:
+            path = interpolate_joints(times, Q, ticks, "linear")
+            return self._penetration(path, watch.centres, radii)
+
+        pen = committed(optimized)
         start_pen, commit_pen = float(pen[0]), float(pen[1:].max())
         feasible = commit_pen <= 0.0 or commit_pen < start_pen  # clear, or leading out
         self._update_penalty(commit_pen <= 0.0)
@@ -384,11 +473,10 @@ class RecedingPlanner:
         if ok:  # the next warm start, used or not: the optimization carries on across ticks
             self._prev = (times, optimized)
         if not (feasible and ok):
-            prev_pen = self._penetration(Q0[rows], pred.centres[rows], radii)
-            if self._prev is not None and float(prev_pen[1:].max()) <= 0.0:
+            if self._prev is not None and float(committed(Q0)[1:].max()) <= 0.0:
                 fallback, plan = Fallback.PREVIOUS, Q0
             else:
-                step = self._retreat(q, pred.centres[1], radius + float(pred.inflation[1]))
+                step = self._retreat(q, watch.centres[1], radius + float(watch.inflation[1]))
                 fallback = Fallback.STOP if step is None else Fallback.RETREAT
                 plan = None if step is None else step
         if plan is None:
@@ -398,7 +486,6 @@ class RecedingPlanner:
             plan = Q0
         else:
             target = interpolate_joints(times, plan, [now + cfg.dt], "linear")[0]
-        k = int(np.argmin(np.abs(ahead - cfg.commit_s)))
         return Replan(
             time=float(now),
             times=times,
@@ -410,6 +497,7 @@ class RecedingPlanner:
             fallback=fallback,
             commit_penetration_m=commit_pen,
             track=pred.track,
-            prediction_centre=pred.centres[k],
-            prediction_radius=float(radius + pred.inflation[k]),
+            prediction_centre=watch.centres[-1],
+            prediction_radius=float(radius + watch.inflation[-1] + speed_m),
+            speed_margin_m=speed_m,
         )

@@ -277,6 +277,7 @@ def run_stream(
                     "true_hand_m": [round(float(x), 5) for x in truth.hand[rows.stop - 1]],
                     "predicted_centre_m": [round(float(x), 5) for x in rp.prediction_centre],
                     "predicted_radius_m": round(rp.prediction_radius, 5),
+                    "speed_margin_m": round(rp.speed_margin_m, 5),
                     "q_cmd_rad": [round(float(x), 6) for x in q],
                     "q_sim_rad": [round(float(x), 6) for x in q_sim[rows.stop - 1]],
                     "max_velocity_ratio": round(float(np.max(np.abs(v) / lim.velocity)), 5),

@@ -168,6 +168,74 @@ def test_streamed_run_reaches_the_goal_within_the_limits_and_clear_of_the_true_s
     assert cmp["ratios"]["path_length_m"] is not None and cmp["ratios"]["path_length_m"] < 2.0
 
 
+def _planner(problem: PlanningProblem, goal_q: np.ndarray):
+    from mjcost.live.receding import RecedingPlanner
+
+    return RecedingPlanner(problem, goal_q, float(problem.times[-1]), HandPredictor())
+
+
+def test_a_predicted_reach_never_closes_the_goal_beyond_the_committed_part(toy_problem) -> None:
+    """A hand predicted to move over the goal: beyond the committed waypoints the sphere stops
+    short of the goal's body points (else CHOMP bends the plan into a detour around a goal it
+    cannot reach); the committed waypoints keep the prediction as it is."""
+    from mjcost.live.prediction import Prediction
+    from mjcost.live.receding import _GOAL_MARGIN
+
+    p = toy_problem
+    goal_q = p.plan().goal.q
+    planner = _planner(p, goal_q)
+    goal_pts = p.distance.frames(goal_q[None]).positions[0]  # (P, 3)
+    ee_goal = p.ee_positions(goal_q)[0]
+    away = ee_goal + np.array([0.0, 0.0, 1.0])  # a hand 1 m above the goal...
+    s = np.linspace(0.0, 1.0, 8)[:, None]
+    centres = away + s * (ee_goal - away)  # ...predicted to come straight down onto it
+    pred = Prediction(
+        times=s[:, 0], centres=centres, inflation=np.full(8, 0.005), track=Track.OBSERVED
+    )
+
+    def clearance(c: np.ndarray, infl: np.ndarray) -> np.ndarray:
+        d = np.linalg.norm(goal_pts[None] - c[:, None], axis=-1) - p.point_radii
+        return d.min(axis=1) - p.radius - infl
+
+    out = planner._sphere(pred, keep=3, speed_m=0.0)
+    np.testing.assert_allclose(out.centres[:3], centres[:3])  # committed part: as predicted
+    assert clearance(centres, pred.inflation)[-1] < -0.2  # the raw prediction covers the goal
+    assert np.all(clearance(out.centres, out.inflation)[3:] >= _GOAL_MARGIN - 1e-9)
+    assert np.linalg.norm(out.centres[-1] - centres[-1]) > 0.3  # held off, not just shrunk
+    # a prediction moving away from the goal (further up) is left alone
+    up = away + s * np.array([0.0, 0.0, 0.5])
+    back = Prediction(times=s[:, 0], centres=up, inflation=pred.inflation, track=Track.OBSERVED)
+    np.testing.assert_allclose(planner._sphere(back, keep=3, speed_m=0.0).centres, up)
+
+
+def test_the_speed_term_counts_only_a_hand_moving_towards_the_arm(toy_problem) -> None:
+    from mjcost.live.prediction import Prediction
+
+    p = toy_problem
+    q = p.scene.home_q
+    planner = _planner(p, q)
+    pts = p.distance.frames(q[None]).positions[0]
+    hand = pts.mean(axis=0) + np.array([0.6, 0.0, 0.0])
+    towards = pts[np.argmin(np.linalg.norm(pts - hand, axis=1))] - hand
+    towards /= np.linalg.norm(towards)
+
+    def term(v: np.ndarray) -> float:
+        pred = Prediction(
+            times=np.zeros(1),
+            centres=hand[None],
+            inflation=np.zeros(1),
+            track=Track.OBSERVED,
+            velocity=v,
+        )
+        return planner._speed_term(q, pred)
+
+    reaction = planner.predictor.config.reaction_s
+    assert term(0.5 * towards) == pytest.approx(reaction * 0.5)
+    assert term(-0.5 * towards) == 0.0  # moving away threatens nothing
+    side = np.cross(towards, [0.0, 0.0, 1.0])
+    assert term(0.5 * side / np.linalg.norm(side)) == pytest.approx(0.0, abs=1e-9)
+
+
 def test_a_plan_held_inside_the_sphere_does_not_park_the_arm_behind_it() -> None:
     """A messy handshake where the way to the goal passes the partner's hand: with a few CHOMP
     iterations a tick and the costmap weight reset every tick, the plan stayed inside the
