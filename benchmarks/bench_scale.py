@@ -5,9 +5,12 @@ Run by hand: ``.venv/bin/python benchmarks/bench_scale.py`` (the issue's sizes: 
 ``--recordings N --boot B --workers W --noop K``.
 
 1. ``N`` synthetic recordings planned and validated (no video) by ``run_task`` end to end
-   (executor start-up included, parse and SDF caches warm for everyone; each executor opened
-   as ``mjcost run`` opens it, with ``mjcost.app.batch.WORKER_MODULES`` preloaded): serially, with
-   ``--jobs W`` (a process pool) and with ``--dask local:W``; results must be identical.
+   (executor start-up included; each executor opened as ``mjcost run`` opens it, with
+   ``mjcost.app.batch.WORKER_MODULES`` preloaded): serially, with ``--jobs W`` (a process pool)
+   and with ``--dask local:W``; results must be identical. Every contender starts from the same
+   state: its own empty parse and SDF cache (a first run over a corpus: the contender that ran
+   first would otherwise leave the others a warm cache), after one untimed recording in this
+   process (imports, compiled kernels) that the forked workers inherit.
 2. The bootstrap of one task (50 demonstrations): ``B`` warm-started refits, the function
    ``irl.costmap.learn.learn_radius`` runs for each resample, mapped over the serial executor and Dask.
 3. Dask's overhead per task: ``K`` no-op tasks through the executor, per task.
@@ -80,7 +83,8 @@ def bench_recordings(root: Path, n: int, workers: int) -> dict[str, float]:
 
     write_synthetic_corpus(root / "data", {56: 0.3}, n_demos=n, rng=np.random.default_rng(11))
     task = load_task(_task_file(root))
-    # Warm the parse and SDF caches for every contender (one recording, not timed).
+    # Imports and compiled kernels, for every contender (one recording, untimed, own cache).
+    os.environ["MJCOST_CACHE_DIR"] = str(root / "cache-warm")
     run_task(task, root / "warm", recordings=1, log=lambda m: None)
     times, answers = {}, {}
     for label, jobs, dask in (
@@ -88,6 +92,8 @@ def bench_recordings(root: Path, n: int, workers: int) -> dict[str, float]:
         (f"--jobs {workers}", workers, None),
         (f"--dask local:{workers}", 1, f"local:{workers}"),
     ):
+        # the same cold caches for everyone (forked workers inherit the variable)
+        os.environ["MJCOST_CACHE_DIR"] = str(root / f"cache-{label.replace(' ', '_')}")
         t0 = time.perf_counter()
         # as `mjcost run` opens it: the planner's modules preloaded on every worker
         with open_executor(jobs, dask, dashboard=False, preload=WORKER_MODULES) as ex:

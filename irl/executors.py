@@ -7,7 +7,8 @@ Everything that fans out (parsing files, learning tasks, planning recordings) ta
 * ``jobs = 1`` and no ``dask``: :class:`SerialExecutor`, every task in this process, in order;
 * ``jobs = N > 1``: a :class:`~concurrent.futures.ProcessPoolExecutor` of N processes;
 * ``dask = "local"`` / ``"local:N"``: a ``distributed.LocalCluster`` of N worker processes
-  (default: one per core) on this machine, through ``Client.get_executor()``;
+  (default: one per core) on this machine, through ``Client.get_executor()``, its workers'
+  statistical profiler off;
 * ``dask = "tcp://host:8786"`` (or another scheme Dask speaks): an existing scheduler.
 
 ``preload`` names the modules the tasks need (for ``mjcost run``: the planner, MuJoCo...).
@@ -22,7 +23,9 @@ Dask is the optional extra ``mjcost[dask]``; asking for it without it installed 
 :class:`~irl.errors.MissingDependencyError` with the install command. A task whose worker
 process dies is resubmitted by Dask (up to ``distributed.scheduler.allowed-failures`` times);
 :func:`fan_out` turns what still fails into a per-task :class:`Outcome` with the reason, so one
-bad item never loses the others.
+bad item never loses the others. On Dask it sends all tasks in one ``client.map`` message and
+fetches the results of the tasks that finished together with one ``gather``, instead of the
+executor's message and round trip per task.
 
 Results never depend on which executor ran them or in which order tasks finished: random
 streams come from :func:`task_seed`, derived from one seed and the task's own key.
@@ -68,6 +71,7 @@ DASK_INSTALL_HINT = (
 )
 
 _MP_METHOD = "distributed.worker.multiprocessing-method"
+_PROFILE = "distributed.worker.profile.enabled"
 _FORK = "fork" in multiprocessing.get_all_start_methods()
 
 _DASK_FORMS = '"local" (one worker per core), "local:N" (N worker processes) or a scheduler address such as "tcp://host:8786"'
@@ -193,6 +197,9 @@ def open_executor(
                 # Fork the workers from this process like the process pool does: they start
                 # with what it imported instead of a fresh interpreter importing everything.
                 stack.enter_context(dask_config.config.set({_MP_METHOD: "fork"}))
+            # The workers' statistical profiler samples every thread's stack every 10 ms: about
+            # a tenth of a worker's time here, for a dashboard page a batch run does not need.
+            stack.enter_context(dask_config.config.set({_PROFILE: False}))
             cluster = stack.enter_context(
                 distributed.LocalCluster(
                     n_workers=spec.n_workers or os.cpu_count() or 1,
@@ -273,6 +280,9 @@ def fan_out(
     failed :class:`Outcome`; the others are unaffected. ``on_done(index, outcome)`` is called in
     this process as each task finishes (completion order: use it for progress only).
     """
+    client = _dask_client(executor)
+    if client is not None:
+        return _fan_out_dask(client, fn, items, on_done)
     outcomes: list[Outcome[R] | None] = [None] * len(items)
     if isinstance(executor, SerialExecutor):  # in order, each reported as soon as it is done
         pending: Iterable[tuple[int, Future[R]]] = (
@@ -289,6 +299,43 @@ def fan_out(
         outcomes[i] = outcome
         if on_done is not None:
             on_done(i, outcome)
+    return [o for o in outcomes if o is not None]
+
+
+def _fan_out_dask(
+    client: Any,
+    fn: Callable[[T], R],
+    items: Sequence[T],
+    on_done: Callable[[int, Outcome[R]], None] | None,
+) -> list[Outcome[R]]:
+    """:func:`fan_out` on Dask without the executor's per-task round trips: every task in one
+    ``client.map`` message, and the results of the tasks that finished together fetched with one
+    ``gather`` (``Executor.submit`` sends one message per task and fetches each result on its
+    own, which costs milliseconds per task)."""
+    import distributed
+
+    futures = client.map(fn, list(items), pure=False)
+    where = {f.key: i for i, f in enumerate(futures)}
+    outcomes: list[Outcome[R] | None] = [None] * len(items)
+    for batch in distributed.as_completed(futures).batches():
+        done = [f for f in batch if f.status == "finished"]
+        try:
+            got = dict(zip([f.key for f in done], client.gather(done), strict=True))
+        except Exception:  # noqa: BLE001 - lost on the way: each is asked on its own below
+            got = {}
+        for f in batch:
+            i = where[f.key]
+            if f.key in got:
+                outcome: Outcome[R] = Outcome(got[f.key])
+            else:
+                try:
+                    outcome = Outcome(f.result())
+                except Exception as exc:  # noqa: BLE001 - any task failure is reported
+                    outcome = Outcome(None, _reason(exc), exc)
+            outcomes[i] = outcome
+            f.release()
+            if on_done is not None:
+                on_done(i, outcome)
     return [o for o in outcomes if o is not None]
 
 

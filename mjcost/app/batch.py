@@ -246,11 +246,21 @@ def _read_recording(job: RecordingJob) -> tuple[Any, Any, str | None]:
 def run_recording(job: RecordingJob) -> Any:
     """Plan, validate and render one recording; write its outputs and, last, its marker.
 
-    The worker function of :func:`run_recordings` (also usable on its own).
+    The worker function of :func:`run_recordings` (also usable on its own). BLAS runs on one
+    thread: a recording's linear algebra is small-matrix work that a second BLAS thread only
+    slows down (and oversubscribes the cores the other workers use), and the answers are the
+    same bits in every process, whichever executor runs the job.
 
     Raises:
         UnreadableRecordingError: The worker cannot read the recording.
     """
+    import threadpoolctl
+
+    with threadpoolctl.threadpool_limits(limits=1, user_api="blas"):
+        return _run_recording(job)
+
+
+def _run_recording(job: RecordingJob) -> Any:
     from mjcost.app.runner import (
         RecordingReport,
         _chomp_config,

@@ -1,7 +1,8 @@
 """Signed distance field of a scene's static obstacles (table, floor, ...), precomputed once.
 
-The geoms are turned into triangle meshes with trimesh (primitives and MJCF meshes alike), the
-exact signed distance is sampled on a regular grid once, and queries interpolate it trilinearly,
+The exact signed distance to the geoms is sampled on a regular grid once: in closed form for
+MuJoCo's primitives (box, plane, sphere, capsule, cylinder), through a trimesh triangle mesh
+for the others (ellipsoids, MJCF meshes). Queries interpolate the grid trilinearly,
 with the gradient of the interpolant, so the planner pays a few array operations per point
 instead of a mesh query. Grids are cached on disk by a hash of the geometry and grid, so a scene
 is only computed once per machine.
@@ -255,7 +256,7 @@ def build_static_sdf(
     key = hashlib.sha256()
     key.update(np.ascontiguousarray(mesh.vertices, dtype=np.float64).tobytes())
     key.update(np.ascontiguousarray(mesh.faces, dtype=np.int64).tobytes())
-    key.update(np.array([*lo, spacing, *n, 2], dtype=np.float64).tobytes())  # 2: layout
+    key.update(np.array([*lo, spacing, *n, 3], dtype=np.float64).tobytes())  # 3: layout
     cache = None
     if cache_dir is None or cache_dir:
         cache = Path(cache_dir) if cache_dir else default_cache_dir()
@@ -273,7 +274,7 @@ def build_static_sdf(
                 pass  # a corrupt cache entry is recomputed and overwritten
     axes = [lo[i] + spacing * np.arange(n[i]) for i in range(3)]
     pts = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
-    values = _signed_distance(meshes, pts).reshape(tuple(n))
+    values = _signed_distance(model, data, geoms, meshes, pts).reshape(tuple(n))
     boxes = np.array([m.bounds for m in meshes])  # (k, 2, 3)
     sdf = GridSDF(origin=lo, spacing=float(spacing), values=values, boxes=boxes)
     if cache is not None:
@@ -292,23 +293,66 @@ def _box_distance(points: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndar
     return outside + inside
 
 
-def _signed_distance(
-    meshes: Sequence[trimesh.Trimesh], points: np.ndarray, *, band: float = 0.2, chunk: int = 20000
-) -> np.ndarray:
-    """Signed distance (negative inside) to a union of closed meshes.
+def _primitive_distance(
+    model: mujoco.MjModel, data: mujoco.MjData, geom: int, points: np.ndarray
+) -> np.ndarray | None:
+    """(N,) [m] exact signed distance (negative inside) of world ``points`` (N, 3) to a
+    primitive geom, the same solid :func:`geom_mesh` meshes (a plane is its slab); None for
+    the kinds that only have a mesh (ellipsoid, mesh)."""
+    G = mujoco.mjtGeom
+    kind = mujoco.mjtGeom(int(model.geom_type[geom]))
+    size = model.geom_size[geom]
+    R = data.geom_xmat[geom].reshape(3, 3)
+    p = (points - data.geom_xpos[geom]) @ R  # (N, 3) in the geom's frame
 
-    Exact (trimesh) within ``band`` of each mesh's bounding box; beyond it the distance to the
-    box, a lower bound that is exact for boxes and far outside every cost's support anyway.
+    def box(q: np.ndarray, half: np.ndarray) -> np.ndarray:
+        e = np.abs(q) - half
+        return np.linalg.norm(np.maximum(e, 0.0), axis=1) + np.minimum(e.max(axis=1), 0.0)
+
+    if kind == G.mjGEOM_BOX:
+        return box(p, size)
+    if kind == G.mjGEOM_PLANE:
+        half = np.array(
+            [size[0] or _PLANE_HALF_WIDTH, size[1] or _PLANE_HALF_WIDTH, _PLANE_THICKNESS / 2]
+        )
+        return box(p + [0.0, 0.0, _PLANE_THICKNESS / 2], half)  # the top face at z = 0
+    if kind == G.mjGEOM_SPHERE:
+        return np.linalg.norm(p, axis=1) - size[0]
+    if kind == G.mjGEOM_CAPSULE:
+        axis = np.clip(p[:, 2], -size[1], size[1])
+        return np.linalg.norm(p - np.outer(axis, [0.0, 0.0, 1.0]), axis=1) - size[0]
+    if kind == G.mjGEOM_CYLINDER:
+        e = np.stack([np.hypot(p[:, 0], p[:, 1]) - size[0], np.abs(p[:, 2]) - size[1]], axis=1)
+        return np.linalg.norm(np.maximum(e, 0.0), axis=1) + np.minimum(e.max(axis=1), 0.0)
+    return None
+
+
+def _signed_distance(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    geoms: Sequence[int],
+    meshes: Sequence[trimesh.Trimesh],
+    points: np.ndarray,
+    *,
+    band: float = 0.2,
+    chunk: int = 20000,
+) -> np.ndarray:
+    """Signed distance (negative inside) to a union of geoms (``meshes``: theirs).
+
+    Primitives in closed form (:func:`_primitive_distance`). Other geoms through their mesh
+    (trimesh), exactly within ``band`` of its bounding box; beyond it the distance to the box, a
+    lower bound far outside every cost's support anyway.
     """
     d = np.full(len(points), np.inf)
-    for m in meshes:
-        lo, hi = m.bounds
-        approx = _box_distance(points, lo, hi)
-        near = np.flatnonzero(approx < band)
-        exact = approx.copy()
-        for k in range(0, len(near), chunk):
-            idx = near[k : k + chunk]
-            # trimesh's convention is positive inside; flip it.
-            exact[idx] = -trimesh.proximity.signed_distance(m, points[idx])
+    for g, m in zip(geoms, meshes, strict=True):
+        exact = _primitive_distance(model, data, int(g), points)
+        if exact is None:
+            lo, hi = m.bounds
+            exact = _box_distance(points, lo, hi)
+            near = np.flatnonzero(exact < band)
+            for k in range(0, len(near), chunk):
+                idx = near[k : k + chunk]
+                # trimesh's convention is positive inside; flip it.
+                exact[idx] = -trimesh.proximity.signed_distance(m, points[idx])
         d = np.minimum(d, exact)
     return d

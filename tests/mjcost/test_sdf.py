@@ -69,3 +69,35 @@ def test_grid_is_cached_on_disk(sdf, monkeypatch) -> None:
         m, geoms, [-0.4, -0.6, 0.0], [1.2, 0.6, 1.0], spacing=0.04, cache_dir=cache
     )
     assert np.array_equal(again.values, grid.values)
+
+
+def test_primitives_in_closed_form_match_their_meshes(rng) -> None:
+    """Box, plane, sphere, capsule and cylinder (turned, off the origin) in closed form agree
+    with trimesh's distance to the meshes :func:`geom_mesh` makes of them (to tessellation)."""
+    import trimesh
+
+    from mjcost.sim.sdf import _primitive_distance, geom_mesh
+
+    xml = """
+    <mujoco><worldbody>
+      <geom type="box" size="0.2 0.1 0.05" pos="0.3 0 0.2" euler="10 20 30"/>
+      <geom type="plane" size="1 1 0.1" pos="0 0 -0.5" euler="0 5 0"/>
+      <geom type="sphere" size="0.12" pos="-0.3 0.2 0.1"/>
+      <geom type="capsule" size="0.06 0.15" pos="0 -0.3 0.1" euler="40 0 15"/>
+      <geom type="cylinder" size="0.1 0.2" pos="-0.2 -0.2 -0.1" euler="0 30 60"/>
+    </worldbody></mujoco>
+    """
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    mujoco.mj_kinematics(m, d)
+    for g in range(m.ngeom):
+        mesh = geom_mesh(m, d, g)
+        lo, hi = mesh.bounds
+        pts = rng.uniform(lo - 0.15, hi + 0.15, size=(400, 3))
+        if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_PLANE:
+            pts = rng.uniform([-0.8, -0.8, -0.9], [0.8, 0.8, -0.2], size=(400, 3))
+        exact = _primitive_distance(m, d, g, pts)
+        assert exact is not None
+        ref = -trimesh.proximity.signed_distance(mesh, pts)
+        assert np.abs(exact - ref).max() < 3e-3, mujoco.mjtGeom(m.geom_type[g]).name
+        assert (exact < 0).any() and (exact > 0).any()  # points inside and outside were tried
