@@ -17,16 +17,17 @@ At each control tick ``now`` the arm is at the commanded configuration ``q`` (ve
    the goal cannot close it by uncertainty alone;
 4. runs covariant CHOMP iterations (:func:`mjcost.plan.chomp.optimize`), at least one, until the
    budget would be exceeded (``TIME_LIMIT``), it converges or it is clear (early stop); CHOMP
-   keeps the best feasible trajectory it saw. The costmap weight carries a penalty across
+   keeps the best feasible trajectory it saw. The obstacle weights carry a penalty across
    ticks (TrajOpt's penalty method, split over the receding horizon): it grows while the new
    plans fail the committed check and shrinks back while they pass, so a plan the smoothness
    term holds inside the sphere is pushed around it instead of parking the arm behind it;
 5. checks the part of the plan the arm commits to (the first ``commit_s`` seconds, at every
-   control tick) against the predicted sphere inflated by the estimate's own uncertainty
-   (``sigma0``) and the speed term (the growing part of the inflation is CHOMP's soft
-   margin); when it penetrates (and does not lead out of a sphere the arm is already in), the
+   control tick) against the static obstacles and the predicted sphere inflated by the
+   estimate's own uncertainty (``sigma0``) and the speed term (the growing part of the
+   inflation is CHOMP's soft margin); when it penetrates (and does not lead out of a sphere the arm is already in), the
    previous plan is used if it is clear, else a **safe fallback**: retreat along the gradient
-   of the costmap potential at ``q`` when the arm is within the clearance band, or stop;
+   of CHOMP's obstacle potential at ``q`` (the sphere and the static obstacles) when the arm is
+   within the clearance band of the sphere, or stop;
 6. turns the plan into the next command with :func:`limit_step`: the commanded configuration
    moves by at most the velocity limit and changes its velocity by at most the acceleration
    limit per tick, so nothing ever jumps.
@@ -62,7 +63,6 @@ __all__ = [
     "limit_step",
 ]
 
-# The Panda's joint velocity [rad/s] and acceleration [rad/s^2] limits (Franka datasheet).
 # [m] the inflated sphere stays this far short of the goal configuration's body points.
 _GOAL_MARGIN = 0.002
 # [m] smallest radius of the sphere beyond the committed part when it is shrunk off the goal.
@@ -294,12 +294,16 @@ class RecedingPlanner:
         Q[0], Q[-1] = q, self.goal_q
         return np.clip(Q, self.limits.lower, self.limits.upper)
 
+    def _goal_body_points(self) -> np.ndarray:
+        """(P, 3) [m] the body points at the goal configuration (computed once)."""
+        if self._goal_points is None:
+            self._goal_points = self.problem.distance.frames(self.goal_q[None]).positions[0]
+        return self._goal_points
+
     def _goal_room(self, centres: np.ndarray) -> np.ndarray:
         """(n,) [m] how far spheres of the costmap radius at ``centres`` (n, 3) stay off the goal
         configuration's body points, less ``_GOAL_MARGIN`` (< 0: the sphere covers the goal)."""
-        if self._goal_points is None:
-            self._goal_points = self.problem.distance.frames(self.goal_q[None]).positions[0]
-        gap = self._goal_points[None] - centres[:, None]  # (n, P, 3)
+        gap = self._goal_body_points()[None] - centres[:, None]  # (n, P, 3)
         d = np.linalg.norm(gap, axis=-1) - self.problem.point_radii - self.problem.radius
         return d.min(axis=1) - _GOAL_MARGIN
 
@@ -307,13 +311,10 @@ class RecedingPlanner:
         """(n, 3) [m] each displacement from ``centres[0]`` (the hand as estimated now)
         shortened so the sphere stops ``_GOAL_MARGIN`` short of the goal's body points, unless
         the sphere covers them already now."""
-        if self._goal_points is None:
-            self._goal_room(centres[:1])
-        assert self._goal_points is not None
         reach = self.problem.point_radii + self.problem.radius + _GOAL_MARGIN  # (P,) [m]
         c0 = centres[0]
         u = centres - c0  # (n, 3) [m] predicted displacements
-        a = c0 - self._goal_points  # (P, 3)
+        a = c0 - self._goal_body_points()  # (P, 3)
         uu = np.einsum("ij,ij->i", u, u)[:, None]  # (n, 1)
         b = u @ a.T  # (n, P)
         c = np.einsum("ij,ij->i", a, a) - reach**2  # (P,) > 0 where the goal is clear now
