@@ -284,13 +284,16 @@ def build_static_sdf(
     return sdf
 
 
+def _excess_distance(e: np.ndarray) -> np.ndarray:
+    """(N,) signed distance from (N, k) per-axis excesses over a box's half sizes (exact for
+    boxes in k dimensions; negative inside)."""
+    return np.linalg.norm(np.maximum(e, 0.0), axis=1) + np.minimum(e.max(axis=1), 0.0)
+
+
 def _box_distance(points: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """Signed distance to an axis-aligned box (exact; negative inside)."""
     c, h = (lo + hi) / 2, (hi - lo) / 2
-    q = np.abs(points - c) - h
-    outside = np.linalg.norm(np.maximum(q, 0.0), axis=1)
-    inside = np.minimum(q.max(axis=1), 0.0)
-    return outside + inside
+    return _excess_distance(np.abs(points - c) - h)
 
 
 def _primitive_distance(
@@ -304,26 +307,21 @@ def _primitive_distance(
     size = model.geom_size[geom]
     R = data.geom_xmat[geom].reshape(3, 3)
     p = (points - data.geom_xpos[geom]) @ R  # (N, 3) in the geom's frame
-
-    def box(q: np.ndarray, half: np.ndarray) -> np.ndarray:
-        e = np.abs(q) - half
-        return np.linalg.norm(np.maximum(e, 0.0), axis=1) + np.minimum(e.max(axis=1), 0.0)
-
     if kind == G.mjGEOM_BOX:
-        return box(p, size)
+        return _excess_distance(np.abs(p) - size)
     if kind == G.mjGEOM_PLANE:
         half = np.array(
             [size[0] or _PLANE_HALF_WIDTH, size[1] or _PLANE_HALF_WIDTH, _PLANE_THICKNESS / 2]
         )
-        return box(p + [0.0, 0.0, _PLANE_THICKNESS / 2], half)  # the top face at z = 0
+        return _excess_distance(np.abs(p + [0.0, 0.0, _PLANE_THICKNESS / 2]) - half)  # top z = 0
     if kind == G.mjGEOM_SPHERE:
         return np.linalg.norm(p, axis=1) - size[0]
     if kind == G.mjGEOM_CAPSULE:
         axis = np.clip(p[:, 2], -size[1], size[1])
         return np.linalg.norm(p - np.outer(axis, [0.0, 0.0, 1.0]), axis=1) - size[0]
     if kind == G.mjGEOM_CYLINDER:
-        e = np.stack([np.hypot(p[:, 0], p[:, 1]) - size[0], np.abs(p[:, 2]) - size[1]], axis=1)
-        return np.linalg.norm(np.maximum(e, 0.0), axis=1) + np.minimum(e.max(axis=1), 0.0)
+        radial = np.hypot(p[:, 0], p[:, 1]) - size[0]
+        return _excess_distance(np.stack([radial, np.abs(p[:, 2]) - size[1]], axis=1))
     return None
 
 
