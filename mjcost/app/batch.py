@@ -254,9 +254,9 @@ def run_recording(job: RecordingJob) -> Any:
     Raises:
         UnreadableRecordingError: The worker cannot read the recording.
     """
-    import threadpoolctl
+    from mjcost.plan.goal_search import one_blas_thread
 
-    with threadpoolctl.threadpool_limits(limits=1, user_api="blas"):
+    with one_blas_thread():
         return _run_recording(job)
 
 

@@ -19,6 +19,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 from collections.abc import Sequence
+from contextlib import AbstractContextManager
 from typing import TYPE_CHECKING
 
 import mujoco
@@ -32,7 +33,7 @@ from mjcost.sim.distance import spheres_signed_distance
 if TYPE_CHECKING:
     from mjcost.plan.planner import PlanningProblem
 
-__all__ = ["GoalSearchResult", "closest_clear_configuration", "REACH_TOLERANCE"]
+__all__ = ["GoalSearchResult", "closest_clear_configuration", "one_blas_thread", "REACH_TOLERANCE"]
 
 #: [m] end-effector error at which a goal counts as reached by the goal IK.
 REACH_TOLERANCE = 1e-3
@@ -185,7 +186,7 @@ def closest_clear_configuration(
     ftol = _FTOL_PROJECTION if first_feasible else _FTOL
     for seed in seeds:
         q0 = np.clip(np.asarray(seed, dtype=float), lo, hi)
-        with _blas().limit(limits=1, user_api="blas"):  # the same result in every process
+        with one_blas_thread():  # the same result in every process
             sol = scipy.optimize.minimize(
                 model.objective,
                 q0,
@@ -214,10 +215,17 @@ def closest_clear_configuration(
 
 @functools.cache
 def _blas() -> threadpoolctl.ThreadpoolController:
-    """The process's BLAS thread pools. SLSQP's linear algebra rounds differently with 1 and
-    with 2 OpenBLAS threads, so a plan would differ in its last digits between a serial run
-    and a Dask worker (which runs single-threaded) unless SLSQP always runs with one."""
+    """The process's BLAS thread pools (found once: scanning the loaded libraries is slow)."""
     return threadpoolctl.ThreadpoolController()
+
+
+def one_blas_thread() -> AbstractContextManager[object]:
+    """A context in which BLAS runs on one thread. SLSQP's linear algebra rounds differently
+    with 1 and with 2 OpenBLAS threads, so a plan would differ in its last digits between a
+    serial run and a Dask worker (which runs single-threaded) unless it always runs with one;
+    the planner's small matrices gain nothing from a second thread either."""
+    limiter: AbstractContextManager[object] = _blas().limit(limits=1, user_api="blas")
+    return limiter
 
 
 def _better(a: GoalSearchResult, b: GoalSearchResult) -> bool:
