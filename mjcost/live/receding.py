@@ -352,7 +352,8 @@ class RecedingPlanner:
           while the arm only needs to approach and wait where the committed check stops it.
         """
         centres = pred.centres.copy()
-        centres[keep:] = self._off_goal(pred.centres)[keep:]
+        if keep < len(centres):  # the committed check's ticks are all kept
+            centres[keep:] = self._off_goal(pred.centres)[keep:]
         room = self._goal_room(centres)
         inflation = np.minimum(pred.inflation + speed_m, room)
         inflation[:keep] = np.minimum(pred.inflation, np.maximum(room, 0.0))[:keep] + speed_m
