@@ -28,6 +28,7 @@ import numpy.typing as npt
 import scipy.optimize
 import threadpoolctl
 
+from mjcost.plan.person import person_field
 from mjcost.sim.distance import spheres_signed_distance
 
 if TYPE_CHECKING:
@@ -81,6 +82,8 @@ class _Model:
         self.centres = problem.centers[k][None]  # (1, S, 3) [m]
         self.costmap = costmap
         self.static = static and problem.sdf is not None
+        self.person = static and problem.person.active  # the body is an obstacle like those
+        self.k = k
         self.margin = margin
         self.movable = ~problem._fixed_points  # (P,) the base's points cannot move
         self._jacp = np.zeros((3, problem.scene.model.nv))
@@ -92,7 +95,7 @@ class _Model:
             return
         p = self.p
         m, d = p.scene.model, p.distance.data
-        if self.costmap or self.static:
+        if self.costmap or self.static or self.person:
             frames = p.distance.frames(q[None])  # leaves distance.data at q (mj_kinematics)
         else:  # the end effector alone
             d.qpos[p.scene.arm_qpos_adr] = q
@@ -103,7 +106,7 @@ class _Model:
         self.ee = d.site_xpos[site].copy()  # (3,) [m]
         self.jee = self._jacp[:, p.scene.arm_dof_adr]  # (3, n)
         vals, grads = [], []
-        if not (self.costmap or self.static):
+        if not (self.costmap or self.static or self.person):
             self.cons, self.cons_jac = np.zeros(0), np.zeros((0, len(q)))
             self._key = key
             return
@@ -118,6 +121,10 @@ class _Model:
             grads.append(np.einsum("pk,pkn->pn", normal[0, mv], jac[mv]))
         if self.static:
             field = p._static(pos, None)
+            vals.append(field.distance[0, mv])
+            grads.append(np.einsum("pk,pkn->pn", field.normal[0, mv], jac[mv]))
+        if self.person:
+            field = person_field(p, pos, self.k)
             vals.append(field.distance[0, mv])
             grads.append(np.einsum("pk,pkn->pn", field.normal[0, mv], jac[mv]))
         self.cons = np.concatenate(vals) - self.margin if vals else np.zeros(0)
@@ -178,7 +185,7 @@ def closest_clear_configuration(
     hi = problem.upper - _LIMIT_MARGIN
     bounds = scipy.optimize.Bounds(lo, hi)
     constraints = []
-    if model.costmap or model.static:
+    if model.costmap or model.static or model.person:
         constraints = [
             {"type": "ineq", "fun": model.constraints, "jac": model.constraints_jac},
         ]

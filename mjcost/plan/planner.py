@@ -37,9 +37,11 @@ from mjcost.plan.goal_search import (
     closest_clear_configuration,
 )
 from mjcost.plan.options import GOAL_POLICIES, INIT_METHODS
+from mjcost.plan.person import body_checks, joints_at, person_field
 from mjcost.plan.timing import Timing, time_parameterize
 from mjcost.plan.verdict import DEFAULT_GOAL_TOLERANCE, PlanChecks, PlanStatus, Verdict, judge
 from mjcost.sim import _kernels
+from mjcost.sim.body import PersonBody
 from mjcost.sim.distance import ArmDistance, sphere_signed_distance, spheres_signed_distance
 from mjcost.sim.ik import PositionIK
 from mjcost.sim.limits import JointLimits, arm_joint_limits
@@ -172,6 +174,8 @@ class PlanningProblem:
         sdf_cache_dir: Where SDF grids are cached (None: the default cache).
         limits: Joint limits (None: the arm model's, :func:`mjcost.sim.limits.arm_joint_limits`);
             their position limits must be the scene's.
+        body: The person's body as an obstacle (``"person"`` field, :mod:`mjcost.plan.person`)
+            or ignored (None: an obstacle with the default margin).
     """
 
     def __init__(
@@ -184,6 +188,7 @@ class PlanningProblem:
         sdf_spacing: float = 0.03,
         sdf_cache_dir: str | None = None,
         limits: JointLimits | None = None,
+        body: PersonBody | None = None,
     ) -> None:
         t = np.asarray(times, dtype=float)
         if t.ndim != 1 or len(t) < 3 or np.any(np.diff(t) <= 0):
@@ -197,6 +202,8 @@ class PlanningProblem:
         self.dt = float(dt.mean())
         self.human: HumanTrajectory = replay.sample(t)
         self.centers = self.sphere_centers(self.human)  # (n, S, 3) [m] costmap centres
+        self.person = PersonBody() if body is None else body
+        self.body_joints = self.human.joints  # (n, 25, 3) [m] the person at each waypoint
         self._pinned = False  # centres set by hand (hand setter) instead of from the replay
         self._path_ik_memo: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
         # (n,) [m] added to every costmap radius per waypoint while optimizing (None: none)
@@ -261,6 +268,7 @@ class PlanningProblem:
         other.dt = float(np.diff(t).mean())
         other.human = self.replay.sample(t)
         other.centers = other.sphere_centers(other.human)
+        other.body_joints = other.human.joints
         other._pinned = False
         other.costmap_margin = None
         return other
@@ -296,6 +304,7 @@ class PlanningProblem:
             raise InvalidParameterError(f"clock must have shape {self.times.shape}")
         other = copy.copy(self)
         other.centers = self.costmap_centres(c)
+        other.body_joints = joints_at(self, c)
         return other
 
     # ------------------------------------------------------------------ geometry
@@ -387,6 +396,8 @@ class PlanningProblem:
         if self.sdf is not None:
             far = None if exact else _FAR_STATIC + float(self.point_radii.max())
             out["static"] = self._static(positions, far)
+        if self.person.active:
+            out["person"] = person_field(self, positions)
         return out
 
     def evaluate(
@@ -500,10 +511,14 @@ class PlanningProblem:
         return GoalInfo(clear.q, ee, req, True, True, shift, shift, False)
 
     def _static_clear(self, q: np.ndarray) -> bool:
-        """The arm at ``q`` keeps every movable body point out of the static obstacles."""
+        """The arm at ``q`` keeps every movable body point out of the static obstacles and
+        (when it is an obstacle) out of the person at the final waypoint."""
+        pos = self.distance.frames(np.atleast_2d(q)).positions
+        if self.person.active:
+            if float(person_field(self, pos, -1).distance.min()) < 0:
+                return False
         if self.sdf is None:
             return True
-        pos = self.distance.frames(np.atleast_2d(q)).positions
         return bool(self._static(pos, None).distance.min() >= 0.0)
 
     def demonstrator_hand_path(self) -> np.ndarray:
@@ -732,7 +747,10 @@ class PlanningProblem:
                 keep_better(self.optimize(base + self._smooth_noise(rng, restart_sigma), config))
         # Never hand back something worse than the start without saying so.
         initial_metrics = trajectory_metrics(self, Q0)
-        initial_pen = float(initial_metrics["max_penetration_m"])  # type: ignore[arg-type]
+        initial_pen = max(
+            float(initial_metrics["max_penetration_m"]),  # type: ignore[arg-type]
+            float(initial_metrics.get("max_body_penetration_m", 0.0)),  # type: ignore[arg-type]
+        )
         kept_initial = bool(result.max_penetration > initial_pen)
         if kept_initial:
             result = dataclasses.replace(result, trajectory=Q0.copy(), max_penetration=initial_pen)
@@ -744,7 +762,9 @@ class PlanningProblem:
         reopt = 0
         cfg = config
         while (
-            verdict.status is PlanStatus.IN_COSTMAP and reopt < retime_rounds and not kept_initial
+            verdict.status in (PlanStatus.IN_COSTMAP, PlanStatus.TOUCHES_PERSON)
+            and reopt < retime_rounds
+            and not kept_initial
         ):
             reopt += 1
             cfg = dataclasses.replace(cfg, epsilon=cfg.epsilon * _RETIME_EPSILON_GROWTH)
@@ -846,6 +866,7 @@ class PlanningProblem:
             target = goal.requested_m  # not moved out of the costmap: replaced by another goal
         ratios = timing.ratios(self.limits)
         return PlanChecks(
+            **body_checks(self, pos, clock),  # type: ignore[arg-type]
             finite=bool(np.all(np.isfinite(q))),
             start_penetration_m=float(max(0.0, -d[0].min())),
             goal_penetration_m=float(max(0.0, -d[-1].min())),
@@ -879,7 +900,8 @@ def _distinct(qs: list[np.ndarray], tol: float = 1e-3) -> list[np.ndarray]:
 def _worst_overlap(c: PlanChecks) -> float:
     """[m] the deeper of the costmap and the static penetration of an executed check."""
     static = 0.0 if c.min_static_clearance_m is None else max(0.0, -c.min_static_clearance_m)
-    return max(c.max_penetration_m, static)
+    body = c.body_penetration_m if c.body_obstacle else 0.0
+    return max(c.max_penetration_m, static, body)
 
 
 def sphere_distance_only(
@@ -924,7 +946,14 @@ def trajectory_metrics(problem: PlanningProblem, Q: npt.ArrayLike) -> dict[str, 
     viol = np.maximum(Q - problem.upper, 0) + np.maximum(problem.lower - Q, 0)
     jerk = np.diff(Q, n=3, axis=0) / problem.dt**3
     ee = problem.ee_positions(Q)
+    person = ev.fields.get("person")
+    body = (
+        {}
+        if person is None
+        else {"max_body_penetration_m": float(max(0.0, -person.distance.min()))}
+    )
     return {
+        **body,
         "min_clearance_m": float(d.min()),
         "max_penetration_m": float(max(0.0, -d.min())),
         "static_collision_free": bool(min_static >= 0.0),

@@ -19,6 +19,7 @@ import numpy as np
 from irl.data.demos import DEFAULT_EE_JOINT
 from irl.data.recording import Recording
 from mjcost.errors import InvalidParameterError
+from mjcost.sim.body import BODY_MARGIN, BODY_MODES
 from mjcost.sim.replay import FACING_HUMAN_XY, PEDESTAL_HEIGHT, HumanReplay, Placement
 
 if TYPE_CHECKING:  # the scene imports MuJoCo; the CLI and task files read Scenario's defaults
@@ -103,6 +104,9 @@ class Scenario:
             per body part of h (e.g. ``(("HandRight", 0.5), ("Head", 0.7))``); empty: one
             sphere on the right hand with the task's radius. The first pair's radius is the
             task's radius.
+        body: ``"obstacle"`` (the person's bone capsules are a hard constraint) or ``"ignore"``
+            (the paper's setting: only the costmap), :data:`mjcost.sim.body.BODY_MODES`.
+        body_margin: [m] safety margin on the person's capsules (:data:`mjcost.sim.body.BODY_MARGIN`).
     """
 
     recording: str
@@ -125,6 +129,8 @@ class Scenario:
     data: dict[str, Any] | None = None
     partner: str | None = None
     parts: tuple[tuple[str, float], ...] = ()
+    body: str = BODY_MODES[0]
+    body_margin: float = BODY_MARGIN
 
     def __post_init__(self) -> None:
         parts = self.parts
@@ -334,6 +340,8 @@ class World:
         """A :class:`mjcost.plan.planner.PlanningProblem` on this world (keywords passed on; the
         joint limits are the scenario's unless ``limits`` is given)."""
         from mjcost.plan.planner import PlanningProblem
+        from mjcost.sim.body import PersonBody
 
         kwargs.setdefault("limits", self.limits())
+        kwargs.setdefault("body", PersonBody(self.scenario.body, self.scenario.body_margin))
         return PlanningProblem(self.scene, self.replay, self.times, **kwargs)

@@ -1,0 +1,113 @@
+"""The person's body in the planning problem: its field, its clock and its executed checks.
+
+:class:`mjcost.plan.planner.PlanningProblem` keeps the person's joints at its waypoints
+(``body_joints``, moved to the executed timing like the costmap spheres) and asks this module
+for
+
+* :func:`person_field`: the ``"person"`` field beside ``"costmap"`` and ``"static"``
+  (:mod:`mjcost.sim.body`), which CHOMP, its restarts and fallbacks, the goal search and the
+  re-optimisation all read;
+* :func:`joints_at`: the person's joints at any recording time (held after the clip);
+* :func:`body_checks`: the numbers of the verdict's ``TOUCHES_PERSON`` and INFEASIBLE checks
+  on the executed timing's dense grid.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import numpy.typing as npt
+
+from mjcost.plan.chomp import FieldDistances
+from mjcost.sim.body import BONE_LABELS, BodyDistances
+
+if TYPE_CHECKING:
+    from mjcost.plan.planner import PlanningProblem
+
+__all__ = ["body_checks", "body_distances", "joints_at", "person_field"]
+
+# [m] distance reported for the arm's fixed base points in the optimiser's field (no motion
+# changes it; the verdict judges them separately, as "blocked by the person").
+_FIXED_CLEAR = 1.0
+
+
+def joints_at(problem: PlanningProblem, clock: npt.ArrayLike) -> np.ndarray:
+    """(T, 25, 3) [m] the person's joints at recording times ``clock`` [s]: linear between the
+    replay's frames and held beyond them, exactly as :meth:`HumanReplay.sample` is."""
+    c = np.atleast_1d(np.asarray(clock, dtype=float))
+    src_t = problem.replay.times
+    src = _frame_joints(problem)  # (F, 25, 3)
+    if len(src_t) == 1:
+        return np.repeat(src, len(c), axis=0)
+    u = np.clip(c, src_t[0], src_t[-1])
+    i = np.clip(np.searchsorted(src_t, u, side="right") - 1, 0, len(src_t) - 2)
+    w = ((u - src_t[i]) / (src_t[i + 1] - src_t[i]))[:, None, None]
+    return (1.0 - w) * src[i] + w * src[i + 1]
+
+
+def _frame_joints(problem: PlanningProblem) -> np.ndarray:
+    """(F, 25, 3) [m] the person's joints at the replay's frames (computed once per replay)."""
+    cached = problem.__dict__.get("_person_frames")
+    if cached is None:
+        cached = problem.replay.sample(problem.replay.times).joints
+        problem.__dict__["_person_frames"] = cached
+    return cached
+
+
+def body_distances(
+    problem: PlanningProblem, positions: np.ndarray, joints: np.ndarray
+) -> BodyDistances:
+    """Signed distances of the arm's body points (T, P, 3) to the person at (T, 25, 3)."""
+    return problem.person.distances(positions, problem.point_radii, joints)
+
+
+def person_field(
+    problem: PlanningProblem, positions: np.ndarray, k: int | None = None
+) -> FieldDistances:
+    """The optimiser's ``"person"`` field at the problem's waypoints, or at waypoint ``k``
+    alone for one configuration (1, P, 3) (the fixed base points, which no trajectory moves,
+    reported clear)."""
+    joints = (
+        problem.body_joints if k is None else problem.body_joints[k : k + 1 if k != -1 else None]
+    )
+    bd = body_distances(problem, positions, joints)
+    d, g = bd.distance, bd.normal
+    fixed = problem.immovable_points
+    if fixed.any():
+        d[..., fixed] = _FIXED_CLEAR
+        g[..., fixed, :] = 0.0
+    return FieldDistances(distance=d, normal=g)
+
+
+def body_checks(
+    problem: PlanningProblem, positions: np.ndarray, clock: np.ndarray
+) -> dict[str, object]:
+    """:class:`mjcost.plan.verdict.PlanChecks` fields of the person on a dense grid.
+
+    Args:
+        problem: The planning problem.
+        positions: (T, P, 3) [m] the arm's body points at the dense samples.
+        clock: (T,) [s] recording time of every sample.
+    """
+    bd = body_distances(problem, positions, joints_at(problem, clock))
+    d = bd.distance
+    fixed = problem.immovable_points
+    movable = d[:, ~fixed] if fixed.any() else d
+    t, p = np.unravel_index(int(np.argmin(movable)), movable.shape)
+    bones = bd.bone[:, ~fixed] if fixed.any() else bd.bone
+    inside = (d < 0).any(axis=1)
+    touched = sorted({BONE_LABELS[int(b)] for b in np.unique(bd.bone[d < 0])})
+    return {
+        "body_obstacle": problem.person.active,
+        "body_margin_m": problem.person.margin,
+        "body_penetration_m": float(max(0.0, -movable[t, p])),
+        "min_body_clearance_m": float(movable[t, p]),
+        "body_time_s": float(clock[t] - clock[0]),
+        "body_part": BONE_LABELS[int(bones[t, p])],
+        "body_samples_inside": int(inside.sum()),
+        "body_parts_touched": tuple(touched),
+        "start_body_penetration_m": float(max(0.0, -movable[0].min())),
+        "goal_body_penetration_m": float(max(0.0, -movable[-1].min())),
+        "base_body_penetration_m": float(max(0.0, -d[:, fixed].min())) if fixed.any() else 0.0,
+    }

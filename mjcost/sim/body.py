@@ -1,0 +1,219 @@
+"""The replayed person's body as a hard obstacle: the skeleton's bone capsules plus a margin.
+
+The person is the union of the 24 capsules the scene draws (:data:`mjcost.sim.skeleton.BONES`
+with :data:`mjcost.sim.skeleton.BONE_RADII`), each grown by a safety margin. An arm body point,
+a sphere of radius r at x, has the exact signed distance to that union
+
+    d(x) = min_b ||x - proj_b(x)|| - R_b - margin - r,
+
+with proj_b the closest point of bone b's segment and unit gradient (x - proj_b(x)) / ||...|| of
+the nearest bone (a point on a bone's axis gets +z). Outside every capsule this is the distance to
+the union; inside one it is the deepest bone's penetration (as for the costmap spheres).
+
+The margin (:data:`BODY_MARGIN`, ``[human] body_margin``) covers what the capsules do not: Kinect
+joint error, clothing and flesh beyond the drawn radii, and the ≤ 0.134 r valleys between the
+arm's point spheres on a capsule link (see :mod:`mjcost.sim.distance`). docs/person-safety.md
+gives the numbers.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from irl.data.recording import JOINT_NAMES
+from mjcost.errors import InvalidParameterError
+from mjcost.sim.skeleton import BONE_RADII, BONES
+
+__all__ = [
+    "BODY_MARGIN",
+    "BODY_MODES",
+    "BONE_LABELS",
+    "BodyDistances",
+    "PersonBody",
+    "capsules_signed_distance",
+    "worst_contact",
+]
+
+#: [m] safety margin added to every bone capsule of the person (see the module docstring).
+BODY_MARGIN = 0.03
+#: ``[human] body``: the person is a hard obstacle, or ignored (the paper's setting).
+BODY_MODES = ("obstacle", "ignore")
+#: Human-readable name of every bone, e.g. ``"ShoulderRight-ElbowRight"`` (the upper arm).
+BONE_LABELS: tuple[str, ...] = tuple(f"{JOINT_NAMES[p]}-{JOINT_NAMES[c]}" for p, c in BONES)
+
+_PARENT = np.array([p for p, _ in BONES], dtype=np.int64)
+_CHILD = np.array([c for _, c in BONES], dtype=np.int64)
+_RADII = np.array(BONE_RADII, dtype=float)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class BodyDistances:
+    """Signed distances of point spheres to the person's body.
+
+    Attributes:
+        distance: (T, P) [m] signed distance (negative inside a capsule + margin).
+        normal: (T, P, 3) unit gradient of ``distance`` w.r.t. the point position.
+        bone: (T, P) int index into :data:`BONE_LABELS` of the nearest bone.
+    """
+
+    distance: np.ndarray
+    normal: np.ndarray
+    bone: np.ndarray
+
+
+def _capsules_numpy(
+    positions: np.ndarray,
+    point_radii: np.ndarray,
+    a: np.ndarray,
+    b: np.ndarray,
+    radii: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Reference implementation of :func:`capsules_signed_distance` (the kernel's arithmetic)."""
+    ab = b - a  # (T, B, 3)
+    len2 = np.sum(ab * ab, axis=-1)  # (T, B)
+    ap = positions[:, :, None, :] - a[:, None, :, :]  # (T, P, B, 3)
+    s = np.sum(ap * ab[:, None], axis=-1) / np.where(len2 > 1e-18, len2, 1.0)[:, None]
+    s = np.clip(np.where(len2[:, None] > 1e-18, s, 0.0), 0.0, 1.0)  # (T, P, B)
+    v = ap - s[..., None] * ab[:, None]  # (T, P, B, 3) from the closest axis point
+    dist = np.sqrt(np.sum(v * v, axis=-1))
+    gap = dist - radii[:, None, :] if radii.ndim == 2 else dist - radii
+    k = np.argmin(gap, axis=-1)  # (T, P)
+    near = np.take_along_axis(dist, k[..., None], axis=-1)[..., 0]
+    vn = np.take_along_axis(v, k[..., None, None], axis=2)[:, :, 0]
+    safe = near > 1e-12
+    normal = np.where(safe[..., None], vn / np.where(safe, near, 1.0)[..., None], (0.0, 0.0, 1.0))
+    d = np.take_along_axis(gap, k[..., None], axis=-1)[..., 0] - point_radii
+    return d, normal, k
+
+
+def _capsules_kernel(positions, point_radii, a, b, radii):  # pragma: no cover - compiled
+    """(T, P) signed distance, (T, P, 3) normal and (T, P) nearest bone of point spheres to
+    the union of capsules with axis a -> b (T, B, 3) and radii (B,)."""
+    n_t, n_p, n_b = positions.shape[0], positions.shape[1], a.shape[1]
+    d = np.empty((n_t, n_p))
+    normal = np.empty((n_t, n_p, 3))
+    bone = np.empty((n_t, n_p), dtype=np.int64)
+    for t in range(n_t):
+        for q in range(n_p):
+            x, y, z = positions[t, q, 0], positions[t, q, 1], positions[t, q, 2]
+            best = np.inf
+            bd = 0.0
+            bx = by = bz = 0.0
+            bk = 0
+            for k in range(n_b):
+                ax, ay, az = a[t, k, 0], a[t, k, 1], a[t, k, 2]
+                ux, uy, uz = b[t, k, 0] - ax, b[t, k, 1] - ay, b[t, k, 2] - az
+                px, py, pz = x - ax, y - ay, z - az
+                len2 = ux * ux + uy * uy + uz * uz
+                s = 0.0
+                if len2 > 1e-18:
+                    s = (px * ux + py * uy + pz * uz) / len2
+                    s = min(max(s, 0.0), 1.0)
+                vx, vy, vz = px - s * ux, py - s * uy, pz - s * uz
+                dist = math.sqrt(vx * vx + vy * vy + vz * vz)
+                gap = dist - radii[k]
+                if gap < best:
+                    best, bd, bx, by, bz, bk = gap, dist, vx, vy, vz, k
+            d[t, q] = best - point_radii[q]
+            bone[t, q] = bk
+            if bd > 1e-12:
+                normal[t, q, 0] = bx / bd
+                normal[t, q, 1] = by / bd
+                normal[t, q, 2] = bz / bd
+            else:
+                normal[t, q, 0] = 0.0
+                normal[t, q, 1] = 0.0
+                normal[t, q, 2] = 1.0
+    return d, normal, bone
+
+
+@functools.cache
+def _compiled() -> Callable[..., Any] | None:
+    """The compiled kernel (None without numba), built on first use so that task files and the
+    CLI can read this module's defaults without loading numba."""
+    from mjcost.sim import _kernels
+
+    if not _kernels.AVAILABLE:
+        return None
+    kernel: Callable[..., Any] = _kernels.numba.njit(cache=True, nogil=True)(_capsules_kernel)
+    return kernel
+
+
+def capsules_signed_distance(
+    positions: np.ndarray,
+    point_radii: np.ndarray,
+    joints: np.ndarray,
+    margin: float,
+    *,
+    use_kernel: bool = True,
+) -> BodyDistances:
+    """Signed distance of point spheres to the person's bone capsules grown by ``margin``.
+
+    Args:
+        positions: (T, P, 3) [m] point positions.
+        point_radii: (P,) [m] point sphere radii.
+        joints: (T, 25, 3) [m] the person's joints at the same T instants.
+        margin: [m] added to every bone radius.
+        use_kernel: Use the compiled kernel when numba is available (False: the numpy path).
+    """
+    positions = np.ascontiguousarray(positions, dtype=float)
+    joints = np.asarray(joints, dtype=float)
+    if joints.shape[0] != positions.shape[0] or joints.shape[1:] != (len(JOINT_NAMES), 3):
+        raise InvalidParameterError(
+            f"joints must be ({positions.shape[0]}, {len(JOINT_NAMES)}, 3), got {joints.shape}"
+        )
+    a = np.ascontiguousarray(joints[:, _PARENT])
+    b = np.ascontiguousarray(joints[:, _CHILD])
+    radii = _RADII + float(margin)
+    pr = np.asarray(point_radii, dtype=float)
+    kernel = _compiled() if use_kernel else None
+    if kernel is not None:
+        d, normal, bone = kernel(positions, pr, a, b, radii)
+    else:
+        d, normal, bone = _capsules_numpy(positions, pr, a, b, radii)
+    return BodyDistances(distance=d, normal=normal, bone=bone)
+
+
+@dataclasses.dataclass(frozen=True)
+class PersonBody:
+    """The ``[human] body`` settings of a planning problem.
+
+    Attributes:
+        mode: One of :data:`BODY_MODES`.
+        margin: [m] safety margin on every bone capsule (>= 0).
+    """
+
+    mode: str = BODY_MODES[0]
+    margin: float = BODY_MARGIN
+
+    def __post_init__(self) -> None:
+        if self.mode not in BODY_MODES:
+            raise InvalidParameterError(
+                f"unknown body mode {self.mode!r}; valid choices: {', '.join(BODY_MODES)}"
+            )
+        if not (math.isfinite(self.margin) and 0.0 <= self.margin <= 0.5):
+            raise InvalidParameterError(f"body_margin must be in [0, 0.5] m, got {self.margin!r}")
+
+    @property
+    def active(self) -> bool:
+        """The body is an obstacle of the plan."""
+        return self.mode == "obstacle"
+
+    def distances(
+        self, positions: np.ndarray, point_radii: np.ndarray, joints: np.ndarray
+    ) -> BodyDistances:
+        """:func:`capsules_signed_distance` with this margin."""
+        return capsules_signed_distance(positions, point_radii, joints, self.margin)
+
+
+def worst_contact(distances: BodyDistances, times: np.ndarray) -> tuple[float, float, str]:
+    """``(depth [m] >= 0, time [s], bone label)`` of the deepest point inside the body."""
+    d = distances.distance
+    t, p = np.unravel_index(int(np.argmin(d)), d.shape)
+    return float(max(0.0, -d[t, p])), float(times[t]), BONE_LABELS[int(distances.bone[t, p])]
