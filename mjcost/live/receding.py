@@ -238,8 +238,26 @@ class RecedingPlanner:
         self.t_end = float(t_end)
         self.predictor = predictor
         self._prev: tuple[np.ndarray, np.ndarray] | None = None  # (times, plan)
+        self._body: np.ndarray | None = None  # (25, 3) [m] the person's latest tracked pose
         self._penalty = 1.0  # costmap weight factor carried across ticks (see _costmap_config)
         self._goal_points: np.ndarray | None = None  # (P, 3) body points at the goal
+
+    def observe_body(self, joints: npt.ArrayLike, valid: npt.ArrayLike) -> None:
+        """Keep the person's latest tracked pose (25, 3) [m] (untracked joints keep their last
+        position): the body the plans and the committed check keep out of, held over the
+        horizon (its motion is covered by ``[human] body_margin``)."""
+        j = np.asarray(joints, dtype=float)
+        ok = np.asarray(valid, dtype=bool) & np.all(np.isfinite(j), axis=-1)
+        if self._body is None:
+            if not ok.any():
+                return
+            self._body = np.where(ok[:, None], j, j[ok].mean(axis=0))
+        else:
+            self._body = np.where(ok[:, None], j, self._body)
+
+    def _body_at(self, n: int) -> np.ndarray | None:
+        """(n, 25, 3) [m] the held pose (None before any frame: the problem's first pose)."""
+        return None if self._body is None else np.broadcast_to(self._body, (n, *self._body.shape))
 
     def seed(self, times: npt.ArrayLike, plan: npt.ArrayLike) -> None:
         """Use ``plan`` (n, d) [rad] on ``times`` (n,) [s] as the first warm start."""
@@ -391,7 +409,8 @@ class RecedingPlanner:
         (``centres`` (k, 3), ``radii`` [m]) and to the static obstacles."""
         frames = self.problem.distance.frames(Q)
         grow = np.asarray(radii, dtype=float) - self.problem.radius
-        fields = self.problem.fields(frames.positions, hand=centres, inflation=grow)
+        body = self._body_at(len(Q))
+        fields = self.problem.fields(frames.positions, hand=centres, inflation=grow, body=body)
         return frames, fields
 
     def _penetration(self, Q: np.ndarray, centres: np.ndarray, radii: np.ndarray) -> np.ndarray:
@@ -409,7 +428,8 @@ class RecedingPlanner:
         chomp = self.config.chomp
         eps = chomp.epsilon
         frames, fields = self._fields(q[None], centre[None], [radius])
-        if float(fields["costmap"].distance.min()) > eps:
+        near = min(float(fields[k].distance.min()) for k in ("costmap", "person") if k in fields)
+        if near > eps:
             return None
         g = np.zeros_like(q)
         for name, field in fields.items():
@@ -439,7 +459,9 @@ class RecedingPlanner:
         pred = self._sphere(raw, keep, speed_m)
         radius = self.problem.radius
         chomp = self._costmap_config()
-        evaluate = self.problem.evaluator(chomp, hand=pred.centres, inflation=pred.inflation)
+        evaluate = self.problem.evaluator(
+            chomp, hand=pred.centres, inflation=pred.inflation, body=self._body_at(n)
+        )
         left = cfg.budget_ms * 1e-3 - (time.perf_counter() - t0)
         result = optimize(
             Q0,

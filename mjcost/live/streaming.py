@@ -29,6 +29,7 @@ import numpy as np
 import numpy.typing as npt
 
 from irl.io import atomic_path, atomic_write_json
+from mjcost.check.contact import body_contact
 from mjcost.check.playback import interpolate_joints, sphere_clearance
 from mjcost.errors import InvalidParameterError
 from mjcost.live.prediction import HandPredictor, PredictorConfig
@@ -53,6 +54,7 @@ class StreamStatus(enum.Enum):
     """Outcome of a streamed run (anything but REACHED is a failure)."""
 
     REACHED = "the goal was reached, the true sphere was respected and the deadlines were kept"
+    TOUCHED_PERSON = "the simulated arm entered the true person's body (bone capsules)"
     PENETRATED = "the arm entered the true sphere deeper than penetration_tolerance_m"
     GOAL_MISSED = "the end effector ended farther than goal_tolerance_m from the goal"
     DEADLINE_MISSED = "more replans than max_deadline_miss_rate exceeded the budget"
@@ -196,6 +198,7 @@ def run_stream(
     last_frame_t = -np.inf
     while pending is not None and pending.time <= t_start + 1e-9:  # the past, before the start
         hand_predictor.update(pending)
+        planner.observe_body(pending.joints, pending.valid)
         last_frame_t = pending.time
         pending = next(frames, None)
     if not hand_predictor.has_estimate:
@@ -208,12 +211,14 @@ def run_stream(
     if startup:
         t0 = time.perf_counter()
         seen = hand_predictor.predict(t_start, problem.times, cfg.horizon_s).centres
-        true_hand = problem.hand
+        true_hand, true_body = problem.hand, problem.body_joints
         problem.hand = seen  # causal: what the frames up to the start say
+        held = planner._body_at(problem.n)
+        problem.body_joints = true_body if held is None else held
         try:
             first = problem.plan(q_start=q, goal_q=planner.goal_q, rng=np.random.default_rng(0))
         finally:
-            problem.hand = true_hand
+            problem.hand, problem.body_joints = true_hand, true_body
         planner.seed(problem.times, first.optimized)
         startup_ms = (time.perf_counter() - t0) * 1e3
 
@@ -237,6 +242,7 @@ def run_stream(
             fresh = False
             while pending is not None and pending.time <= now + 1e-9:
                 hand_predictor.update(pending)
+                planner.observe_body(pending.joints, pending.valid)
                 last_frame_t, fresh = pending.time, True
                 pending = next(frames, None)
             if pending is None and not fresh and not ended and now > last_frame_t:
@@ -319,7 +325,13 @@ def run_stream(
         fallbacks[r["fallback"]] = fallbacks.get(r["fallback"], 0) + 1
         tracks[r["track"]] = tracks.get(r["track"], 0) + 1
     pen = np.maximum(-clear_a, 0.0)
+    # the arm's geoms against the true person's capsules (MuJoCo's distances), at every step
+    steps = slice(0, K * n_sub + 1)
+    body = body_contact(scene, q_sim[steps], truth.joints[steps]).summary()
     summary: dict[str, Any] = {
+        **body,
+        "body": problem.person.mode,
+        "body_margin_m": problem.person.margin,
         "frames": K,
         "rate_hz": cfg.rate_hz,
         "budget_ms": cfg.budget_ms,
@@ -348,7 +360,9 @@ def run_stream(
         "sim_seconds": sim_seconds,
         **metrics,
     }
-    if summary["max_penetration_m"] > cfg.penetration_tolerance_m:
+    if problem.person.active and summary["body_max_depth_m"] > 0:
+        status = StreamStatus.TOUCHED_PERSON
+    elif summary["max_penetration_m"] > cfg.penetration_tolerance_m:
         status = StreamStatus.PENETRATED
     elif summary["goal_error_m"] > cfg.goal_tolerance_m:
         status = StreamStatus.GOAL_MISSED

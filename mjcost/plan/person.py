@@ -63,14 +63,19 @@ def body_distances(
 
 
 def person_field(
-    problem: PlanningProblem, positions: np.ndarray, k: int | None = None
+    problem: PlanningProblem,
+    positions: np.ndarray,
+    k: int | None = None,
+    *,
+    joints: np.ndarray | None = None,
 ) -> FieldDistances:
-    """The optimiser's ``"person"`` field at the problem's waypoints, or at waypoint ``k``
-    alone for one configuration (1, P, 3) (the fixed base points, which no trajectory moves,
-    reported clear)."""
-    joints = (
-        problem.body_joints if k is None else problem.body_joints[k : k + 1 if k != -1 else None]
-    )
+    """The optimiser's ``"person"`` field at the problem's waypoints, at waypoint ``k`` alone
+    for one configuration (1, P, 3), or against ``joints`` (T, 25, 3) [m] (a prediction); the
+    fixed base points, which no trajectory moves, are reported clear."""
+    if joints is None:
+        joints = problem.body_joints
+        if k is not None:
+            joints = joints[k : k + 1 if k != -1 else None]
     bd = body_distances(problem, positions, joints)
     d, g = bd.distance, bd.normal
     fixed = problem.immovable_points

@@ -375,13 +375,15 @@ class PlanningProblem:
         exact: bool = True,
         hand: np.ndarray | None = None,
         inflation: np.ndarray | None = None,
+        body: np.ndarray | None = None,
     ) -> dict[str, FieldDistances]:
         """Signed distances of body points (n, P, 3) to the costmap and the static obstacles.
 
         With ``exact=False`` static distances beyond the optimizer's reach (points far from
         every obstacle box) are reported as a constant instead of interpolated. ``hand``
         (n, 3) [m] replaces the costmap centres of the problem's grid (e.g. a prediction) and
-        ``inflation`` (n,) [m] is added to the radius per waypoint.
+        ``inflation`` (n,) [m] is added to the radius per waypoint. ``body`` (n, 25, 3) [m]
+        replaces the person's joints (with ``hand`` and no ``body``: the grid's first pose).
         """
         if hand is None and inflation is None:  # every sphere of the task, one batched query
             radii = self.sphere_radii
@@ -397,7 +399,11 @@ class PlanningProblem:
             far = None if exact else _FAR_STATIC + float(self.point_radii.max())
             out["static"] = self._static(positions, far)
         if self.person.active:
-            out["person"] = person_field(self, positions)
+            if body is None and hand is not None:
+                body = np.broadcast_to(
+                    self.body_joints[0], (len(positions), *self.body_joints[0].shape)
+                )
+            out["person"] = person_field(self, positions, joints=body)
         return out
 
     def evaluate(
@@ -407,13 +413,16 @@ class PlanningProblem:
         exact: bool = True,
         hand: np.ndarray | None = None,
         inflation: np.ndarray | None = None,
+        body: np.ndarray | None = None,
     ) -> Evaluation:
         """Body-point kinematics and field distances of a full (n, d) trajectory
         (``hand`` and ``inflation`` as for :meth:`fields`)."""
         frames = self.distance.frames(Q)
         return Evaluation(
             positions=frames.positions,
-            fields=self.fields(frames.positions, exact=exact, hand=hand, inflation=inflation),
+            fields=self.fields(
+                frames.positions, exact=exact, hand=hand, inflation=inflation, body=body
+            ),
             jacobian_transpose=lambda v: self.distance.apply_jacobian_transpose(frames, v),
         )
 
@@ -625,12 +634,17 @@ class PlanningProblem:
         *,
         hand: np.ndarray | None = None,
         inflation: np.ndarray | None = None,
+        body: np.ndarray | None = None,
     ) -> Callable[[np.ndarray], Evaluation]:
         """The trajectory evaluation CHOMP runs under ``config``: static-SDF lookups are skipped
         far from every obstacle when the clearance band cannot reach them (``hand`` and
         ``inflation`` as for :meth:`fields`)."""
         return functools.partial(
-            self.evaluate, exact=config.epsilon >= _FAR_STATIC, hand=hand, inflation=inflation
+            self.evaluate,
+            exact=config.epsilon >= _FAR_STATIC,
+            hand=hand,
+            inflation=inflation,
+            body=body,
         )
 
     def plan(

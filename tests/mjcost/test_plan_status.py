@@ -13,16 +13,20 @@ from irl.data.synth import reach_recording, synth_recording
 from mjcost.app.cli import main
 from mjcost.plan.planner import PlanningProblem
 from mjcost.plan.scenario import DEFAULT_BASE_HEIGHT_OFFSET
+from mjcost.sim.body import PersonBody
 from mjcost.sim.replay import HumanReplay, Placement
 from mjcost.sim.scene import build_scene
 
 _SHOULDER_R, _HAND_R, _HAND_L = 8, 11, 7
 
 
-def _problem(rec: Recording, radius: float, n: int = 32) -> PlanningProblem:
+def _problem(
+    rec: Recording, radius: float, n: int = 32, body: str = "obstacle"
+) -> PlanningProblem:
     placement = Placement.default(rec, 0, 1, base_height_offset=DEFAULT_BASE_HEIGHT_OFFSET)
     replay = HumanReplay(rec, 0, 1, placement)
-    return PlanningProblem(build_scene(radius, placement=placement), replay, replay.time_grid(n))
+    scene = build_scene(radius, placement=placement)
+    return PlanningProblem(scene, replay, replay.time_grid(n), body=PersonBody(body))
 
 
 def hug_recording(n_frames: int = 60) -> Recording:
@@ -40,7 +44,12 @@ def hug_recording(n_frames: int = 60) -> Recording:
 
 
 def test_a_hug_around_where_the_arm_stands_is_infeasible_with_the_reason() -> None:
-    p = _problem(hug_recording(), radius=0.3)
+    # the person's arms close around where the arm's base stands: infeasible for the body
+    body = _problem(hug_recording(), radius=0.3).plan(init="line")
+    assert body.verdict.status.name == "INFEASIBLE", body.verdict.reason
+    assert "the person stands where the arm stands" in body.verdict.reason
+    # and, with the body ignored (the paper's setting), for the costmap alone
+    p = _problem(hug_recording(), radius=0.3, body="ignore")
     out = p.plan(init="line")
     assert out.verdict.status.name == "INFEASIBLE", out.verdict.reason
     assert "costmap" in out.verdict.reason and not out.success
