@@ -20,9 +20,7 @@ from mjcost.sim.scene import build_scene
 _SHOULDER_R, _HAND_R, _HAND_L = 8, 11, 7
 
 
-def _problem(
-    rec: Recording, radius: float, n: int = 32, body: str = "obstacle"
-) -> PlanningProblem:
+def _problem(rec: Recording, radius: float, n: int = 32, body: str = "obstacle") -> PlanningProblem:
     placement = Placement.default(rec, 0, 1, base_height_offset=DEFAULT_BASE_HEIGHT_OFFSET)
     replay = HumanReplay(rec, 0, 1, placement)
     scene = build_scene(radius, placement=placement)
