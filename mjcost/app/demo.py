@@ -164,8 +164,8 @@ def run_demo(
 
 def _summary_table(reports: dict[str, TaskReport], truth: dict[str, float], out: Path) -> str:
     lines = [
-        "| task | true radius | learned radius (95 % CI) | penetration before → after | plan time, status | videos |",
-        "|---|---|---|---|---|---|",
+        "| task | true radius | learned radius (95 % CI) | penetration before → after | plan time, status | clearance to the person | videos |",
+        "|---|---|---|---|---|---|---|",
     ]
     for key, r in reports.items():
         ci = f" [{r.ci95_m[0]:.2f}, {r.ci95_m[1]:.2f}]" if r.ci95_m else ""
@@ -177,12 +177,30 @@ def _summary_table(reports: dict[str, TaskReport], truth: dict[str, float], out:
             f"{x.optimized['plan_time_s'] * 1000:.0f} ms {x.optimized['status']}"
             for x in r.recordings
         )
+        person = ", ".join(_person_cell(x.optimized, x.validation) for x in r.recordings)
         videos = (
             ", ".join(str(x.video.relative_to(out)) for x in r.recordings if x.video is not None)
             or "–"
         )
         lines.append(
             f"| {key} {r.name} | {truth[key]:.2f} m | {r.radius_m:.2f} m{ci} | {pens or '–'} | "
-            f"{times or '–'} | {videos} |"
+            f"{times or '–'} | {person or '–'} | {videos} |"
         )
     return "\n".join(lines) + "\n"
+
+
+def _person_cell(optimized: dict, validation: dict) -> str:
+    """The plan's clearance to the person's capsules (planner, executed timing) and, when the
+    trajectory was simulated, MuJoCo's contact count: "clear 6.5 cm (sim: 0 frames)"."""
+    checks = optimized.get("checks", {})
+    clear = checks.get("min_body_clearance_m")
+    if clear is None:
+        return "–"
+    clear += checks.get("body_margin_m", 0.0)  # to the capsules themselves
+    text = f"{'clear' if clear >= 0 else 'INSIDE'} {clear * 100:+.1f} cm"
+    if not checks.get("body_obstacle", True):
+        text += " (body ignored)"
+    sim = validation.get("executed") or validation.get("optimized") or {}
+    if "body_frames_in_contact" in sim:
+        text += f" (sim: {sim['body_frames_in_contact']} frames in contact)"
+    return text

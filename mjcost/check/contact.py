@@ -14,12 +14,15 @@ import dataclasses
 import mujoco
 import numpy as np
 
-from mjcost.sim.body import BONE_LABELS
+from mjcost.sim.body import BONE_LABELS, bone_clearances
+from mjcost.sim.distance import ArmDistance
 from mjcost.sim.scene import Scene
 from mjcost.sim.skeleton import bone_poses
 
-__all__ = ["BodyContact", "arm_collision_geoms", "body_contact"]
+__all__ = ["SCREEN_M", "BodyContact", "arm_collision_geoms", "body_contact", "measure_body"]
 
+#: [m] a screened pair farther than this is not measured (see :func:`body_contact`).
+SCREEN_M = 0.05
 # [m] pairs farther than this are not resolved exactly (only their sign matters below it).
 _DISTMAX = 0.5
 
@@ -86,11 +89,16 @@ def arm_collision_geoms(scene: Scene) -> np.ndarray:
     return np.array(out, dtype=int)
 
 
-def body_contact(scene: Scene, q: np.ndarray, joints: np.ndarray) -> BodyContact:
+def body_contact(
+    scene: Scene, q: np.ndarray, joints: np.ndarray, *, screen: np.ndarray | None = None
+) -> BodyContact:
     """Measure the arm at ``q`` (T, n) [rad] against the person at ``joints`` (T, 25, 3) [m].
 
     Uses its own ``MjData`` (the scene's is left alone) and restores the bone capsules' sizes
-    it stretches to each sample (the model's, shared with rendering).
+    it stretches to each sample (the model's, shared with rendering). ``screen`` (T, 24) [m],
+    e.g. :func:`mjcost.sim.body.bone_clearances` of the planner's body points, skips the pairs
+    it puts farther than :data:`SCREEN_M` (their clearance is then the screen's): the points
+    agree with the geoms to within a centimetre outside, so no contact is skipped.
     """
     m = scene.model
     d = mujoco.MjData(m)
@@ -112,6 +120,9 @@ def body_contact(scene: Scene, q: np.ndarray, joints: np.ndarray) -> BodyContact
             m.geom_aabb[bones, 5] = half + radii
             mujoco.mj_kinematics(m, d)
             for j, bg in enumerate(bones):
+                if screen is not None and screen[t, j] > SCREEN_M:
+                    out[t, j] = screen[t, j]
+                    continue
                 best = _DISTMAX
                 for g in arm:
                     best = min(
@@ -121,3 +132,13 @@ def body_contact(scene: Scene, q: np.ndarray, joints: np.ndarray) -> BodyContact
     finally:
         m.geom_size[bones], m.geom_rbound[bones], m.geom_aabb[bones] = saved
     return BodyContact(clearance=out)
+
+
+def measure_body(
+    scene: Scene, distance: ArmDistance, q: np.ndarray, joints: np.ndarray
+) -> BodyContact:
+    """:func:`body_contact` of the arm at ``q`` (T, n) [rad], screened by the body points of
+    ``distance`` (the scene's arm) against the person at ``joints`` (T, 25, 3) [m]."""
+    pos = distance.frames(q).positions
+    screen = bone_clearances(pos, distance.points.radii, joints)
+    return body_contact(scene, q, joints, screen=screen)

@@ -46,6 +46,7 @@ import numpy.typing as npt
 
 from irl.io import atomic_path, atomic_write_json
 from mjcost.check.config import ValidationConfig
+from mjcost.check.contact import measure_body
 from mjcost.check.playback import (
     cylinder_clearance,
     interpolate_joints,
@@ -118,6 +119,8 @@ class ValidationResult:
         query_us: :data:`QUERY_NAMES` -> (T,) [µs] time per frame.
         radius: [m] the sphere's radius.
         penetration_tolerance: [m] from the config.
+        body_clearance: (T, 24) [m] simulated arm geoms to each of the person's bone capsules
+            (``mj_geomDistance``; negative: in contact), see :mod:`mjcost.check.contact`.
         summary: JSON-ready scalars (see :func:`validate_trajectory`).
     """
 
@@ -141,6 +144,7 @@ class ValidationResult:
     radius: float
     penetration_tolerance: float
     summary: dict[str, Any]
+    body_clearance: np.ndarray | None = None
 
     @property
     def penetration_sim(self) -> np.ndarray:
@@ -246,6 +250,8 @@ def validate_trajectory(
     query_us = {k: v / 1e3 for k, v in sim.query_ns.items()}
     pen_sim = np.maximum(-sim.clearance, 0.0)
     radius = problem.radius
+    # the simulated arm's geoms against the person's capsules, every frame (MuJoCo's distances)
+    body = measure_body(scene, problem.distance, sim.q, play.human.joints)
     summary: dict[str, Any] = {
         "label": label,
         "mode": mode,
@@ -280,6 +286,9 @@ def validate_trajectory(
             k: {"mean": float(v.mean()), "median": float(np.median(v))} for k, v in query_us.items()
         },
         "sim_seconds": sim_seconds,
+        "body": problem.person.mode,
+        "body_clear": bool(body.max_depth_m == 0.0),
+        **body.summary(),
     }
     return ValidationResult(
         label=label,
@@ -302,6 +311,7 @@ def validate_trajectory(
         radius=float(radius),
         penetration_tolerance=cfg.penetration_tolerance,
         summary=summary,
+        body_clearance=body.clearance,
     )
 
 
@@ -516,6 +526,9 @@ def validation_report(
                 "clearance_sim_m": _rounded(r.clearance_sim),
                 "cylinder_clearance_kinematic_m": _rounded(r.cylinder_clearance_kinematic),
                 "contact_force_n": _rounded(r.contact_force, 5),
+                "body_clearance_sim_m": None
+                if r.body_clearance is None
+                else _rounded(r.body_clearance.min(axis=1)),
                 "tracking_error_rad": _rounded(r.tracking_error),
                 "waypoint_frames": [int(i) for i in r.waypoint_frames],
             },

@@ -36,6 +36,7 @@ __all__ = [
     "BONE_LABELS",
     "BodyDistances",
     "PersonBody",
+    "bone_clearances",
     "capsules_signed_distance",
     "worst_contact",
 ]
@@ -178,6 +179,30 @@ def capsules_signed_distance(
     else:
         d, normal, bone = _capsules_numpy(positions, pr, a, b, radii)
     return BodyDistances(distance=d, normal=normal, bone=bone)
+
+
+def bone_clearances(
+    positions: np.ndarray, point_radii: np.ndarray, joints: np.ndarray, margin: float = 0.0
+) -> np.ndarray:
+    """(T, 24) [m] smallest signed distance of any point sphere to each bone capsule (+ margin),
+    e.g. to screen which bones an arm comes near (numpy, in chunks of samples)."""
+    positions = np.asarray(positions, dtype=float)
+    joints = np.asarray(joints, dtype=float)
+    out = np.empty((len(positions), len(BONES)))
+    radii = _RADII + float(margin)
+    chunk = max(1, 200_000 // max(1, positions.shape[1] * len(BONES)))
+    for s0 in range(0, len(positions), chunk):
+        sl = slice(s0, s0 + chunk)
+        a, b = joints[sl][:, _PARENT], joints[sl][:, _CHILD]  # (t, B, 3)
+        ab = b - a
+        len2 = np.sum(ab * ab, axis=-1)[:, None]  # (t, 1, B)
+        ap = positions[sl][:, :, None, :] - a[:, None]  # (t, P, B, 3)
+        u = np.sum(ap * ab[:, None], axis=-1) / np.where(len2 > 1e-18, len2, 1.0)
+        u = np.clip(np.where(len2 > 1e-18, u, 0.0), 0.0, 1.0)
+        v = ap - u[..., None] * ab[:, None]
+        d = np.sqrt(np.sum(v * v, axis=-1)) - radii - np.asarray(point_radii)[:, None]
+        out[sl] = d.min(axis=1)
+    return out
 
 
 @dataclasses.dataclass(frozen=True)
