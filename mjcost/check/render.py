@@ -34,6 +34,7 @@ import numpy.typing as npt
 
 from irl.io import atomic_path
 from mjcost.check.config import RenderConfig
+from mjcost.check.contact import measure_body
 from mjcost.check.glbackend import RENDER_BACKEND_FIX
 from mjcost.check.playback import frame_times, interpolate_joints, sphere_clearance
 from mjcost.errors import InvalidParameterError, NameNotFoundError, RenderBackendError
@@ -107,6 +108,8 @@ class RenderResult:
         frame_times: (N,) [s] recording time of every frame.
         clearance: Label -> (N,) [m] arm-to-sphere clearance per frame (negative: red sphere).
         seconds: Wall time of the whole render [s].
+        body_clearance: Label -> (N, 24) [m] the arm's geoms to each of the person's bone
+            capsules (``mj_geomDistance``; negative: the bone is drawn red).
     """
 
     video: Path
@@ -119,6 +122,7 @@ class RenderResult:
     frame_times: np.ndarray
     clearance: dict[str, np.ndarray]
     seconds: float
+    body_clearance: dict[str, np.ndarray] = dataclasses.field(default_factory=dict)
 
     @property
     def render_fps(self) -> float:
@@ -175,6 +179,16 @@ class FrameRenderer:
             alpha = float(self._saved_site[0, 3])
             self._clear_rgba = np.r_[CLEAR_RGB, alpha]
             self._hit_rgba = np.r_[PENETRATED_RGB, max(alpha, _PENETRATED_ALPHA)]
+        self._bones = scene.human_bone_geom_ids
+        self._saved_bones = m.geom_rgba[self._bones].copy()
+
+    def set_touched(self, touched: npt.ArrayLike | None) -> None:
+        """Colour the person's touched bones (24,) bool red, the others as the scene draws."""
+        m = self.scene.model
+        m.geom_rgba[self._bones] = self._saved_bones
+        if touched is not None:
+            hit = np.asarray(touched, dtype=bool)
+            m.geom_rgba[self._bones[hit]] = np.r_[PENETRATED_RGB, 1.0]
 
     def set_penetrated(self, penetrated: bool) -> None:
         """Colour the active spheres red (penetrated) or green (clear)."""
@@ -192,6 +206,7 @@ class FrameRenderer:
         clearance: float | None = None,
         out: np.ndarray | None = None,
         markers: Sequence[tuple[npt.ArrayLike, float, Sequence[float]]] = (),
+        touched: npt.ArrayLike | None = None,
     ) -> np.ndarray:
         """Render the arm at ``q`` with the human as currently posed.
 
@@ -202,6 +217,7 @@ class FrameRenderer:
             out: Optional (height, width, 3) uint8 C-contiguous buffer to render into.
             markers: Extra spheres drawn (not simulated): ``(centre (3,) [m], radius [m],
                 rgba)`` each, e.g. a predicted costmap.
+            touched: (24,) bool, the person's bones the arm is in (drawn red).
 
         Returns:
             (height, width, 3) uint8 RGB image (``out`` if given).
@@ -209,6 +225,7 @@ class FrameRenderer:
         self.scene.set_arm_q(q, ctrl=False)
         if clearance is not None:
             self.set_penetrated(bool(clearance < 0))
+        self.set_touched(touched)
         mujoco.mj_forward(self.scene.model, self.scene.data)  # cameras and lights need it
         self.renderer.update_scene(self.scene.data, camera=self.camera)
         scn = self.renderer.scene
@@ -231,6 +248,7 @@ class FrameRenderer:
         if self._site is not None:
             self.scene.model.site_rgba[self._site] = self._saved_site
             self.scene.model.geom_rgba[self._geom] = self._saved_geom
+        self.scene.model.geom_rgba[self._bones] = self._saved_bones
         self.renderer.close()
 
     def __enter__(self) -> FrameRenderer:
@@ -285,10 +303,14 @@ def annotate(
     image[y0 : y0 + box_h, :box_w] = np.asarray(pil)
 
 
-def _clearance_line(value: float) -> tuple[str, tuple[int, int, int]]:
-    if value < 0:
-        return f"INSIDE costmap {value * 100:+.1f} cm", _TEXT_HIT
-    return f"clear {value * 100:+.1f} cm", _TEXT_CLEAR
+def _clearance_line(value: float, body: float | None = None) -> tuple[str, tuple[int, int, int]]:
+    """The label's clearance line: to the costmap and, when measured, to the person's body."""
+    text = f"INSIDE costmap {value * 100:+.1f} cm" if value < 0 else f"clear {value * 100:+.1f} cm"
+    hit = value < 0
+    if body is not None:
+        text += f"   person {'INSIDE ' if body < 0 else ''}{body * 100:+.1f} cm"
+        hit = hit or body < 0
+    return text, _TEXT_HIT if hit else _TEXT_CLEAR
 
 
 def contact_sheet(
@@ -453,6 +475,10 @@ def render_video(
     }
     centers = problem.sphere_centers(human)  # (N, S, 3)
     clearance = {k: sphere_clearance(problem, q, centers) for k, q in q_frames.items()}
+    body = {  # the arm's geoms against every bone, as MuJoCo measures them
+        k: measure_body(scene, problem.distance, q, human.joints).clearance
+        for k, q in q_frames.items()
+    }
 
     pw, ph = cfg.width, cfg.height
     width = pw * len(labels)
@@ -462,6 +488,9 @@ def render_video(
     sheet_at = set(np.unique(np.linspace(0, n_frames - 1, n_sheet).round().astype(int)).tolist())
     sheet_frames: list[np.ndarray] = []
     sheet_captions: list[list[tuple[str, tuple[int, int, int]]]] = []
+
+    def _line(k: str, i: int) -> tuple[str, tuple[int, int, int]]:
+        return _clearance_line(float(clearance[k][i]), float(body[k][i].min()))
 
     with FrameRenderer(scene, width=pw, height=ph, camera=cfg.camera, shadows=cfg.shadows) as fr:
         with atomic_path(out) as tmp:
@@ -477,7 +506,8 @@ def render_video(
                     scene.set_human_frame(human, i)
                     for j, label in enumerate(labels):
                         c = float(clearance[label][i])
-                        fr.draw(q_frames[label][i], clearance=c, out=panel)
+                        b = body[label][i]
+                        fr.draw(q_frames[label][i], clearance=c, out=panel, touched=b < 0)
                         view = frame[:, j * pw : (j + 1) * pw]
                         view[:] = panel
                         if j:
@@ -485,7 +515,10 @@ def render_video(
                         if cfg.labels:
                             annotate(
                                 view,
-                                [(f"{label}   t = {t[i]:.2f} s", _TEXT_PLAIN), _clearance_line(c)],
+                                [
+                                    (f"{label}   t = {t[i]:.2f} s", _TEXT_PLAIN),
+                                    _clearance_line(c, float(b.min())),
+                                ],
                             )
                     writer.send(frame)
                     if i in sheet_at:
@@ -494,8 +527,8 @@ def render_video(
                             [(f"t = {t[i]:.2f} s", _TEXT_PLAIN)]
                             + [
                                 (
-                                    f"{k}: {_clearance_line(float(clearance[k][i]))[0]}",
-                                    _clearance_line(float(clearance[k][i]))[1],
+                                    f"{k}: {_line(k, i)[0]}",
+                                    _line(k, i)[1],
                                 )
                                 for k in labels
                             ]
@@ -537,4 +570,5 @@ def render_video(
         frame_times=t,
         clearance=clearance,
         seconds=time.perf_counter() - wall,
+        body_clearance=body,
     )

@@ -165,3 +165,24 @@ def test_the_verdict_never_says_success_for_a_motion_that_enters_the_person() ->
         body_obstacle=False, body_penetration_m=0.004, body_part="Neck-Head",
     )  # fmt: skip
     assert judge(ignored).success and "ignored" in judge(ignored).reason
+
+
+def test_validation_and_video_report_the_bones_the_arm_enters(tmp_path) -> None:
+    from mjcost.check.render import RenderConfig, render_video
+    from mjcost.check.validate import validate_trajectory
+
+    p = _facing(0.6, body="ignore")
+    qs, qg = _sideways(p, -1.4), _sideways(p, 1.4)
+    line = p.line(qs, qg)  # straight through the torso
+    v = validate_trajectory(p, line, label="line").summary
+    assert v["body_frames_in_contact"] > 0 and v["body_max_depth_m"] > 0.05
+    assert v["body_deepest_bone"] in BONE_LABELS and not v["body_clear"]
+    assert all(x["frames_in_contact"] > 0 for x in v["body_parts"].values())
+    assert any(k.startswith("Spine") for k in v["body_parts"])
+    config = RenderConfig(width=96, height=72, fps=8, contact_sheet_frames=0)
+    bones = p.scene.human_bone_geom_ids
+    before = p.scene.model.geom_rgba[bones].copy()
+    res = render_video(p, {"line": line}, tmp_path / "v.mp4", config=config)
+    body = res.body_clearance["line"]
+    assert body.shape == (res.n_frames, 24) and (body < 0).any() and (body > 0).any()
+    np.testing.assert_array_equal(p.scene.model.geom_rgba[bones], before)  # colours restored
