@@ -291,6 +291,8 @@ def _run_recording(job: RecordingJob) -> Any:
         placement=task.human.placement,
         human_xy=task.human.human_xy,
         base_height=task.human.base_height,
+        body=task.human.body,
+        body_margin=task.human.body_margin,
         velocity_limit=per_joint(task.robot.velocity_limit),
         acceleration_limit=per_joint(task.robot.acceleration_limit),
         jerk_limit=per_joint(task.robot.jerk_limit),

@@ -51,6 +51,8 @@ dataclasses below, and ``mjcost run --show-defaults`` prints them::
     base_height_offset = -0.333   # [m] added to the pedestal (shoulder joint at r's shoulder)
     human_xy = [1.2, 0.0]         # "facing": where h stands [m], facing the arm at the origin
     base_height = 0.8             # "facing": pedestal height [m]
+    body = "obstacle"             # the person's body is a hard constraint; "ignore": the paper's
+    body_margin = 0.03            # [m] safety margin on the person's bone capsules
 
     [planner]
     waypoints = 64
@@ -98,6 +100,7 @@ from mjcost.plan.chomp import ChompConfig
 from mjcost.plan.options import GOAL_POLICIES, INIT_METHODS
 from mjcost.plan.scenario import PLACEMENTS, Scenario
 from mjcost.plan.verdict import DEFAULT_GOAL_TOLERANCE
+from mjcost.sim.body import BODY_MARGIN_MAX, BODY_MODES
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -184,6 +187,8 @@ class HumanSection:
     base_height_offset: float = Scenario.base_height_offset
     human_xy: tuple[float, float] = Scenario.human_xy
     base_height: float = Scenario.base_height
+    body: str = Scenario.body
+    body_margin: float = Scenario.body_margin
 
 
 @dataclasses.dataclass(frozen=True)
@@ -242,6 +247,7 @@ _CHOICES: dict[tuple[str, str], tuple[str, ...]] = {
     ("planner", "mode"): ("offline", "stream"),
     ("render", "camera"): CAMERAS,
     ("human", "placement"): PLACEMENTS,
+    ("human", "body"): BODY_MODES,
     ("irl", "psi"): PSI_METHODS,
     ("costmap", "profile"): ("epsilon", "learned"),
 }
@@ -517,6 +523,11 @@ def _validate(task: Task, where: str) -> None:
         v = getattr(getattr(task, sec), key)
         if not v > 0:
             raise TaskFileError(f"{where}: {sec}.{key} must be > 0, got {v}")
+    if not 0.0 <= task.human.body_margin <= BODY_MARGIN_MAX:
+        raise TaskFileError(
+            f"{where}: human.body_margin must be in [0, {BODY_MARGIN_MAX}] m, got "
+            f"{task.human.body_margin}"
+        )
     if task.costmap.radius is not None and not task.costmap.radius > 0:
         raise TaskFileError(f"{where}: costmap.radius must be > 0 [m], got {task.costmap.radius}")
     for sec, key, low in (

@@ -86,7 +86,10 @@ def person_field(
 
 
 def body_checks(
-    problem: PlanningProblem, positions: np.ndarray, clock: np.ndarray
+    problem: PlanningProblem,
+    positions: np.ndarray,
+    clock: np.ndarray,
+    target: np.ndarray | None = None,
 ) -> dict[str, object]:
     """:class:`mjcost.plan.verdict.PlanChecks` fields of the person on a dense grid.
 
@@ -94,8 +97,18 @@ def body_checks(
         problem: The planning problem.
         positions: (T, P, 3) [m] the arm's body points at the dense samples.
         clock: (T,) [s] recording time of every sample.
+        target: (3,) [m] the requested end-effector goal (checked against the final pose).
     """
-    bd = body_distances(problem, positions, joints_at(problem, clock))
+    joints = joints_at(problem, clock)
+    bd = body_distances(problem, positions, joints)
+    goal_in = ""
+    goal_depth = 0.0
+    if target is not None:
+        tb = problem.person.distances(
+            np.asarray(target, dtype=float)[None, None], np.zeros(1), joints[-1:]
+        )
+        if tb.distance[0, 0] < 0:
+            goal_in, goal_depth = BONE_LABELS[int(tb.bone[0, 0])], float(-tb.distance[0, 0])
     d = bd.distance
     fixed = problem.immovable_points
     movable = d[:, ~fixed] if fixed.any() else d
@@ -115,4 +128,6 @@ def body_checks(
         "start_body_penetration_m": float(max(0.0, -movable[0].min())),
         "goal_body_penetration_m": float(max(0.0, -movable[-1].min())),
         "base_body_penetration_m": float(max(0.0, -d[:, fixed].min())) if fixed.any() else 0.0,
+        "goal_target_in_body": goal_in,
+        "goal_target_body_depth_m": goal_depth,
     }

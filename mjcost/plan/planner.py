@@ -880,7 +880,7 @@ class PlanningProblem:
             target = goal.requested_m  # not moved out of the costmap: replaced by another goal
         ratios = timing.ratios(self.limits)
         return PlanChecks(
-            **body_checks(self, pos, clock),  # type: ignore[arg-type]
+            **body_checks(self, pos, clock, goal.requested_m),  # type: ignore[arg-type]
             finite=bool(np.all(np.isfinite(q))),
             start_penetration_m=float(max(0.0, -d[0].min())),
             goal_penetration_m=float(max(0.0, -d[-1].min())),

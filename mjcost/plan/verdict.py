@@ -77,6 +77,9 @@ class PlanChecks:
         start_body_penetration_m, goal_body_penetration_m: [m] the fixed start and goal inside
             the person.
         base_body_penetration_m: [m] the arm's immovable base inside the person.
+        goal_target_in_body: The bone whose capsule (+ margin) holds the requested target at
+            the final time ("" when the target is clear of the person).
+        goal_target_body_depth_m: [m] how deep the target lies in it.
     """
 
     finite: bool
@@ -103,6 +106,8 @@ class PlanChecks:
     start_body_penetration_m: float = 0.0
     goal_body_penetration_m: float = 0.0
     base_body_penetration_m: float = 0.0
+    goal_target_in_body: str = ""
+    goal_target_body_depth_m: float = 0.0
 
     def summary(self) -> dict[str, object]:
         """JSON-ready fields (non-finite numbers become None)."""
@@ -181,6 +186,13 @@ def judge(c: PlanChecks) -> Verdict:
             PlanStatus.INFEASIBLE,
             f"the goal configuration is {c.goal_body_penetration_m * 1000:.0f} mm inside the "
             "person at the final time and no goal clear of the body reaches the target",
+        )
+    if not c.goal_error_m <= c.goal_tolerance_m and body and c.goal_target_in_body:
+        return out(
+            PlanStatus.GOAL_UNREACHABLE,
+            f"the goal lies {c.goal_target_body_depth_m * 1000:.0f} mm inside the person's "
+            f"{c.goal_target_in_body} (capsules + {c.body_margin_m * 1000:.0f} mm margin): the "
+            f"arm clear of the body ends {c.goal_error_m * 100:.1f} cm from it",
         )
     if not c.goal_error_m <= c.goal_tolerance_m:
         return out(

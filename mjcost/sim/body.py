@@ -32,6 +32,7 @@ from mjcost.sim.skeleton import BONE_RADII, BONES
 
 __all__ = [
     "BODY_MARGIN",
+    "BODY_MARGIN_MAX",
     "BODY_MODES",
     "BONE_LABELS",
     "BodyDistances",
@@ -43,6 +44,8 @@ __all__ = [
 
 #: [m] safety margin added to every bone capsule of the person (see the module docstring).
 BODY_MARGIN = 0.03
+#: [m] the largest margin accepted (beyond it the person fills the arm's reach).
+BODY_MARGIN_MAX = 0.5
 #: ``[human] body``: the person is a hard obstacle, or ignored (the paper's setting).
 BODY_MODES = ("obstacle", "ignore")
 #: Human-readable name of every bone, e.g. ``"ShoulderRight-ElbowRight"`` (the upper arm).
@@ -222,8 +225,10 @@ class PersonBody:
             raise InvalidParameterError(
                 f"unknown body mode {self.mode!r}; valid choices: {', '.join(BODY_MODES)}"
             )
-        if not (math.isfinite(self.margin) and 0.0 <= self.margin <= 0.5):
-            raise InvalidParameterError(f"body_margin must be in [0, 0.5] m, got {self.margin!r}")
+        if not (math.isfinite(self.margin) and 0.0 <= self.margin <= BODY_MARGIN_MAX):
+            raise InvalidParameterError(
+                f"body_margin must be in [0, {BODY_MARGIN_MAX}] m, got {self.margin!r}"
+            )
 
     @property
     def active(self) -> bool:

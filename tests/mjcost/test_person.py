@@ -186,3 +186,33 @@ def test_validation_and_video_report_the_bones_the_arm_enters(tmp_path) -> None:
     body = res.body_clearance["line"]
     assert body.shape == (res.n_frames, 24) and (body < 0).any() and (body > 0).any()
     np.testing.assert_array_equal(p.scene.model.geom_rgba[bones], before)  # colours restored
+
+
+def test_plan_cli_exits_3_naming_the_bone_when_the_only_way_is_through_the_person(
+    tmp_path, capsys
+) -> None:
+    from irl.data.ntu import write_skeleton
+    from mjcost.app.cli import main
+    from mjcost.plan.scenario import Scenario
+
+    rec = tmp_path / "S001C001P001R001A107.skeleton"
+    write_skeleton(rec, reach_recording(n_frames=45, distance=1.3, reach=0.3, human_body=0))
+    place = ["--placement", "facing", "--human-xy", "0.6", "0", "--radius", "0.1"]
+    world = Scenario(str(rec), placement="facing", human_xy=(0.6, 0.0), radii=(("x", 0.1),))
+    problem = world.build().problem()
+    chest = problem.body_joints[-1, 1] + np.array([-0.03, 0.0, 0.0])  # SpineMid, in the torso
+    goal = ["--goal-xyz", *(f"{x:.4f}" for x in chest)]
+    out = tmp_path / "plan"
+    code = main(["plan", "--recording", str(rec), *place, *goal, "--out", str(out)])
+    text = capsys.readouterr().out
+    assert code == 3, text
+    assert "inside the person's Spine" in text and "falls short" in text
+    # the paper's setting: the body is ignored, the same goal is planned into it
+    code = main(["plan", "--recording", str(rec), *place, *goal, "--body", "ignore",
+                 "--out", str(tmp_path / "ig")])  # fmt: skip
+    text = capsys.readouterr().out
+    assert "ignored (--body ignore)" in text
+    # a bad mode is exit 2 naming the choices
+    with pytest.raises(SystemExit) as exc:
+        main(["plan", "--recording", str(rec), *place, "--body", "wall", "--out", str(out)])
+    assert exc.value.code == 2

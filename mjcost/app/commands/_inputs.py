@@ -127,6 +127,25 @@ def add_scenario_arguments(p: argparse.ArgumentParser) -> None:
     add_costmap_arguments(p, required=True)
     add_robot_arguments(p)
     add_limit_arguments(p)
+    add_body_arguments(p)
+
+
+def add_body_arguments(p: argparse.ArgumentParser) -> None:
+    """Add ``--body`` and ``--body-margin`` (the person's body as an obstacle, docs/person-safety.md)."""
+    from mjcost.sim.body import BODY_MARGIN, BODY_MODES
+
+    p.add_argument(
+        "--body",
+        choices=BODY_MODES,
+        help="the person's body: a hard constraint (obstacle, the default) or ignored (the "
+        "paper's setting: only the costmap)",
+    )
+    p.add_argument(
+        "--body-margin",
+        type=finite_float,
+        metavar="M",
+        help=f"[m] safety margin on the person's bone capsules (default {BODY_MARGIN:g})",
+    )
 
 
 def scenario_from_args(args: argparse.Namespace, **kwargs: Any) -> Any:
@@ -154,6 +173,9 @@ def scenario_from_args(args: argparse.Namespace, **kwargs: Any) -> Any:
         velocity_limit=getattr(args, "velocity_limit", None),
         acceleration_limit=getattr(args, "acceleration_limit", None),
         jerk_limit=getattr(args, "jerk_limit", None),
+        **{  # commands without the body options keep the scenario's defaults
+            k: v for k in ("body", "body_margin") if (v := getattr(args, k, None)) is not None
+        },
         **kwargs,
     )
 

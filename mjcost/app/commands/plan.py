@@ -29,7 +29,9 @@ def register(sub: argparse._SubParsersAction) -> None:
             "(goal reached within --goal-tolerance, clear of the costmap and obstacles at the "
             "executed timing, every joint limit held); 2 bad input (nothing written); 3 the "
             "outputs were written but the plan falls short: its status (INFEASIBLE, "
-            "GOAL_UNREACHABLE, IN_COLLISION, IN_COSTMAP, LIMITS_EXCEEDED, FAILED) says why."
+            "GOAL_UNREACHABLE, IN_COLLISION, TOUCHES_PERSON, IN_COSTMAP, LIMITS_EXCEEDED, "
+            "FAILED) says why. The person's body (bone capsules + --body-margin) is a hard "
+            "constraint unless --body ignore."
         ),
     )
     add_scenario_arguments(p)
@@ -203,6 +205,11 @@ def run(args: argparse.Namespace) -> int:
         f"acceleration {m1['max_acceleration_ratio']:.2f}x, jerk {m1['max_jerk_ratio']:.2f}x "
         "the limits"
     )
+    c = m1["checks"]
+    if c["min_body_clearance_m"] is not None:  # the clearance to the capsules themselves
+        gap = (c["min_body_clearance_m"] + c["body_margin_m"]) * 100
+        kind = "a hard constraint" if c["body_obstacle"] else "ignored (--body ignore)"
+        print(f"person: the arm keeps {gap:+.1f} cm from the person's body ({kind})")
     print(
         f"status {m1['status']} after {m1['iterations']} iterations in "
         f"{m1['plan_time_s'] * 1000:.0f} ms; wrote {files['trajectory']} and {files['metrics']}"
