@@ -18,7 +18,10 @@ joint, *unreachable* beyond 1.2 m, and is left out of both rates in between (lis
 is *blocked* (counted with the unreachable ones: it must fail) when, at some time of the clip,
 the costmap covers a body point no joint can move (the base, points on the first joint's
 axis), judged from the geometry alone before planning
-(``PlanningProblem.blocked_by_costmap``).
+(``PlanningProblem.blocked_by_costmap``). It is *blocked by the person* when the person's
+capsules (+ ``body_margin``) cover such a point, or the requested goal (outside the costmap,
+which goal projection handles) lies inside the person (``mjcost.plan.person.blocked_by_body``).
+A start is drawn clear of the costmap and of the person at t = 0.
 
 For each scenario, timed end to end around ``PlanningProblem.plan`` (goal IK, initialisation,
 fallbacks, restarts, CHOMP, time parameterization, the executed-timing check and any
@@ -26,7 +29,11 @@ re-optimization; the scene and the problem are built before the clock starts):
 
 * success: the plan's status is SUCCESS (:mod:`mjcost.plan.verdict`) *and* the executed timing
   simulated with ``mjcost.check.validate`` (position servos, the person on the recording's clock)
-  stays within the validation's penetration tolerance;
+  stays within the validation's penetration tolerance *and* (with ``--body obstacle``, the
+  default) no arm geom enters a bone capsule of the person (``mj_geomDistance`` of every pair at
+  every simulated frame, :mod:`mjcost.check.contact`);
+* body contact: the same MuJoCo measurement for every SUCCESS, also with ``--body ignore`` (the
+  paper's setting), so the rows "SUCCESS that touch the person" compare the two;
 * strict floor: (cost evaluations) x (waypoints) x one ``mj_kinematics`` call, the call timed in
   the same run: the least any MuJoCo-based planner doing that many evaluations must spend.
 
@@ -44,9 +51,12 @@ import numpy as np
 from irl.data.demos import two_person_demo
 from irl.data.recording import Recording
 from irl.data.synth import ROLE_DEMONSTRATOR, ROLE_PARTNER, synth_recording
+from mjcost.check.contact import measure_body
 from mjcost.check.validate import validate_trajectory
+from mjcost.plan.person import blocked_by_body
 from mjcost.plan.planner import PlanningProblem
 from mjcost.plan.scenario import DEFAULT_BASE_HEIGHT_OFFSET
+from mjcost.sim.body import PersonBody
 from mjcost.sim.replay import HumanReplay, Placement
 from mjcost.sim.scene import build_scene
 
@@ -88,9 +98,20 @@ def _walk(rec: Recording, body: int, other: int, metres: float) -> Recording:
     return Recording(xyz, rec.tracking, rec.present, rec.body_ids, rec.fps)
 
 
-def scenarios(n: int, seed: int, waypoints: int = 64):
+def _start_clear(problem: PlanningProblem, q: np.ndarray) -> bool:
+    """The start keeps 2 cm from the costmap and is clear of the person at t = 0."""
+    if problem.costmap_clearance(q, 0) < 0.02:
+        return False
+    pos = problem.distance.frames(q[None]).positions
+    body = problem.person.distances(pos, problem.point_radii, problem.body_joints[:1])
+    return bool(body.distance[0, ~problem.immovable_points].min() >= 0.0)
+
+
+def scenarios(n: int, seed: int, waypoints: int = 64, body: str = "obstacle"):
     """Yield ``(index, kind, radius, problem, plan_kwargs, label)`` for a seeded scenario set;
-    ``label`` is ``"reachable"``, ``"unreachable"``, ``"blocked"`` or ``"undetermined"``.
+    ``label`` is ``"reachable"``, ``"unreachable"``, ``"blocked"``, ``"blocked-person"`` or
+    ``"undetermined"``. The scenarios are the same for either ``body`` (the labels decided with
+    the body as an obstacle).
 
     A scenario whose start cannot be made clear of the costmap at t = 0 (no plan could succeed
     from it) is replaced by another recording.
@@ -119,15 +140,15 @@ def scenarios(n: int, seed: int, waypoints: int = 64):
         placement = Placement.default(rec, h, r, base_height_offset=DEFAULT_BASE_HEIGHT_OFFSET)
         replay = HumanReplay(rec, h, r, placement)
         scene = build_scene(radius, placement=placement)
-        problem = PlanningProblem(scene, replay, replay.time_grid(waypoints))
+        problem = PlanningProblem(scene, replay, replay.time_grid(waypoints))  # body: obstacle
         kw: dict = {"init": "line" if kind == "line" else "retarget"}
         start = scene.home_q
-        if kind in ("random-start", "spurious") or problem.costmap_clearance(start, 0) < 0.02:
+        if kind in ("random-start", "spurious") or not _start_clear(problem, start):
             for _ in range(100):
                 start = np.clip(
                     scene.home_q + rng.uniform(-0.6, 0.6, scene.n_arm), problem.lower, problem.upper
                 )
-                if problem.costmap_clearance(start, 0) > 0.02:
+                if _start_clear(problem, start):
                     break
             else:
                 continue  # no clear start for this recording: draw another
@@ -154,6 +175,15 @@ def scenarios(n: int, seed: int, waypoints: int = 64):
             )
         if label != "unreachable" and problem.blocked_by_costmap() > 0:
             label = "blocked"  # the costmap covers a point no joint moves: no plan can succeed
+        target = kw.get("goal_xyz", replay.robot_hand_path(problem.times[-1:])[0])
+        k = problem.n - 1
+        in_costmap = np.linalg.norm(problem.centers[k] - target, axis=1) < problem.sphere_radii
+        if (
+            label == "reachable"
+            and blocked_by_body(problem, None if in_costmap.any() else target)[0] > 0
+        ):
+            label = "blocked-person"  # the person covers the base or the goal: must fail
+        problem.person = PersonBody(body)
         yield i, kind, radius, problem, kw, label
         i += 1
 
@@ -172,25 +202,34 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--waypoints", type=int, default=64)
     ap.add_argument("--no-sim", action="store_true", help="skip the simulated validation")
+    ap.add_argument("--body", choices=("obstacle", "ignore"), default="obstacle")
     args = ap.parse_args()
     rows = []
-    for i, kind, radius, problem, kw, label in scenarios(args.scenarios, args.seed, args.waypoints):
+    sets = scenarios(args.scenarios, args.seed, args.waypoints, args.body)
+    for i, kind, radius, problem, kw, label in sets:
         t0 = time.perf_counter()
         out = problem.plan(rng=np.random.default_rng(i), **kw)
         wall = time.perf_counter() - t0
         m1 = out.metrics["optimized"]
         sim_ok = True
         sim_pen = float("nan")
-        if not args.no_sim and out.success:
+        touch = 0.0  # [m] deepest arm geom in a bone capsule (MuJoCo), SUCCESS plans only
+        if out.success:
             executed, q = problem.executed_problem(out.timing)
-            v = validate_trajectory(executed, q).summary
-            sim_ok, sim_pen = bool(v["within_tolerance"]), v["simulated_max_penetration_m"]
-        ok = out.success and sim_ok
+            if args.no_sim:  # the executed reference alone (kinematic)
+                touch = measure_body(problem.scene, problem.distance, q, executed.body_joints)
+                touch = touch.max_depth_m
+            else:
+                v = validate_trajectory(executed, q).summary
+                sim_ok, sim_pen = bool(v["within_tolerance"]), v["simulated_max_penetration_m"]
+                touch = float(v["body_max_depth_m"])
+        ok = out.success and sim_ok and (touch == 0.0 or args.body == "ignore")
         floor = m1["evaluations"] * args.waypoints * kinematics_seconds(problem)
-        rows.append((label, ok, out.success, wall, floor, kind))
+        rows.append((label, ok, out.success, wall, floor, kind, touch))
         print(
-            f"{i:3d} {kind:12s} {label:12s} R={radius:.2f} {m1['status']:16s} "
+            f"{i:3d} {kind:12s} {label:14s} R={radius:.2f} {m1['status']:16s} "
             f"{'sim ok' if sim_ok else 'SIM FAIL'} (pen {sim_pen * 1e3:5.1f} mm) "
+            f"body {touch * 1e3:5.1f} mm "
             f"stretch {m1['stretch']:5.2f}  {m1['evaluations']:4d} ev  {wall * 1e3:7.1f} ms "
             f"(floor {floor * 1e3:5.1f} ms)" + ("" if out.success else f"  {m1['status_message']}")
         )
@@ -199,13 +238,19 @@ def main() -> None:
     status_ok = np.array([r[2] for r in rows])
     t = np.array([r[3] for r in rows])
     fl = np.array([r[4] for r in rows])
-    reach, unreach = label == "reachable", (label == "unreachable") | (label == "blocked")
+    touch = np.array([r[6] for r in rows])
+    reach = label == "reachable"
+    unreach = (label == "unreachable") | (label == "blocked")
+    if args.body == "obstacle":  # with the body ignored these are reachable (the paper's view)
+        unreach = unreach | (label == "blocked-person")
+    else:
+        reach = reach | (label == "blocked-person")
     p50, p95, worst = np.percentile(t, 50), np.percentile(t, 95), t.max()
     print()
     print(
         f"| scenarios | {len(rows)} ({int(reach.sum())} reachable, "
         f"{int((label == 'unreachable').sum())} unreachable, {int((label == 'blocked').sum())} "
-        f"blocked, {int((label == 'undetermined').sum())} undetermined) | |"
+        f"blocked, {int((label == 'undetermined').sum())} undetermined); body {args.body} | |"
     )
     print("|---|---|---|")
     print(
@@ -213,6 +258,16 @@ def main() -> None:
     )
     print(f"| false successes on unreachable or blocked | {int(status_ok[unreach].sum())} | 0 |")
     print(f"| status SUCCESS but simulation fails | {int((status_ok & ~ok).sum())} | 0 |")
+    touching = status_ok & (touch > 0)
+    deep = f", max {touch.max() * 1e3:.0f} mm" if touching.any() else ""
+    print(
+        f"| SUCCESS that touch the person (MuJoCo geoms vs bones) | {int(touching.sum())} of "
+        f"{int(status_ok.sum())}{deep} | 0 |"
+    )
+    print(
+        f"| reachable scenarios blocked by the person (geometry) | "
+        f"{int((label == 'blocked-person').sum())} | |"
+    )
     print(
         f"| end-to-end p50 / p95 / worst | {p50 * 1e3:.1f} / {p95 * 1e3:.1f} / {worst * 1e3:.0f} ms | <= 30 / <= 100 ms |"
     )

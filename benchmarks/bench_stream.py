@@ -22,6 +22,13 @@ printed over all recordings and over the others. The path ratio is a comparison 
 that works: it is printed over the recordings where the oracle itself met the penetration and
 goal targets, and over all.
 
+The person's body (issue 21): the stream keeps the latest tracked pose's capsules (+
+``body_margin``) out of its plans, committed check and retreat; every run is judged with
+MuJoCo's geom distances of the simulated arm against the true person's capsules
+(``body_*`` in ``stream.json``). Rows: streams that touch the person, REACHED streams that touch
+it (target 0), the offline oracle's executed plan measured the same way, and the recordings
+blocked by the person from the geometry (its capsules cover the arm's immovable points).
+
 Targets (issue 13): replan p95 <= 33 ms, deadline misses <= 1 % of frames, max penetration
 <= 1 cm and 0 frames deeper in >= 95 % of recordings, goal (<= 2 cm) reached in >= 95 %, path
 length <= 1.3x the offline oracle.
@@ -39,10 +46,12 @@ import numpy as np
 from irl.data.demos import two_person_demo
 from irl.data.recording import Recording
 from irl.data.synth import synth_recording
+from mjcost.check.contact import measure_body
 from mjcost.check.validate import validate_trajectory
 from mjcost.live.prediction import MODELS, PredictorConfig, prediction_errors
 from mjcost.live.source import HAND_JOINT, RecordingStream
 from mjcost.live.streaming import oracle_comparison, run_stream
+from mjcost.plan.person import blocked_by_body, joints_at
 from mjcost.plan.planner import PlanningProblem
 from mjcost.plan.scenario import DEFAULT_BASE_HEIGHT_OFFSET
 from mjcost.sim.replay import HumanReplay, Placement
@@ -104,13 +113,22 @@ def clear_start(problem: PlanningProblem, rng: np.random.Generator) -> np.ndarra
     """Home, or (as in bench_plan.py) a perturbed home when home starts inside the costmap,
     where every plan fails by construction."""
     home = problem.scene.home_q
-    if problem.costmap_clearance(home, 0) >= 0.02:
+    if _start_clear(problem, home):
         return home
     for _ in range(100):
         q = np.clip(home + rng.uniform(-0.6, 0.6, len(home)), problem.lower, problem.upper)
-        if problem.costmap_clearance(q, 0) > 0.02:
+        if _start_clear(problem, q):
             return q
     return home
+
+
+def _start_clear(problem: PlanningProblem, q: np.ndarray) -> bool:
+    """2 cm from the costmap and clear of the person at t = 0 (as in bench_plan.py)."""
+    if problem.costmap_clearance(q, 0) < 0.02:
+        return False
+    pos = problem.distance.frames(q[None]).positions
+    body = problem.person.distances(pos, problem.point_radii, problem.body_joints[:1])
+    return bool(body.distance[0, ~problem.immovable_points].min() >= 0.0)
 
 
 def naive_plan_once(problem: PlanningProblem, start: np.ndarray, goal: np.ndarray) -> dict:
@@ -141,6 +159,11 @@ def main() -> None:
         start = clear_start(problem, np.random.default_rng(1000 + i))
         offline = problem.plan(q_start=start)
         blocked = problem.blocked_by_costmap()
+        by_person = blocked_by_body(problem)[0] > 0
+        t_off, q_off, _, _ = offline.timing.dense()
+        off_body = measure_body(
+            scene, problem.distance, q_off, joints_at(problem, problem.times[0] + t_off)
+        ).max_depth_m
         res = run_stream(problem, RecordingStream(replay), offline.goal.q, q_start=start)
         tol = res.summary["goal_tolerance_m"]
         cmp = oracle_comparison(problem, offline, res, tol)
@@ -165,6 +188,11 @@ def main() -> None:
             "fallbacks": s["fallbacks"],
             "untracked": s["untracked_frames"],
             "blocked": blocked > s["penetration_tolerance_m"],
+            "by_person": by_person,
+            "body": s["body_max_depth_m"],
+            "reached": s["status"] == "REACHED",
+            "off_body": off_body,
+            "off_success": offline.success,
         }
         rows.append(row)
         ratio = "  n/a" if row["path_ratio"] is None else f"{row['path_ratio']:5.2f}"
@@ -174,7 +202,10 @@ def main() -> None:
             f"pen {s['max_penetration_m'] * 1e3:5.1f} mm (offline {off['max_penetration_m'] * 1e3:5.1f}, "
             f"naive {naive['max_penetration_m'] * 1e3:6.1f})  goal {s['goal_error_m'] * 1e3:6.1f} mm "
             f"(offline {off['goal_error_m'] * 1e3:5.1f})  path x{ratio}  {s['status']}  "
-            f"fallbacks {s['fallbacks']}" + ("  BLOCKED" if row["blocked"] else ""),
+            f"body {s['body_max_depth_m'] * 1e3:5.1f} mm (offline {off_body * 1e3:5.1f})  "
+            f"fallbacks {s['fallbacks']}"
+            + ("  BLOCKED" if row["blocked"] else "")
+            + ("  BLOCKED-BY-PERSON" if by_person else ""),
             flush=True,
         )
 
@@ -241,6 +272,24 @@ def main() -> None:
             f"| path length / oracle, median (max), all {ratios.size} | {np.median(ratios):.2f} "
             f"({ratios.max():.2f}) | 1 | – | |"
         )
+    body = np.array([r["body"] for r in rows])
+    off_body = np.array([r["off_body"] for r in rows])
+    reached = np.array([r["reached"] for r in rows])
+    off_ok = np.array([r["off_success"] for r in rows])
+    print(
+        f"| runs that touch the person (MuJoCo geoms vs bones), max depth [mm] | "
+        f"{int((body > 0).sum())}, {body.max() * 1e3:.1f} | {int((off_body > 0).sum())}, "
+        f"{off_body.max() * 1e3:.1f} | – | 0 |"
+    )
+    print(
+        f"| REACHED (streamed) / SUCCESS (oracle) that touch the person | "
+        f"{int((reached & (body > 0)).sum())} of {int(reached.sum())} | "
+        f"{int((off_ok & (off_body > 0)).sum())} of {int(off_ok.sum())} | – | 0 |"
+    )
+    print(
+        f"| recordings blocked by the person (geometry) | "
+        f"{sum(r['by_person'] for r in rows)} | | | |"
+    )
     print(
         f"| fallback ticks (previous / retreat / stop) | "
         f"{sum(r['fallbacks'].get('PREVIOUS', 0) for r in rows)} / "

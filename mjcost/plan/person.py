@@ -25,7 +25,7 @@ from mjcost.sim.body import BONE_LABELS, BodyDistances
 if TYPE_CHECKING:
     from mjcost.plan.planner import PlanningProblem
 
-__all__ = ["body_checks", "body_distances", "joints_at", "person_field"]
+__all__ = ["blocked_by_body", "body_checks", "body_distances", "joints_at", "person_field"]
 
 # [m] distance reported for the arm's fixed base points in the optimiser's field (no motion
 # changes it; the verdict judges them separately, as "blocked by the person").
@@ -83,6 +83,33 @@ def person_field(
         d[..., fixed] = _FIXED_CLEAR
         g[..., fixed, :] = 0.0
     return FieldDistances(distance=d, normal=g)
+
+
+def blocked_by_body(
+    problem: PlanningProblem, target: npt.ArrayLike | None = None, samples_per_interval: int = 4
+) -> tuple[float, str]:
+    """``(depth [m], what)``: how deep the person (capsules + margin) comes, from the geometry
+    alone, into what no plan can move: the arm's immovable points over the recording's clock
+    (``what`` = the bone), or the end-effector ``target`` (3,) [m] at the final time; (0, "")
+    when neither. Above 0 no plan on this problem can succeed clear of the body."""
+    n = samples_per_interval * (problem.n - 1) + 1
+    clock = np.linspace(problem.times[0], max(problem.times[-1], problem.replay.times[-1]), n)
+    joints = joints_at(problem, clock)
+    worst, what = 0.0, ""
+    fixed = problem.immovable_points
+    if fixed.any():
+        pos = problem.distance.frames(problem.scene.home_q).positions[:, fixed]  # (1, F, 3)
+        bd = problem.person.distances(np.repeat(pos, n, axis=0), problem.point_radii[fixed], joints)
+        t, p = np.unravel_index(int(np.argmin(bd.distance)), bd.distance.shape)
+        if bd.distance[t, p] < 0:
+            worst, what = float(-bd.distance[t, p]), BONE_LABELS[int(bd.bone[t, p])]
+    if target is not None:
+        tb = problem.person.distances(
+            np.asarray(target, dtype=float)[None, None], np.zeros(1), joints[-1:]
+        )
+        if -tb.distance[0, 0] > worst:
+            worst, what = float(-tb.distance[0, 0]), BONE_LABELS[int(tb.bone[0, 0])]
+    return worst, what
 
 
 def body_checks(
