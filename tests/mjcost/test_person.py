@@ -216,3 +216,28 @@ def test_plan_cli_exits_3_naming_the_bone_when_the_only_way_is_through_the_perso
     with pytest.raises(SystemExit) as exc:
         main(["plan", "--recording", str(rec), *place, "--body", "wall", "--out", str(out)])
     assert exc.value.code == 2
+
+
+def test_a_stream_around_the_torso_keeps_the_true_body_out_and_reports_it() -> None:
+    from mjcost.live.receding import StreamConfig
+    from mjcost.live.source import RecordingStream
+    from mjcost.live.streaming import run_stream
+
+    p = _facing(0.6)
+    qs, qg = _sideways(p, -1.4), _sideways(p, 1.4)
+    cfg = StreamConfig(budget_ms=200.0, settle_s=1.5)  # generous: the test machine is shared
+    res = run_stream(p, RecordingStream(p.replay), qg, q_start=qs, config=cfg)
+    s = res.summary
+    assert s["body"] == "obstacle" and s["body_margin_m"] == BODY_MARGIN
+    assert s["body_frames_in_contact"] == 0 and s["body_max_depth_m"] == 0.0, s["body_parts"]
+    assert s["status"] != "TOUCHED_PERSON"
+    # the planner's field saw the held body: a straight line through the torso is penetrating
+    from mjcost.live.prediction import HandPredictor
+    from mjcost.live.receding import RecedingPlanner
+
+    rp = RecedingPlanner(p, qg, float(p.times[-1]), HandPredictor(), cfg)
+    frame = next(iter(RecordingStream(p.replay)))
+    rp.observe_body(frame.joints, frame.valid)
+    line = p.line(qs, qg)
+    pen = rp._penetration(line, np.tile(p.hand[0], (len(line), 1)), np.full(len(line), 0.1))
+    assert pen.max() > 0.05
