@@ -261,6 +261,7 @@ def run_recording(job: RecordingJob) -> Any:
 
 
 def _run_recording(job: RecordingJob) -> Any:
+    from mjcost.app.arm_info import arm_metrics
     from mjcost.app.runner import (
         RecordingReport,
         _chomp_config,
@@ -284,8 +285,12 @@ def _run_recording(job: RecordingJob) -> Any:
         radii=((job.key, job.radius_m),),
         ee_joint=task.features.ee_joint,
         arm_path=None if arm.model == "builtin" else str(task.path(arm.model)),
-        ee_site=None if arm.model == "builtin" else arm.ee_site,
-        arm_joints=None if arm.model == "builtin" else arm.joints,
+        ee_site=None if arm.model == "builtin" else arm.ee_site or None,
+        arm_joints=None if arm.model == "builtin" else arm.joints or None,
+        arm_home=None if arm.model == "builtin" else arm.home or None,
+        mount=arm.mount,
+        base_yaw_offset=arm.base_yaw_offset,
+        limits_from="task file",
         n_waypoints=task.planner.waypoints,
         base_height_offset=task.human.base_height_offset,
         placement=task.human.placement,
@@ -303,7 +308,7 @@ def _run_recording(job: RecordingJob) -> Any:
         goal_tolerance=task.planner.goal_tolerance,
         **_plan_kwargs(task),
     )
-    write_plan_dir(job.plan_dir, scenario, outcome)
+    write_plan_dir(job.plan_dir, scenario, outcome, arm=arm_metrics(world, outcome))
     trajs = {"initial": outcome.initial, "optimized": outcome.optimized}
     validation, plots, video, sheet = _validate_and_render(
         task, problem, trajs, job.plan_dir, job.render

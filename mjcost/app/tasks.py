@@ -37,9 +37,12 @@ dataclasses below, and ``mjcost run --show-defaults`` prints them::
     radius = 0.5                  # optional: use this radius [m] instead of learning one
 
     [robot]
-    model = "builtin"             # or the path of your arm's MJCF
-    ee_site = "ee"                # end-effector site (your arm: required)
-    joints = []                   # arm joint names (your arm: required)
+    model = "builtin"             # or the path of your arm's MJCF (docs/your-arm.md)
+    ee_site = ""                  # your arm's end-effector site or body ("": inferred)
+    joints = []                   # your arm's joint names ([]: its chain's hinge/slide joints)
+    home = []                     # your arm's home [rad] ([]: keyframe "home", else searched)
+    mount = "auto"                # "pedestal", "floor" (auto: floor if it brings its own)
+    base_yaw_offset = 0.0         # [rad] added to the heading towards the person
     start = "home"                # or a list of joint values [rad]
     goal = "demonstrator"         # r's terminal hand; or {xyz = [x, y, z]} / {q = [...]}
     velocity_limit = 2.0          # optional: override the arm model's joint limits, one value
@@ -96,7 +99,7 @@ from mjcost.check.config import CAMERAS, RenderConfig
 from mjcost.errors import TaskFileError
 from mjcost.plan.chomp import ChompConfig
 from mjcost.plan.options import GOAL_POLICIES, INIT_METHODS
-from mjcost.plan.scenario import PLACEMENTS, Scenario
+from mjcost.plan.scenario import MOUNTS, PLACEMENTS, Scenario
 from mjcost.plan.verdict import DEFAULT_GOAL_TOLERANCE
 
 if sys.version_info >= (3, 11):
@@ -167,8 +170,11 @@ class RobotSection:
     """``[robot]``: the arm and its start and goal."""
 
     model: str = "builtin"
-    ee_site: str = "ee"
+    ee_site: str = ""
     joints: tuple[str, ...] = ()
+    home: tuple[float, ...] = ()
+    mount: str = Scenario.mount
+    base_yaw_offset: float = Scenario.base_yaw_offset
     start: str | tuple[float, ...] = "home"
     goal: str | dict[str, tuple[float, ...]] = "demonstrator"
     velocity_limit: float | tuple[float, ...] | None = None
@@ -561,8 +567,10 @@ def _validate(task: Task, where: str) -> None:
     if robot.model != "builtin":
         if not task.path(robot.model).is_file():
             raise TaskFileError(f"{where}: robot.model {task.path(robot.model)} does not exist")
-        if not robot.joints:
-            raise TaskFileError(f"{where}: robot.joints must name the arm joints of {robot.model}")
+    if robot.mount not in MOUNTS:
+        raise TaskFileError(
+            f"{where}: robot.mount must be one of {', '.join(MOUNTS)}, got {robot.mount!r}"
+        )
     if isinstance(robot.start, str) and robot.start != "home":
         raise TaskFileError(f'{where}: robot.start must be "home" or a list of joint values [rad]')
     if isinstance(robot.goal, str):

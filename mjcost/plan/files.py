@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -65,8 +66,15 @@ class PlanFiles:
     metrics: dict[str, Any]
 
 
-def write_plan_dir(out: str | Path, scenario: Scenario, outcome: PlanOutcome) -> dict[str, Path]:
-    """Write scenario.json, trajectory.npz and metrics.json to ``out``."""
+def write_plan_dir(
+    out: str | Path,
+    scenario: Scenario,
+    outcome: PlanOutcome,
+    *,
+    arm: Mapping[str, Any] | None = None,
+) -> dict[str, Path]:
+    """Write scenario.json, trajectory.npz and metrics.json to ``out`` (``arm``: the arm's
+    mount, home, inferred names and limit sources, as metrics.json's ``"arm"``)."""
     out = Path(out)
     files = {
         "scenario": out / "scenario.json",
@@ -90,6 +98,8 @@ def write_plan_dir(out: str | Path, scenario: Scenario, outcome: PlanOutcome) ->
         "optimized": outcome.metrics["optimized"],
         "success": outcome.verdict.success,
         "limits": outcome.limits.summary(),
+        "limits_source": outcome.limits.summary()["limits_source"],
+        "arm": dict(arm or {}),
         "goal": outcome.goal.summary(),
         "radius_m": scenario.radius,
         "task": scenario.active_task,

@@ -42,7 +42,7 @@ from mjcost.plan.verdict import DEFAULT_GOAL_TOLERANCE, PlanChecks, PlanStatus, 
 from mjcost.sim import _kernels
 from mjcost.sim.distance import ArmDistance, sphere_signed_distance, spheres_signed_distance
 from mjcost.sim.ik import PositionIK
-from mjcost.sim.limits import JointLimits, arm_joint_limits
+from mjcost.sim.limits import JointLimits, arm_joint_limits, sampling_bounds, unwrap_towards
 from mjcost.sim.replay import HumanReplay, HumanTrajectory
 from mjcost.sim.scene import Scene
 from mjcost.sim.sdf import GridSDF, build_static_sdf, static_geom_ids
@@ -207,6 +207,9 @@ class PlanningProblem:
         self.lower = scene.joint_limits[:, 0]
         self.upper = scene.joint_limits[:, 1]
         self.limits = arm_joint_limits(scene.arm) if limits is None else limits
+        # (n,) bool: hinge joints without position limits (their angles are never wrapped)
+        self._continuous = ~np.isfinite(self.lower) & ~np.isfinite(self.upper)
+        self._continuous &= scene.model.jnt_type[scene.arm_joint_ids] == mujoco.mjtJoint.mjJNT_HINGE
         if self.limits.n != scene.n_arm:
             raise InvalidParameterError(
                 f"limits are for {self.limits.n} joints, the arm has {scene.n_arm}"
@@ -222,9 +225,8 @@ class PlanningProblem:
         home pose and three seeded random configurations: on a body no arm joint moves, or on
         the axis of the only joint that moves them."""
         rng = np.random.default_rng(0)  # fixed: a property of the arm, not of a plan
-        qs = np.vstack(
-            [self.scene.home_q, rng.uniform(self.lower, self.upper, (3, self.scene.n_arm))]
-        )
+        lo, hi = sampling_bounds(self.lower, self.upper, self.scene.home_q)  # continuous joints
+        qs = np.vstack([self.scene.home_q, rng.uniform(lo, hi, (3, self.scene.n_arm))])
         jac = self.distance.kinematics(qs).jacobians  # (4, P, 3, n)
         return np.asarray(np.abs(jac).max(axis=(0, 2, 3)) < 1e-9, dtype=bool)
 
@@ -690,6 +692,8 @@ class PlanningProblem:
             if init == "retarget":  # seed the goal IK at the end of r's retargeted path
                 seed = self._path_ik(qs, _BLEND, _SMOOTH_S)[1][-1]
             goal = self.goal_from_target(goal_xyz, seed, policy=goal_policy, extra_seeds=(qs,))
+            # a continuous joint's goal angle within half a turn of the start (same pose)
+            goal = dataclasses.replace(goal, q=unwrap_towards(goal.q, qs, self._continuous))
         if init == "retarget":
             Q0 = self.retarget(qs, goal.q, goal_target=goal.target_m)
         else:

@@ -32,6 +32,7 @@ __all__ = [
     "MIN_FRAMES",
     "per_joint",
     "PLACEMENTS",
+    "MOUNTS",
 ]
 
 #: Fewest frames with both people that a recording needs to be planned around.
@@ -39,6 +40,13 @@ MIN_FRAMES = 3
 
 #: Values of ``Scenario.placement``.
 PLACEMENTS = ("demonstrator", "facing")
+
+#: Values of ``Scenario.mount``: ``auto`` stands an arm that brings its own pedestal on the
+#: floor and puts any other on mjcost's pedestal.
+MOUNTS = ("auto", "pedestal", "floor")
+
+#: Values of ``Scenario.limits_from``: who gave the joint-limit overrides.
+LIMIT_GIVERS = ("command line", "task file")
 
 #: Lowers the arm base so its shoulder joint (joint2, 0.333 m above the Panda's base) sits at
 #: the demonstrator's shoulder height: r's hand path then lies inside the arm's reach.
@@ -83,8 +91,18 @@ class Scenario:
         human_body: Body index of the partner h (None: the other actor).
         ee_joint: r's end-effector joint name.
         arm_path: MJCF of a user arm (None: the built-in 7-DOF arm).
-        ee_site: End-effector site of a user arm.
-        arm_joints: Joint names of a user arm.
+        ee_site: End-effector site (or body) of a user arm (None: inferred,
+            :func:`mjcost.sim.arm_model.infer_arm`).
+        arm_joints: Joint names of a user arm (None: its chain's hinge/slide joints).
+        arm_home: Home configuration of a user arm [rad] (None: its keyframe ``home``, else a
+            searched safe pose, :mod:`mjcost.sim.home`).
+        mount: ``"auto"``, ``"pedestal"`` (on mjcost's pedestal, at the placement's height) or
+            ``"floor"`` (the arm's lowest fixed geom on the floor: an arm with its own
+            pedestal); see :data:`MOUNTS`.
+        base_yaw_offset: [rad] added to the placement's heading (0: the arm's +x axis points
+            at the person).
+        limits_from: Who gave ``velocity_limit`` ... (:data:`LIMIT_GIVERS`; reported as
+            ``limits_source``).
         n_waypoints: Waypoints of the time grid.
         base_height_offset: [m] added to the pedestal height (see
             :data:`DEFAULT_BASE_HEIGHT_OFFSET`).
@@ -114,6 +132,10 @@ class Scenario:
     arm_path: str | None = None
     ee_site: str | None = None
     arm_joints: tuple[str, ...] | None = None
+    arm_home: tuple[float, ...] | None = None
+    mount: str = MOUNTS[0]
+    base_yaw_offset: float = 0.0
+    limits_from: str = LIMIT_GIVERS[0]
     n_waypoints: int = 64
     base_height_offset: float = DEFAULT_BASE_HEIGHT_OFFSET
     placement: str = PLACEMENTS[0]
@@ -173,13 +195,26 @@ class Scenario:
             object.__setattr__(self, name, v)
         if self.n_waypoints < 3:
             raise InvalidParameterError(f"n_waypoints must be >= 3, got {self.n_waypoints}")
-        if self.arm_path is not None and (self.ee_site is None or not self.arm_joints):
-            raise InvalidParameterError(
-                "a user arm (arm_path) needs ee_site and arm_joints: the end-effector site and "
-                "the names of the joints to plan for"
-            )
+        if self.arm_joints is not None and not self.arm_joints:
+            object.__setattr__(self, "arm_joints", None)  # an empty list: infer them
         if self.arm_joints is not None:
             object.__setattr__(self, "arm_joints", tuple(self.arm_joints))
+        if self.arm_home is not None:
+            object.__setattr__(self, "arm_home", tuple(float(v) for v in self.arm_home))
+            if not all(np.isfinite(self.arm_home)):
+                raise InvalidParameterError(f"robot.home must be finite [rad], got {self.arm_home}")
+        if self.mount not in MOUNTS:
+            raise InvalidParameterError(
+                f"unknown mount {self.mount!r}; valid choices: {', '.join(MOUNTS)}"
+            )
+        if self.limits_from not in LIMIT_GIVERS:
+            raise InvalidParameterError(
+                f"unknown limits_from {self.limits_from!r}; valid choices: {', '.join(LIMIT_GIVERS)}"
+            )
+        if not np.isfinite(self.base_yaw_offset):
+            raise InvalidParameterError(
+                f"base_yaw_offset must be finite [rad], got {self.base_yaw_offset}"
+            )
 
     @property
     def active_task(self) -> str:
@@ -192,19 +227,26 @@ class Scenario:
         return dict(self.radii)[self.active_task]
 
     def arm_config(self) -> ArmConfig | None:
-        """The user arm, or None for the built-in one."""
+        """The user arm, or None for the built-in one (its site and joints inferred where not
+        given: :func:`mjcost.sim.arm_model.infer_arm`)."""
         if self.arm_path is None:
             return None
+        from mjcost.sim.arm_model import infer_arm, load_arm_model
         from mjcost.sim.scene import ArmConfig
 
-        assert self.ee_site is not None and self.arm_joints  # checked in __post_init__
-        return ArmConfig(path=Path(self.arm_path), ee_site=self.ee_site, joints=self.arm_joints)
+        chain = infer_arm(
+            load_arm_model(self.arm_path), self.ee_site, self.arm_joints, where=self.arm_path
+        )
+        return ArmConfig(
+            path=Path(self.arm_path), ee_site=chain.ee_site, joints=chain.joints, home=self.arm_home
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form (see :meth:`from_dict`)."""
         d = dataclasses.asdict(self)
         d["radii"] = dict(self.radii)
         d["arm_joints"] = None if self.arm_joints is None else list(self.arm_joints)
+        d["arm_home"] = None if self.arm_home is None else list(self.arm_home)
         d["human_xy"] = list(self.human_xy)
         d["parts"] = dict(self.parts)
         return d
@@ -221,7 +263,7 @@ class Scenario:
         kw = dict(d)
         if isinstance(kw.get("radii"), Mapping):
             kw["radii"] = tuple(kw["radii"].items())
-        for key in ("arm_joints", "velocity_limit", "acceleration_limit", "jerk_limit"):
+        for key in ("arm_joints", "arm_home", "velocity_limit", "acceleration_limit", "jerk_limit"):
             if kw.get(key) is not None:
                 kw[key] = tuple(kw[key])
         if isinstance(kw.get("parts"), Mapping):
@@ -272,19 +314,33 @@ class Scenario:
             placement = Placement.default(
                 rec, human, robot, base_height_offset=self.base_height_offset
             )
+        from mjcost.sim.mounting import choose_home, mount_arm
         from mjcost.sim.scene import build_scene
 
+        arm = self.arm_config()
+        mount = mount_arm(arm, placement, self.mount, self.base_yaw_offset)
         replay = HumanReplay(rec, human, robot, placement, ee_joint=self.ee_joint)
         scene = build_scene(
             dict(self.radii),
             active=self.active_task,
-            arm=self.arm_config(),
+            arm=arm,
             placement=placement,
+            base_pos=mount.base_pos,
+            base_yaw=mount.base_yaw,
+            pedestal=mount.pedestal,
             parts={self.active_task: dict(self.parts)} if self.parts else None,
         )
         _check_radii_fit(scene, self.radii)
         times = replay.time_grid(self.n_waypoints)
-        return World(scenario=self, recording=rec, replay=replay, scene=scene, times=times)
+        home = choose_home(scene, replay.sample(times), "task file")
+        return World(
+            scenario=self,
+            recording=rec,
+            replay=replay,
+            scene=scene,
+            times=times,
+            arm_info={"mount": mount.summary(), "home": home.summary()},
+        )
 
 
 def _check_radii_fit(scene: Scene, radii: tuple[tuple[str, float], ...]) -> None:
@@ -313,6 +369,8 @@ class World:
         replay: h (and r) placed in the world.
         scene: The compiled scene (the active costmap sphere on h's hand).
         times: (n,) [s] the planner's time grid.
+        arm_info: How the arm was mounted and which home it starts from, and why
+            (:mod:`mjcost.sim.mounting`), for metrics.json.
     """
 
     scenario: Scenario
@@ -320,6 +378,7 @@ class World:
     replay: HumanReplay
     scene: Scene
     times: np.ndarray
+    arm_info: dict[str, Any] = dataclasses.field(default_factory=dict)
 
     def limits(self):
         """The arm's :class:`mjcost.sim.limits.JointLimits` with the scenario's overrides."""
@@ -327,7 +386,10 @@ class World:
 
         sc = self.scenario
         return arm_joint_limits(self.scene.arm).override(
-            velocity=sc.velocity_limit, acceleration=sc.acceleration_limit, jerk=sc.jerk_limit
+            source=sc.limits_from,
+            velocity=sc.velocity_limit,
+            acceleration=sc.acceleration_limit,
+            jerk=sc.jerk_limit,
         )
 
     def problem(self, **kwargs: Any):

@@ -40,7 +40,13 @@ __all__ = [
     "read_joint_limits",
     "arm_joint_limits",
     "limit_ratios",
+    "sampling_bounds",
+    "unwrap_towards",
+    "LIMIT_SOURCES",
 ]
+
+#: Where a derivative limit came from (``JointLimits.sources``).
+LIMIT_SOURCES = ("model", "default", "model+default", "task file", "command line")
 
 #: The limited derivatives, in order.
 DERIVATIVES = ("velocity", "acceleration", "jerk")
@@ -60,6 +66,8 @@ class JointLimits:
         velocity: (n,) [rad/s] speed limits (``inf``: unlimited).
         acceleration: (n,) [rad/s²].
         jerk: (n,) [rad/s³].
+        sources: Derivative -> where its limits came from (:data:`LIMIT_SOURCES`); a
+            derivative not listed is the model's.
     """
 
     names: tuple[str, ...]
@@ -68,6 +76,7 @@ class JointLimits:
     velocity: np.ndarray
     acceleration: np.ndarray
     jerk: np.ndarray
+    sources: tuple[tuple[str, str], ...] = ()
 
     def __post_init__(self) -> None:
         n = len(self.names)
@@ -88,8 +97,15 @@ class JointLimits:
         """Number of joints."""
         return len(self.names)
 
-    def override(self, **values: float | Sequence[float] | None) -> JointLimits:
-        """A copy with some derivative limits replaced (``velocity=2.0`` or one per joint).
+    def source(self, derivative: str) -> str:
+        """Where ``derivative``'s limits came from (:data:`LIMIT_SOURCES`)."""
+        return dict(self.sources).get(derivative, "model")
+
+    def override(
+        self, *, source: str = "command line", **values: float | Sequence[float] | None
+    ) -> JointLimits:
+        """A copy with some derivative limits replaced (``velocity=2.0`` or one per joint);
+        ``source`` names who gave them (``"command line"`` or ``"task file"``).
 
         Raises:
             InvalidParameterError: An unknown derivative, a wrong count, or a value that is not
@@ -115,7 +131,12 @@ class JointLimits:
                     f"{name}_limit must be finite and > 0, got {a.tolist()}"
                 )
             kw[name] = a
-        return dataclasses.replace(self, **kw)  # type: ignore[arg-type]  # mypy reads **kw as names=
+        sources = dict(self.sources) | {name: source for name in kw}
+        return dataclasses.replace(
+            self,
+            sources=tuple(sources.items()),
+            **kw,  # type: ignore[arg-type]  # mypy reads **kw as names=
+        )
 
     def summary(self) -> dict[str, object]:
         """JSON-ready fields (``None`` for unlimited)."""
@@ -126,6 +147,14 @@ class JointLimits:
         return {
             "joints": list(self.names),
             **{f: clean(getattr(self, f)) for f in ("lower", "upper", *DERIVATIVES)},
+            "continuous": [
+                bool(not (np.isfinite(a) and np.isfinite(b)))
+                for a, b in zip(self.lower, self.upper, strict=True)
+            ],
+            "limits_source": {
+                "position": "model",
+                **{d: self.source(d) for d in DERIVATIVES},
+            },
         }
 
 
@@ -170,7 +199,7 @@ def read_joint_limits(
         if not np.all(np.isfinite(data) & (data > 0)):
             raise ModelError(f"{where}: <numeric name={field!r}> values must be > 0, got {data}")
         out[deriv] = data[[order.index(j) for j in ids]]
-    return JointLimits(tuple(joints), lower, upper, **out)
+    return JointLimits(tuple(joints), lower, upper, **out)  # type: ignore[arg-type]
 
 
 @functools.lru_cache(maxsize=16)
@@ -179,11 +208,18 @@ def _cached(path: str, mtime: float, joints: tuple[str, ...]) -> JointLimits:
         model = mujoco.MjModel.from_xml_path(path)
     except Exception as exc:  # mujoco raises ValueError with the XML error text
         raise ModelError(f"cannot load arm model {path}: {exc}") from exc
-    return read_joint_limits(model, joints, where=path)
+    from mjcost.sim.arm_model import default_limits
+
+    read = read_joint_limits(model, joints, where=path)
+    given = {d: getattr(read, d) for d in DERIVATIVES}
+    filled, sources = default_limits(model, joints, given)
+    return dataclasses.replace(read, sources=tuple(sources.items()), **filled)  # type: ignore[arg-type]
 
 
 def arm_joint_limits(arm: object) -> JointLimits:
-    """The limits of an :class:`mjcost.sim.scene.ArmConfig` (its file and joints), cached."""
+    """The limits of an :class:`mjcost.sim.scene.ArmConfig` (its file and joints), cached;
+    derivative limits the file does not give are filled by
+    :func:`mjcost.sim.arm_model.default_limits` (``sources`` says which)."""
     path = Path(arm.path)  # type: ignore[attr-defined]
     joints = tuple(arm.joints)  # type: ignore[attr-defined]
     return _cached(str(path), path.stat().st_mtime, joints)
@@ -206,3 +242,26 @@ def limit_ratios(
             continue
         out[name] = float(np.max(v / getattr(limits, name)))
     return out
+
+
+def sampling_bounds(
+    lower: npt.ArrayLike, upper: npt.ArrayLike, centre: npt.ArrayLike, span: float = np.pi
+) -> tuple[np.ndarray, np.ndarray]:
+    """Finite ``(lower, upper)`` to draw random configurations from: ``centre ± span`` (one
+    turn around it) within the position limits, so continuous joints and joints of ±2π
+    are never drawn wound up."""
+    lo, hi = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
+    c = np.clip(np.asarray(centre, dtype=float), lo, hi)
+    return np.maximum(lo, c - span), np.minimum(hi, c + span)
+
+
+def unwrap_towards(
+    q: npt.ArrayLike, reference: npt.ArrayLike, continuous: npt.ArrayLike
+) -> np.ndarray:
+    """``q`` with each continuous joint's angle moved by whole turns to within π of
+    ``reference`` (the same pose, the shortest motion); other joints unchanged."""
+    q = np.array(q, dtype=float)
+    ref = np.asarray(reference, dtype=float)
+    c = np.asarray(continuous, dtype=bool)
+    q[c] = ref[c] + (q[c] - ref[c] + np.pi) % (2 * np.pi) - np.pi
+    return q

@@ -107,7 +107,8 @@ class ArmConfig:
         ee_site: Name of the end-effector site in that file.
         joints: Names of the arm joints (hinge or slide) in order; they must move ``ee_site``.
         home: Home configuration [rad] (one value per joint); ``None`` takes the keyframe named
-            ``home``, else the first keyframe, else ``qpos0`` clipped into the joint limits.
+            ``home``, else ``qpos0`` clipped into the joint limits (a scenario then searches a
+            safe home instead, :mod:`mjcost.sim.home`).
     """
 
     path: Path
@@ -216,6 +217,9 @@ def _strip_world_statics(spec: mujoco.MjSpec) -> None:
 def _validate_arm(arm: ArmConfig) -> tuple[mujoco.MjSpec, np.ndarray]:
     """Load the arm spec, check the names against the compiled arm; return (spec, home)."""
     spec = _load_spec(arm.path, "arm")
+    if spec.site(arm.ee_site) is None and spec.body(arm.ee_site) is not None:
+        # a body named as the end effector: its origin (sites and bodies are separate names)
+        spec.body(arm.ee_site).add_site(name=arm.ee_site)
     model = _compile(spec, f"arm model {arm.path}")
     where = str(arm.path)
     site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, arm.ee_site)
@@ -252,10 +256,10 @@ def _validate_arm(arm: ArmConfig) -> tuple[mujoco.MjSpec, np.ndarray]:
     adr = model.jnt_qposadr[ids]
     if arm.home is not None:
         home = np.array(arm.home)
-    elif model.nkey > 0:
+    elif mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "home") >= 0:
         key = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "home")
-        home = model.key_qpos[max(key, 0)][adr].copy()
-    else:
+        home = model.key_qpos[key][adr].copy()
+    else:  # no keyframe "home": qpos0 here, a safe pose searched later (mjcost.sim.home)
         home = model.qpos0[adr].copy()
     limited = model.jnt_limited[ids].astype(bool)
     lo = np.where(limited, model.jnt_range[ids, 0], -np.inf)
@@ -664,6 +668,7 @@ def build_scene(
     human_xy: npt.ArrayLike | None = None,
     table: bool = True,
     table_xy: npt.ArrayLike | None = None,
+    pedestal: bool = True,
     solref: Sequence[float] = (0.1, 1.0),
     solimp: Sequence[float] = (0.0001, 0.9, 0.05, 0.5, 2.0),
     parts: Mapping[str, Mapping[str, float]] | None = None,
@@ -685,6 +690,8 @@ def build_scene(
         table: Include the table.
         table_xy: (2,) [m] table centre (default 0.35 m in front of and 0.75 m to the left of
             the base).
+        pedestal: Stand the arm on a cylinder pedestal of height ``base_pos[2]``; False: the
+            arm's frame floats at ``base_pos`` (an arm that brings its own pedestal).
         solref: Contact solref of the costmap geoms (soft: time constant 0.1 s, damping 1).
         solimp: Contact solimp of the costmap geoms (impedance rising from ~0 to 0.9 over 5 cm
             of penetration, so a penetrating arm is pushed out gently).
@@ -736,7 +743,7 @@ def build_scene(
         setattr(spec.option, name, getattr(arm_spec.option, name))
     world = spec.worldbody
 
-    if base[2] > 1e-3:
+    if pedestal and base[2] > 1e-3:
         world.add_geom(
             name="pedestal",
             type=mujoco.mjtGeom.mjGEOM_CYLINDER,

@@ -26,8 +26,10 @@ def test_round_trip_and_unknown_keys(recording_file, tmp_path) -> None:
         Scenario.from_dict({"recording": "x", "radius": 0.3})
     with pytest.raises(InvalidParameterError, match="valid choices: demonstrator, facing"):
         Scenario(recording="x", placement="behind")
-    with pytest.raises(InvalidParameterError, match="needs ee_site and arm_joints"):
-        Scenario(recording="x", arm_path="arm.xml")
+    # a user arm alone is a scenario (its site and joints are inferred when it is built)
+    assert Scenario(recording="x", arm_path="arm.xml").arm_joints is None
+    with pytest.raises(InvalidParameterError, match="valid choices: auto, pedestal, floor"):
+        Scenario(recording="x", mount="table")
 
 
 @pytest.mark.parametrize("placement", ["demonstrator", "facing"])

@@ -60,8 +60,16 @@ def add_robot_arguments(p: argparse.ArgumentParser) -> None:
     """Add the demonstrator and user-arm options shared by plan, validate and render."""
     p.add_argument("--robot-body", type=int, help="body index of the demonstrator (default: auto)")
     p.add_argument("--robot", type=Path, help="MJCF of your own arm (default: built-in 7-DOF)")
-    p.add_argument("--ee-site", help="end-effector site of --robot")
-    p.add_argument("--joints", nargs="+", help="arm joint names of --robot")
+    p.add_argument(
+        "--ee-site",
+        help="end-effector site (or body) of --robot (default: the only site on its chain's "
+        "last body)",
+    )
+    p.add_argument(
+        "--joints",
+        nargs="+",
+        help="arm joint names of --robot (default: the hinge/slide joints of its chain)",
+    )
 
 
 def add_costmap_arguments(p: argparse.ArgumentParser, *, required: bool) -> None:
@@ -140,8 +148,8 @@ def scenario_from_args(args: argparse.Namespace, **kwargs: Any) -> Any:
     from mjcost.plan.scenario import Scenario
 
     task, radius, parts = costmap_parts(args)
-    if args.robot is not None and (args.ee_site is None or not args.joints):
-        raise InvalidParameterError("--robot needs --ee-site NAME and --joints J1 J2 ...")
+    if args.robot is None and (args.ee_site is not None or args.joints):
+        raise InvalidParameterError("--ee-site and --joints describe --robot FILE; give it too")
     return Scenario(
         recording=str(args.recording),
         radii=((task, radius),),
@@ -254,8 +262,6 @@ def load_inputs(args: argparse.Namespace) -> Inputs:
 
     if args.recording is None or args.radius is None:
         raise InvalidParameterError("--trajectory needs --recording FILE and --radius R [m]")
-    if args.robot is not None and (args.ee_site is None or not args.joints):
-        raise InvalidParameterError("--robot needs --ee-site NAME and --joints J1 J2 ...")
     path = Path(args.trajectory)
     try:
         with np.load(path) as z:

@@ -167,6 +167,10 @@ def run(args: argparse.Namespace) -> int:
         config = ChompConfig(profiles=(("costmap", profile_from_radii(args.radii, args.action)),))
     world = scenario.build()
     problem = world.problem()
+    from mjcost.app.arm_info import arm_lines, arm_metrics
+
+    for line in arm_lines(world, problem.limits, start_given=args.start is not None):
+        print(line)
     try:
         outcome = problem.plan(
             config=config,
@@ -180,7 +184,8 @@ def run(args: argparse.Namespace) -> int:
     except InvalidParameterError as exc:  # name the options, not the library's arguments
         msg = str(exc).replace("q_start", "--start").replace("goal_q", "--goal-q")
         raise InvalidParameterError(msg.replace("goal_xyz", "--goal-xyz")) from None
-    files = write_plan_dir(args.out, scenario, outcome)
+    arm = arm_metrics(world, outcome, start_given=args.start is not None)
+    files = write_plan_dir(args.out, scenario, outcome, arm=arm)
     m0, m1 = outcome.metrics["initial"], outcome.metrics["optimized"]
     goal = outcome.goal
     if goal.projected:
