@@ -400,6 +400,7 @@ def export_mjcf(
     spec = scene.spec.copy()
     for key in list(spec.keys):
         spec.delete(key)
+    _absolute_arm_assets(spec, Path(scene.arm.path))
     data = mujoco.MjData(scene.model)
     model = scene.model
     has = scene.arm_actuator_ids >= 0
@@ -427,3 +428,18 @@ def export_mjcf(
     with atomic_path(path) as tmp:
         tmp.write_text(xml)
     return Path(path)
+
+
+def _absolute_arm_assets(spec: mujoco.MjSpec, arm_path: Path) -> None:
+    """Point the arm's mesh and texture files at absolute paths: they were resolved relative to
+    the arm file (its meshdir/texturedir), which the written scene no longer sits beside."""
+    arm = mujoco.MjSpec.from_file(str(arm_path))
+    dirs = {
+        "meshes": arm_path.parent / (arm.meshdir or ""),
+        "textures": arm_path.parent / (arm.texturedir or ""),
+    }
+    for kind, folder in dirs.items():
+        for asset in getattr(spec, kind):
+            f = asset.file
+            if f and not Path(f).is_absolute() and (folder / f).is_file():
+                asset.file = str((folder / f).resolve())

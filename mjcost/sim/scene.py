@@ -285,7 +285,8 @@ class Scene:
         arm: The :class:`ArmConfig` the arm came from.
         arm_joint_names: (n,) full joint names in the scene (prefixed ``arm/``).
         arm_joint_ids, arm_qpos_adr, arm_dof_adr: (n,) int joint ids, qpos and dof addresses.
-        arm_actuator_ids: (n,) int id of the actuator driving each joint (-1 if none).
+        arm_actuator_ids: (n,) int id of the position servo driving each joint (-1 if none:
+            no actuator, or a motor or velocity actuator).
         joint_limits: (n, 2) [rad or m] lower/upper limits (+-inf where unlimited).
         home_q: (n,) home configuration.
         ee_site_id, ee_body_id: End-effector site and the body carrying it.
@@ -327,7 +328,11 @@ class Scene:
         self.home_q = np.asarray(home, dtype=float).copy()
         act = np.full(len(self.arm_joint_ids), -1)
         for a in range(m.nu):
-            if int(m.actuator_trntype[a]) == int(mujoco.mjtTrn.mjTRN_JOINT):
+            # position servos only (force = kp (ctrl - q) - kv qdot): ctrl is a joint target
+            # there; a motor's or a velocity servo's ctrl is not, so they are not driven by q
+            servo = int(m.actuator_biastype[a]) == int(mujoco.mjtBias.mjBIAS_AFFINE)
+            servo = servo and float(m.actuator_biasprm[a, 1]) < 0
+            if servo and int(m.actuator_trntype[a]) == int(mujoco.mjtTrn.mjTRN_JOINT):
                 hit = np.flatnonzero(self.arm_joint_ids == m.actuator_trnid[a, 0])
                 if hit.size:
                     act[hit[0]] = a
