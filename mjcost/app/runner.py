@@ -567,6 +567,9 @@ def report_markdown(report: TaskReport, out: Path) -> str:
                     f"{st['goal_error_m'] * 1000:.1f} mm, replan p95 {st['replan_ms_p95']:.1f} ms"
                     + ("." if ratio is None else f", path {ratio:.2f}x the offline plan.")
                 )
+            src = r.optimized.get("limits_source")
+            if src:  # where the joint limits it was judged against came from
+                extra += " Joint limits: " + ", ".join(f"{k} {v}" for k, v in src.items()) + "."
             lines.append(f"- {r.recording.name}: " + ", ".join(links) + "." + extra)
         lines.append("")
     if report.recordings or report.failed:

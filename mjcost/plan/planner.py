@@ -794,6 +794,7 @@ class PlanningProblem:
             init_used=init_used,
             kept_initial=kept_initial,
             **timing.summary(self.limits),
+            limits_source=self.limits.summary()["limits_source"],
             checks=checks.summary(),
         )
         return PlanOutcome(

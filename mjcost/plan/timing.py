@@ -133,14 +133,18 @@ class Timing:
         """JSON-ready fields: duration, stretch, method and the limit ratios."""
         r = self.ratios(limits)
         vel, acc, _ = self.peaks()
+
+        def ratio(name: str) -> float | None:  # None: no limit to compare with, not 0x
+            return r[name] if np.any(np.isfinite(getattr(limits, name))) else None
+
         return {
             "executed_duration_s": self.duration_s,
             "recording_duration_s": self.recording_duration_s,
             "stretch": self.stretch,
             "timing_method": self.method,
-            "max_velocity_ratio": r["velocity"],
-            "max_acceleration_ratio": r["acceleration"],
-            "max_jerk_ratio": r["jerk"],
+            "max_velocity_ratio": ratio("velocity"),
+            "max_acceleration_ratio": ratio("acceleration"),
+            "max_jerk_ratio": ratio("jerk"),
             "max_joint_velocity_rad_s": float(np.max(vel)),
             "max_joint_acceleration_rad_s2": float(np.max(acc)),
         }

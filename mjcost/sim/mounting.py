@@ -19,7 +19,7 @@ import mujoco
 import numpy as np
 
 from mjcost.sim.arm_model import OWN_PEDESTAL_MIN_HEIGHT, fixed_extent, load_arm_model
-from mjcost.sim.home import HomeChoice, find_safe_home, home_clearances
+from mjcost.sim.home import PERSON_MARGIN, HomeChoice, find_safe_home, home_clearances
 
 if TYPE_CHECKING:
     from mjcost.sim.replay import HumanTrajectory, Placement
@@ -103,4 +103,7 @@ def choose_home(scene: Scene, human: HumanTrajectory, given_by: str = "task file
         scene.reset()
         return choice
     person, static, costmap, _ = home_clearances(scene, human, scene.home_q)
+    reason += f", {person:.2f} m from the person over the clip"
+    if person < PERSON_MARGIN:
+        reason += f" (closer than {PERSON_MARGIN:g} m: give [robot] home or --start)"
     return HomeChoice(scene.home_q.copy(), source, reason, person, static, costmap)

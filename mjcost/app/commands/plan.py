@@ -202,10 +202,14 @@ def run(args: argparse.Namespace) -> int:
         f"{'optimized':10s} {m1['max_penetration_m'] * 1000:9.1f} mm {m1['min_clearance_m']:8.3f} m "
         f"{m1['mean_sq_jerk']:10.3g} {m1['path_length_m']:5.2f} m"
     )
+
+    def ratio(key: str) -> str:  # an absent limit is said so, never "0.00x" of nothing
+        return "no limit" if m1[key] is None else f"{m1[key]:.2f}x"
+
     print(
         f"executed in {m1['executed_duration_s']:.2f} s for a {m1['recording_duration_s']:.2f} s "
-        f"clip (stretch {m1['stretch']:.2f}); peak joint speed {m1['max_velocity_ratio']:.2f}x, "
-        f"acceleration {m1['max_acceleration_ratio']:.2f}x, jerk {m1['max_jerk_ratio']:.2f}x "
+        f"clip (stretch {m1['stretch']:.2f}); peak joint speed {ratio('max_velocity_ratio')}, "
+        f"acceleration {ratio('max_acceleration_ratio')}, jerk {ratio('max_jerk_ratio')} "
         "the limits"
     )
     print(
