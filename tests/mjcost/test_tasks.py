@@ -52,6 +52,7 @@ def test_examples_are_all_tested() -> None:
         "handshake.toml",
         "hand_over_c3d.toml",
         "hand_over_bvh.toml",
+        "your_arm.toml",  # tests/mjcost/test_user_arms.py
     }
 
 

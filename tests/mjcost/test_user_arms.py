@@ -202,3 +202,32 @@ def test_done_when_plan_validate_render_export_on_each_arm(
     assert main(["export", "--plan-dir", str(out), "--mjcf", str(xml)]) == 0
     exported = mujoco.MjModel.from_xml_path(str(xml))  # meshes found from anywhere
     assert exported.nkey > 0 and exported.nmesh == _model(arm).nmesh
+
+
+def test_the_user_arm_example_task_runs(tmp_path) -> None:
+    """examples/tasks/your_arm.toml: a task with nothing but the arm's file plans and reports
+    where its joint limits came from."""
+    example = Path(__file__).resolve().parents[2] / "examples" / "tasks" / "your_arm.toml"
+    text = example.read_text().replace(
+        '"../../tests/mjcost/arms/ur_like6.xml"', json.dumps(str(ARMS / "ur_like6.xml"))
+    )
+    assert str(ARMS) in text  # the example points at the shipped test arm
+    task = tmp_path / "your_arm.toml"
+    assert text.rstrip().endswith("recordings = 1")  # [planner] is the last section
+    task.write_text(text + "waypoints = 16\n")
+    (tmp_path / "data").mkdir()
+    rec = synth_recording(0.45, np.random.default_rng(3), action=107, n_frames=40)
+    write_skeleton(tmp_path / "data" / "S001C001P001R001A107.skeleton", rec)
+    out = tmp_path / "out"
+    code = main(["run", str(task), "--out", str(out), "--no-render"])
+    assert code in (0, 3)
+    report = json.loads(next(out.rglob("report.json")).read_text())
+    (entry,) = report["recordings"]
+    assert entry["optimized"]["limits_source"]["velocity"] == "default"
+    assert (
+        "Joint limits: position model, velocity default" in next(out.rglob("report.md")).read_text()
+    )
+    metrics = json.loads(next(out.rglob("metrics.json")).read_text())
+    assert metrics["arm"]["ee_site"] == "attachment_site" and metrics["arm"]["model"].endswith(
+        "ur_like6.xml"
+    )
