@@ -4,8 +4,9 @@ An MJCF arm written by someone else (a MuJoCo Menagerie robot, a lab's own model
 joints and sites its own way, may carry a gripper with joints of its own, a pedestal, sites
 that are not at the flange and no velocity limits at all. This module reads such a file:
 
-* :func:`main_chain`: the arm's kinematic chain, from the model's root body down while exactly
-  one child subtree has hinge/slide joints (a gripper's two fingers end it);
+* :func:`main_chain`: the arm's kinematic chain, from the model's root body down into the child
+  subtree with (by far) the most hinge/slide joints; branches of similar size (a gripper's two
+  fingers) end it, a small side branch (a Sawyer's head) does not;
 * :func:`infer_arm`: the end-effector site (the only site on the chain's last body or on the
   jointless bodies below it, else an error listing the candidates; a body name is accepted
   too, meaning its origin) and the arm joints (the chain's hinge/slide joints that move it);
@@ -47,6 +48,9 @@ DEFAULT_LIMITS: dict[str, tuple[float, float, float]] = {
     "hinge": (1.0, 5.0, 1000.0),
     "slide": (0.25, 1.0, 100.0),
 }
+# The chain continues past a branch into a subtree with more than this many times the joints of
+# every other branch (6 arm joints vs a 1-joint head); otherwise the branch ends it (fingers).
+_SIDE_BRANCH = 2
 #: [m] a fixed base (bodies no arm joint moves) at least this tall is the arm's own pedestal.
 OWN_PEDESTAL_MIN_HEIGHT = 0.2
 
@@ -103,8 +107,9 @@ def _body_joints(model: mujoco.MjModel, body: int) -> list[int]:
 
 
 def main_chain(model: mujoco.MjModel) -> list[int]:
-    """Bodies of the arm's main chain, root first: from the world down while exactly one child
-    subtree holds hinge/slide joints (the one with the most when the world has several)."""
+    """Bodies of the arm's main chain, root first: from the world down into the child subtree
+    holding the hinge/slide joints, while there is one that holds more than
+    :data:`_SIDE_BRANCH` times as many as any other (the one with the most below the world)."""
     kids = _children(model)
     count = np.zeros(model.nbody, dtype=int)  # hinge/slide joints in each subtree
     for b in range(model.nbody - 1, 0, -1):
@@ -117,8 +122,12 @@ def main_chain(model: mujoco.MjModel) -> list[int]:
     b = max(roots, key=lambda r: int(count[r]))
     while True:
         chain.append(b)
-        moving = [c for c in kids[b] if count[c] > 0]
-        if len(moving) != 1:
+        moving = sorted((c for c in kids[b] if count[c] > 0), key=lambda c: -int(count[c]))
+        if not moving:
+            return chain
+        # a side branch much smaller than the rest (a Sawyer's head pan) does not end the
+        # arm; branches of similar size (a gripper's fingers, two arms) do
+        if len(moving) > 1 and count[moving[0]] <= _SIDE_BRANCH * count[moving[1]]:
             return chain
         b = moving[0]
 

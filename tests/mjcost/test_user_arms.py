@@ -57,6 +57,9 @@ def test_the_chain_and_site_are_inferred_where_the_file_makes_them_obvious() -> 
     body = infer_arm(gen3, "gripper_base")
     assert body.ee_is_body and body.joints == tuple(f"joint_{i}" for i in range(1, 8))
     assert set(body.gripper_joints) == {"left_finger_joint", "right_finger_joint"}
+    # a small side branch (the Sawyer's head pan on its first link) does not end the chain
+    sawyer = infer_arm(_model("sawyer_pedestal7.xml"), "right_hand")
+    assert sawyer.joints == tuple(f"right_j{i}" for i in range(7))
     # given names are kept (a subset of the chain)
     assert infer_arm(gen3, "gripper_base", ["joint_1", "joint_2"]).joints == ("joint_1", "joint_2")
 

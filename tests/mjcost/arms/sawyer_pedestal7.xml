@@ -1,7 +1,8 @@
 <!-- A Sawyer-type 7-DOF arm on its own pedestal, written for mjcost's tests (not a vendor
      file): a 0.8 m pedestal body, a floor and a light of its own (dropped by mjcost), velocity
-     actuators whose ctrlrange is the joint speed limit, two sites on the last link (so the end
-     effector must be named), a keyframe that is not "home". -->
+     actuators whose ctrlrange is the joint speed limit, a head with a pan joint of its own on the
+     first link (not an arm joint), two sites on the last link (so the end effector must be
+     named), a keyframe that is not "home". -->
 <mujoco model="sawyer_pedestal7">
   <compiler angle="radian" autolimits="true"/>
   <default>
@@ -25,6 +26,11 @@
         <body name="right_l0" pos="0 0 0.08">
           <joint name="right_j0"/>
           <geom fromto="0 0 0 0.081 0 0.237"/>
+          <body name="head" pos="0 0 0.3">
+            <joint name="head_pan" range="-5.1 0.9"/>
+            <geom type="box" size="0.02 0.1 0.07" pos="-0.05 0 0.03" rgba="0.1 0.1 0.1 1"/>
+            <site name="head_camera" pos="0 0 0.06"/>
+          </body>
           <body name="right_l1" pos="0.081 0 0.237">
             <joint name="right_j1" class="bend"/>
             <geom fromto="0 0 0 0 0 0.2"/>
@@ -65,6 +71,6 @@
     <velocity class="sawyer" name="v6" joint="right_j6" ctrlrange="-4.63 4.63"/>
   </actuator>
   <keyframe>
-    <key name="ready" qpos="0 -0.5 0 1.2 0 0.8 0"/>
+    <key name="ready" qpos="0 0 -0.5 0 1.2 0 0.8 0"/>
   </keyframe>
 </mujoco>
