@@ -74,8 +74,8 @@ class MotionLimits:
     """Per-joint limits of the commanded motion.
 
     Attributes:
-        lower: (d,) [rad] position lower limits.
-        upper: (d,) [rad] position upper limits.
+        lower: (d,) [rad] position lower limits (``-inf``: a continuous joint).
+        upper: (d,) [rad] position upper limits (``inf``).
         velocity: (d,) [rad/s] speed limits.
         acceleration: (d,) [rad/s^2] acceleration limits.
     """
@@ -89,8 +89,11 @@ class MotionLimits:
         arrs = [np.asarray(getattr(self, k), dtype=float) for k in ("lower", "upper")]
         arrs += [np.asarray(getattr(self, k), dtype=float) for k in ("velocity", "acceleration")]
         d = arrs[0].shape
-        if any(a.shape != d or a.ndim != 1 for a in arrs) or not all(
-            np.all(np.isfinite(a)) for a in arrs
+        # positions may be +-inf (continuous joints); the derivative limits must be finite
+        if (
+            any(a.shape != d or a.ndim != 1 for a in arrs)
+            or not all(np.all(np.isfinite(a)) for a in arrs[2:])
+            or any(np.any(np.isnan(a)) for a in arrs[:2])
         ):
             raise InvalidParameterError(
                 "MotionLimits arrays must be finite and of one shape (d,), got "

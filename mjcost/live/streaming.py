@@ -188,7 +188,9 @@ def run_stream(
     truth = problem.replay.sample(grid)  # the true person (never shown to the planner)
     goal_ee = problem.ee_positions(planner.goal_q)[0]
     act, qadr = scene.arm_actuator_ids, scene.arm_qpos_adr
-    lead = -m.actuator_biasprm[act, 2] / m.actuator_gainprm[act, 0]  # (d,) kv / kp [s]
+    # an arm without a position servo on every joint (motors) is moved kinematically
+    servo = bool(np.all(act >= 0))
+    lead = -m.actuator_biasprm[act, 2] / m.actuator_gainprm[act, 0] if servo else 0.0  # kv/kp
     radius = problem.radius
 
     frames = iter(source)
@@ -248,8 +250,12 @@ def run_stream(
             for s in range(n_sub):
                 i = k * n_sub + s
                 scene.set_human_frame(truth, i)
-                d.ctrl[act] = q + (s / n_sub) * (q_next - q) + lead * v_next
-                mujoco.mj_step(m, d)
+                if servo:
+                    d.ctrl[act] = q + (s / n_sub) * (q_next - q) + lead * v_next
+                    mujoco.mj_step(m, d)
+                else:
+                    d.qpos[qadr] = q + ((s + 1) / n_sub) * (q_next - q)
+                    mujoco.mj_forward(m, d)
                 q_sim[i + 1] = d.qpos[qadr]
             rows = slice(k * n_sub + 1, (k + 1) * n_sub + 1)
             c = float(sphere_clearance(problem, q_sim[rows], truth.hand[rows]).min())

@@ -190,9 +190,11 @@ def infer_arm(
                 f"{_name(model, mujoco.mjtObj.mjOBJ_BODY, last)!r}"
             )
             hint = f"candidates: {listed}" if listed else "the model has no sites"
+            last_name = _name(model, mujoco.mjtObj.mjOBJ_BODY, last)
             raise InvalidParameterError(
                 f"{where}: cannot infer the end-effector site ({what}); {hint}; give one with "
-                f"--ee-site NAME (robot.ee_site), a site or a body name (its origin)"
+                f"--ee-site NAME (robot.ee_site): a site, or a body such as {last_name!r} "
+                "(its origin)"
             )
         ee_site = _name(model, mujoco.mjtObj.mjOBJ_SITE, cands[0])
         inferred.append("ee_site")

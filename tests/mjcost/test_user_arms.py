@@ -234,3 +234,14 @@ def test_the_user_arm_example_task_runs(tmp_path) -> None:
     assert metrics["arm"]["ee_site"] == "attachment_site" and metrics["arm"]["model"].endswith(
         "ur_like6.xml"
     )
+
+
+def test_streaming_moves_an_arm_with_motors_and_continuous_joints(recording_file, tmp_path):
+    """The Gen3-type arm has torque motors (no position servos) and continuous joints: the
+    streamed command moves it kinematically and its position limits may be infinite."""
+    out = tmp_path / "stream"
+    argv = ["stream", "--recording", str(recording_file), "--radius", "0.2"]
+    argv += ["--robot", str(ARMS / "gen3_nosite.xml"), "--ee-site", "gripper_base"]
+    assert main([*argv, "--out", str(out)]) in (0, 3)
+    summary = json.loads((out / "stream.json").read_text())["summary"]
+    assert summary["path_length_m"] > 0.1 and summary["max_penetration_m"] == 0.0
