@@ -141,6 +141,24 @@ def profile_from_radii(path: Path, action: str | None):
     return RadialProfile.from_dict(entry["profile"])
 
 
+def goal_line(goal, radius: float) -> str | None:
+    """The line ``plan`` prints about the goal (None: nothing to say), from the same
+    :class:`mjcost.plan.planner.GoalInfo` that metrics.json's ``goal`` is written from."""
+    if goal.projected:
+        return (
+            f"goal: r's terminal hand lay inside the {radius:.2f} m costmap; moved it "
+            f"{goal.shift_m * 100:.1f} cm out to the boundary (--goal-policy keep to keep it)"
+        )
+    if goal.in_costmap and goal.still_in_costmap:
+        return "goal: inside the costmap (kept: --goal-policy keep); the plan cannot be clear"
+    if goal.in_costmap:  # the goal IK found a clear arm configuration at the same target
+        return (
+            "goal: the first IK branch at r's terminal hand lay inside the costmap; the goal IK "
+            "found a clear one at the same target (kept: --goal-policy keep)"
+        )
+    return None
+
+
 def run(args: argparse.Namespace) -> int:
     """Plan and write the plan directory."""
     from mjcost.app.commands._inputs import scenario_from_args
@@ -182,14 +200,9 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidParameterError(msg.replace("goal_xyz", "--goal-xyz")) from None
     files = write_plan_dir(args.out, scenario, outcome)
     m0, m1 = outcome.metrics["initial"], outcome.metrics["optimized"]
-    goal = outcome.goal
-    if goal.projected:
-        print(
-            f"goal: r's terminal hand lay inside the {radius:.2f} m costmap; moved it "
-            f"{goal.shift_m * 100:.1f} cm out to the boundary (--goal-policy keep to keep it)"
-        )
-    elif goal.in_costmap:
-        print("goal: inside the costmap (kept: --goal-policy keep); the plan cannot be clear")
+    line = goal_line(outcome.goal, radius)
+    if line is not None:
+        print(line)
     print(
         f"{'':10s} {'penetration':>12s} {'clearance':>10s} {'jerk':>10s} {'path':>7s}\n"
         f"{'initial':10s} {m0['max_penetration_m'] * 1000:9.1f} mm {m0['min_clearance_m']:8.3f} m "
