@@ -15,8 +15,10 @@ processes). Contenders on the same demonstrations:
 * ``naive min``: the smallest per-demonstration closest approach, rounded to the grid;
 * ``naive p10``: the 10th percentile of the per-demonstration closest approaches.
 
-Per variant it prints bias, RMSE and worst error [m], coverage of the 95 % interval widened by
-z/2 (``cover``, ``me-irl`` only; ``raw``: of the interval as reported, not widened), seconds
+Per variant (and per corpus size of ``--sizes``) it prints bias, RMSE and worst error [m],
+coverage of the reported 95 % interval (``cover``, ``me-irl`` only: the bootstrap interval
+widened by z/2, as ``learn_radius`` reports it since issue 23; ``raw``: the bootstrap interval
+before widening; below ``MIN_CI_DEMOS`` demonstrations there is no interval), seconds
 per task (end to end: learning with the interval) and of the point estimate (the full fit). Targets (issue 10): worst <= 0.05 m, |bias| <= 0.0125 m,
 coverage >= 90 %, <= 10 s per task, point estimate <= 2 s.
 
@@ -24,6 +26,7 @@ Run by hand::
 
     .venv/bin/python benchmarks/bench_learn_accuracy.py              # 20 seeds x 7 variants
     .venv/bin/python benchmarks/bench_learn_accuracy.py --quick      # 4 seeds, 30 resamples
+    .venv/bin/python benchmarks/bench_learn_accuracy.py --sizes 5 10 40 --variants all  # issue 23
 """
 
 from __future__ import annotations
@@ -74,22 +77,24 @@ def run(args: argparse.Namespace) -> None:
         f"{'variant':18s} {'estimator':13s} {'bias':>8s} {'RMSE':>7s} {'worst':>7s} "
         f"{'cover':>6s} {'raw':>6s} {'s/task':>7s} {'s/point':>7s}"
     )
+    sizes = args.sizes or [args.demos]
     print(
-        f"{args.seeds} seeds x {len(names)} variants, {args.demos} demos, {args.boot} resamples, "
+        f"{args.seeds} seeds x {len(names)} variants, {sizes} demos, {args.boot} resamples, "
         f"{args.jobs} jobs, z = {z} m; radii U(0.15, 0.5) m"
     )
     print(header)
     print("-" * len(header))
     try:
-        for name in names:
+        for name, n_demos in [(v, k) for v in names for k in sizes]:
             opts = VARIANTS[name]
+            label = name if len(sizes) == 1 else f"{name} n={n_demos}"
             err: dict[str, list[float]] = {"me-irl": [], "me-irl centre": [], "me-irl edge": [],
                                            "naive min": [], "naive p10": []}  # fmt: skip
             covered, raw, secs, point, failed, rejected = [], [], [], [], 0, 0
             for seed in range(args.seeds):
                 rng = np.random.default_rng([seed, 10])
                 radius = float(rng.uniform(0.15, 0.5))
-                feats, rej = corpus_features(radius, opts, args.demos, rng)
+                feats, rej = corpus_features(radius, opts, n_demos, rng)
                 rejected += rej
                 closest = np.array([f[:, 1].min() for f in feats])
                 err["naive min"].append(float(np.round(closest.min() / z) * z) - radius)
@@ -108,15 +113,17 @@ def run(args: argparse.Namespace) -> None:
                 err["me-irl"].append(res.radius_m - radius)
                 err["me-irl centre"].append(res.estimate.centre_m - radius)
                 err["me-irl edge"].append(res.estimate.boundary_m - radius)
-                lo, hi = res.ci_m
-                covered.append(bool(lo - z / 2 <= radius <= hi + z / 2))
-                raw.append(bool(lo <= radius <= hi))
+                lo, hi = res.ci_m  # reported: the bootstrap interval widened by z/2
+                if np.isfinite(lo):
+                    covered.append(bool(lo <= radius <= hi))
+                    blo, bhi = res.ci_bootstrap_m
+                    raw.append(bool(blo <= radius <= bhi))
             for est, e in err.items():
                 a = np.asarray(e)
                 cover = (
                     f"{100 * np.mean(covered):5.0f}% {100 * np.mean(raw):5.0f}%"
-                    if est == "me-irl" and args.boot
-                    else ""
+                    if est == "me-irl" and covered
+                    else ("no interval" if est == "me-irl" else "")
                 )
                 timing = (
                     f"{np.mean(secs):7.2f} {np.mean(point):7.2f}"
@@ -124,12 +131,12 @@ def run(args: argparse.Namespace) -> None:
                     else ""
                 )
                 print(
-                    f"{name:18s} {est:13s} {a.mean():+8.4f} {np.sqrt(np.mean(a**2)):7.4f} "
+                    f"{label:18s} {est:13s} {a.mean():+8.4f} {np.sqrt(np.mean(a**2)):7.4f} "
                     f"{np.abs(a).max():7.4f} {cover:>13s} {timing}"
                 )
             if failed or rejected:
                 print(
-                    f"{name:18s} ({failed} tasks without a radius, {rejected} recordings rejected)"
+                    f"{label:18s} ({failed} tasks without a radius, {rejected} recordings rejected)"
                 )
     finally:
         if pool is not None:
@@ -142,6 +149,9 @@ def main() -> None:
     p.add_argument("--demos", type=int, default=40, help="recordings per corpus (default 40)")
     p.add_argument(
         "--boot", type=int, default=LearnConfig.n_boot, help="bootstrap resamples per task"
+    )
+    p.add_argument(
+        "--sizes", type=int, nargs="*", help="corpus sizes to run each variant at (e.g. 5 10 40)"
     )
     p.add_argument("--jobs", type=int, default=2, help="bootstrap processes (default 2)")
     p.add_argument("--variants", nargs="*", choices=list(VARIANTS), help="default: all")

@@ -26,6 +26,7 @@ import numpy.typing as npt
 from irl.costmap.radius import (
     INLIER_QUANTILE,
     LEVEL,
+    MIN_CI_DEMOS,
     MIN_SUPPORT,
     PAPER_THRESHOLD,
     PSI_METHODS,
@@ -73,6 +74,8 @@ class LearnConfig:
         grid_quantile: The grid covers this quantile of all frames' features (plus the margin);
             1.0 for the largest value.
         ftol: Relative NLL change at which the full fit has converged.
+        min_ci_demos: Fewest demonstrations for an interval (:data:`irl.costmap.radius.MIN_CI_DEMOS`);
+            below it ``ci95_m`` is null with ``ci95_reason``.
         boot_ftol: The same for a bootstrap refit. It starts at the full fit's optimum with its
             curvature pairs, so it converges in a few iterations; the looser tolerance halves
             them again without changing the boundary cell (identical radii at 1e-4, 1e-5 and
@@ -96,6 +99,7 @@ class LearnConfig:
     grid_quantile: float = 0.99
     ftol: float = 1e-6
     boot_ftol: float = 1e-5
+    min_ci_demos: int = MIN_CI_DEMOS
 
     def __post_init__(self) -> None:
         for name in ("z", "threshold"):
@@ -136,6 +140,8 @@ class LearnConfig:
             raise InvalidParameterError(
                 f"grid_quantile must be in (0, 1], got {self.grid_quantile!r}"
             )
+        if self.min_ci_demos < 2:
+            raise InvalidParameterError(f"min_ci_demos must be >= 2, got {self.min_ci_demos!r}")
         for name in ("ftol", "boot_ftol"):
             v = getattr(self, name)
             if not (np.isfinite(v) and v >= 0):
@@ -148,7 +154,11 @@ class TaskRadius:
 
     Attributes:
         radius_m: Radius [m].
-        ci_m: (low, high) bootstrap interval [m]; (nan, nan) when ``n_boot == 0``.
+        ci_m: (low, high) reported interval [m]: the bootstrap percentile interval widened by
+            half a grid cell on each side (the reward places the boundary only to a cell; the
+            bootstrap sees the cell choice, not where in the cell the truth lies), low clamped
+            at 0; (nan, nan) when ``n_boot == 0`` or with fewer than ``min_ci_demos``
+            demonstrations (``ci_reason`` says which).
         n_demos: Demonstrations used.
         config: The configuration.
         grid: The feature grid.
@@ -157,6 +167,8 @@ class TaskRadius:
         estimate: The radius extraction (gradient map, searched rows).
         bootstrap: The bootstrap result, if any.
         seconds: Wall-clock time including the bootstrap [s].
+        ci_reason: Why there is no interval (None when there is one).
+        ci_bootstrap_m: (low, high) the bootstrap percentile interval before widening [m].
     """
 
     radius_m: float
@@ -169,6 +181,17 @@ class TaskRadius:
     estimate: RadiusEstimate
     bootstrap: BootstrapInterval | None
     seconds: float
+    ci_reason: str | None = None
+    ci_bootstrap_m: tuple[float, float] = (float("nan"), float("nan"))
+
+    @property
+    def ci_label(self) -> str:
+        """The interval as a table shows it: ``[0.21, 0.33]``, ``n/a (1 demonstration)`` or ``-``."""
+        if np.isfinite(self.ci_m[0]):
+            return f"[{self.ci_m[0]:.2f}, {self.ci_m[1]:.2f}]"
+        if self.config.n_boot and self.n_demos < self.config.min_ci_demos:
+            return f"n/a ({self.n_demos} demonstration{'' if self.n_demos == 1 else 's'})"
+        return "-"
 
     @property
     def iterations(self) -> int:
@@ -185,7 +208,12 @@ class TaskRadius:
 
         return {
             "radius_m": r(self.radius_m),
-            "ci95_m": [r(self.ci_m[0]), r(self.ci_m[1])],
+            "ci95_m": None if not np.isfinite(self.ci_m[0]) else [r(self.ci_m[0]), r(self.ci_m[1])],
+            "ci95_reason": self.ci_reason,
+            "ci95_bootstrap_m": None
+            if not np.isfinite(self.ci_bootstrap_m[0])
+            else [r(self.ci_bootstrap_m[0]), r(self.ci_bootstrap_m[1])],
+            "ci95_widened_by_m": None if not np.isfinite(self.ci_m[0]) else self.config.z / 2,
             "n_demos": self.n_demos,
             "z_m": self.config.z,
             "cell_m": self.config.z,
@@ -263,8 +291,17 @@ def learn_radius(
     estimate = _extract(fit, grid, config, sequences)
 
     boot: BootstrapInterval | None = None
-    ci = (float("nan"), float("nan"))
-    if config.n_boot:
+    ci = raw = (float("nan"), float("nan"))
+    n = len(arrays)
+    reason: str | None = None
+    if not config.n_boot:
+        reason = "no bootstrap asked for (n_boot 0)"
+    elif n < config.min_ci_demos:
+        reason = (
+            f"{n} demonstration{'' if n == 1 else 's'}: a bootstrap interval needs at least "
+            f"{config.min_ci_demos}"
+        )
+    else:
         refit = functools.partial(_refit, grid, config, fit.theta, memory=fit.optimization.memory)
         own = None
         if executor is None and jobs > 1:
@@ -283,7 +320,9 @@ def learn_radius(
         finally:
             if own is not None:
                 own.shutdown()
-        ci = (boot.low, boot.high)
+        raw = (boot.low, boot.high)
+        half = grid.z[1] / 2
+        ci = (max(boot.low - half, 0.0), boot.high + half)
     return TaskRadius(
         radius_m=estimate.radius_m,
         ci_m=ci,
@@ -295,6 +334,8 @@ def learn_radius(
         estimate=estimate,
         bootstrap=boot,
         seconds=time.perf_counter() - t0,
+        ci_reason=reason,
+        ci_bootstrap_m=raw,
     )
 
 

@@ -60,6 +60,7 @@ __all__ = [
     "RELATIVE_STEP",
     "MIN_SUPPORT",
     "INLIER_QUANTILE",
+    "MIN_CI_DEMOS",
     "extract_radius_robust",
     "resample_indices",
     "reward_gradient_phi1",
@@ -85,6 +86,10 @@ RELATIVE_STEP = 0.25
 MIN_SUPPORT = 0.2
 #: Robust psi: the radius is this quantile of the inliers' closest approaches, inside the cell.
 INLIER_QUANTILE = 0.1
+#: Fewest demonstrations for a bootstrap interval: a bootstrap of one to four demonstrations
+#: resamples the same few closest approaches and reports a width of (nearly) zero, which says
+#: nothing (one real recording gave [0.296, 0.296]); below it the interval is null with a reason.
+MIN_CI_DEMOS = 5
 
 
 def reward_gradient_phi1(reward: npt.ArrayLike, z: float) -> np.ndarray:

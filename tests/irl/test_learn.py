@@ -52,3 +52,23 @@ def test_bad_configuration_names_the_parameter() -> None:
         LearnConfig(optimizer="newton")
     with pytest.raises(DemonstrationError, match="at least one"):
         learn_radius([], LearnConfig(), np.random.default_rng(0))
+
+
+def test_no_interval_below_the_minimum_and_a_widened_one_above(rng) -> None:
+    """Issue 23: a bootstrap of one demonstration gave [0.296, 0.296]."""
+    config = LearnConfig(n_boot=8)
+    one = learn_radius([_approach(0.3, rng)], config, rng)
+    s = one.summary()
+    assert s["ci95_m"] is None and s["ci95_bootstrap_m"] is None
+    assert s["ci95_reason"] == "1 demonstration: a bootstrap interval needs at least 5"
+    assert one.ci_label == "n/a (1 demonstration)" and one.bootstrap is None
+    few = learn_radius([_approach(0.3, rng) for _ in range(config.min_ci_demos - 1)], config, rng)
+    assert few.summary()["ci95_m"] is None and few.ci_label == "n/a (4 demonstrations)"
+    many = learn_radius([_approach(0.3, rng) for _ in range(config.min_ci_demos)], config, rng)
+    lo, hi = many.ci_m
+    blo, bhi = many.ci_bootstrap_m
+    half = config.z / 2
+    assert lo == pytest.approx(max(blo - half, 0.0)) and hi == pytest.approx(bhi + half)
+    assert many.summary()["ci95_m"] == [pytest.approx(lo), pytest.approx(hi)]
+    assert many.summary()["ci95_reason"] is None and many.ci_label.startswith("[")
+    assert learn_radius([_approach(0.3, rng)] * 6, LearnConfig(n_boot=0), rng).ci_label == "-"

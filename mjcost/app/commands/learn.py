@@ -128,22 +128,20 @@ def run(args: argparse.Namespace) -> int:
     from irl.data.actions import action_name
 
     print(
-        f"{'task':6s} {'name':40s} {'radius':>8s} {'95% CI':>15s} {'cell':>6s} {'demos':>6s} "
+        f"{'task':6s} {'name':40s} {'radius':>8s} {'95% CI':>21s} {'cell':>6s} {'demos':>6s} "
         f"{'time':>7s}"
     )
     for key, t in result.tasks.items():
-        lo, hi = t.ci_m
-        ci = f"[{lo:.2f}, {hi:.2f}]" if np.isfinite(lo) else "-"
+        ci = t.ci_label
         print(
-            f"{key:6s} {action_name(int(key[1:]))[:40]:40s} {t.radius_m:6.2f} m {ci:>15s} "
+            f"{key:6s} {action_name(int(key[1:]))[:40]:40s} {t.radius_m:6.2f} m {ci:>21s} "
             f"{t.config.z:5.3f}m {t.n_demos:6d} {t.seconds:6.2f}s"
         )
         if args.plots is not None:
             save_task_figures(args.plots, key, action_name(int(key[1:])), t)
         for part, pt in result.parts.get(key, {}).items():
-            lo, hi = pt.ci_m
-            ci = f"[{lo:.2f}, {hi:.2f}]" if np.isfinite(lo) else "-"
-            print(f"{'':6s} {'  part ' + part:40s} {pt.radius_m:6.2f} m {ci:>15s} {pt.n_demos:6d}")
+            ci = pt.ci_label
+            print(f"{'':6s} {'  part ' + part:40s} {pt.radius_m:6.2f} m {ci:>21s} {pt.n_demos:6d}")
             if args.plots is not None:
                 save_task_figures(args.plots, f"{key}_{part}", f"{key} {part}", pt)
     for s in result.skipped:
