@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from irl.costmap.identify import Identification
 from irl.costmap.learn import LearnConfig, TaskRadius, learn_radius
 from irl.costmap.profile import task_profile
 from irl.data.actions import TWO_PERSON_ACTIONS, action_name, is_two_person
@@ -62,6 +63,9 @@ class LearnedCorpus:
         config: Learning parameters.
         parts: Task key -> body part (Kinect name) -> learned radius, when parts were asked
             for (:func:`irl.costmap.parts.learn_parts`); ``tasks`` then holds the first part's.
+        identified: Task key -> part -> whether the demonstrations identify it
+            (:mod:`irl.costmap.identify`).
+        parts_all: Unidentified parts are costmaps too (``--parts-all``).
     """
 
     tasks: dict[str, TaskRadius]
@@ -69,6 +73,8 @@ class LearnedCorpus:
     skipped: list[SkippedFile]
     config: LearnConfig
     parts: dict[str, dict[str, TaskRadius]] = dataclasses.field(default_factory=dict)
+    identified: dict[str, dict[str, Identification]] = dataclasses.field(default_factory=dict)
+    parts_all: bool = False
 
 
 def demonstrations(
@@ -104,6 +110,7 @@ def learn_corpus(
     executor: Executor | None = None,
     data_format: DataFormat | None = None,
     parts: Sequence[str | int] | None = None,
+    parts_all: bool = False,
 ) -> LearnedCorpus:
     """Learn one radius per task from a directory (or list) of NTU recordings.
 
@@ -130,6 +137,9 @@ def learn_corpus(
         parts: Body parts of h to learn one radius each for, with phi1 the distance from r's
             end effector to that joint (:mod:`irl.costmap.parts`); None: the right hand, as in the
             paper (radii.json version 1).
+        parts_all: Make every learned part a costmap, also those the demonstrations do not
+            identify (:mod:`irl.costmap.identify`; by default those are written with
+            ``"costmap": false`` and the planner leaves them out).
 
     Raises:
         InvalidParameterError: No recording of the requested actions was found.
@@ -157,6 +167,7 @@ def learn_corpus(
             fmt,
             jobs,
             parts,
+            parts_all,
         )
 
 
@@ -173,6 +184,7 @@ def _learn_corpus(
     fmt: DataFormat,
     jobs: int,
     parts: Sequence[str | int] | None,
+    parts_all: bool = False,
 ) -> LearnedCorpus:
     loaded = load_recordings(
         data,
@@ -210,6 +222,7 @@ def _learn_corpus(
     root = int(rng.integers(0, 2**63))
     tasks: dict[str, TaskRadius] = {}
     by_part: dict[str, dict[str, TaskRadius]] = {}
+    identified: dict[str, dict[str, Identification]] = {}
     demos_by_task: dict[str, list[TwoPersonDemo]] = {}
     for action in sorted(by_action):
         key = task_key(action)
@@ -232,11 +245,12 @@ def _learn_corpus(
             if parts is None:
                 tasks[key] = learn_radius(feats, config, task_rng, jobs=jobs, executor=executor)
             else:
-                from irl.costmap.parts import learn_parts
+                from irl.costmap.parts import identify_parts, learn_parts
 
                 by_part[key], left_out = learn_parts(
                     demos, parts, config, task_rng, jobs=jobs, executor=executor
                 )
+                identified[key] = identify_parts(demos, parts, by_part[key])
                 skipped.extend(SkippedFile(Path(f), why) for f, why in left_out)
                 tasks[key] = next(iter(by_part[key].values()))
         except MjcostError as exc:
@@ -246,7 +260,13 @@ def _learn_corpus(
             continue
         demos_by_task[key] = demos
     return LearnedCorpus(
-        tasks=tasks, demos=demos_by_task, skipped=skipped, config=config, parts=by_part
+        tasks=tasks,
+        demos=demos_by_task,
+        skipped=skipped,
+        config=config,
+        parts=by_part,
+        identified=identified,
+        parts_all=parts_all,
     )
 
 
@@ -260,8 +280,13 @@ def radii_document(result: LearnedCorpus) -> dict[str, object]:
         entry["actors"] = [_actors(d) for d in result.demos.get(key, [])]
         entry["profile"] = task_profile(t).to_dict()
         if key in result.parts:
+            ids = result.identified.get(key, {})
             entry["parts"] = {
-                p: {**r.summary(), "profile": task_profile(r).to_dict()}
+                p: {
+                    **r.summary(),
+                    "profile": task_profile(r).to_dict(),
+                    **_identified(ids.get(p), result.parts_all),
+                }
                 for p, r in result.parts[key].items()
             }
         tasks[key] = entry
@@ -269,6 +294,17 @@ def radii_document(result: LearnedCorpus) -> dict[str, object]:
         "version": RADII_VERSION_PARTS if result.parts else RADII_VERSION,
         "tasks": tasks,
         "skipped": [{"file": str(s.file), "reason": s.reason} for s in result.skipped],
+    }
+
+
+def _identified(ident: Identification | None, parts_all: bool) -> dict[str, object]:
+    """``identified`` with its evidence, and ``costmap``: whether the planner makes it one."""
+    if ident is None:
+        return {"identified": None, "costmap": True}
+    return {
+        "identified": ident.identified,
+        "identification": ident.to_dict(),
+        "costmap": bool(ident.identified or parts_all),
     }
 
 

@@ -15,6 +15,7 @@ from concurrent.futures import Executor
 
 import numpy as np
 
+from irl.costmap.identify import Identification, identify_part
 from irl.costmap.learn import LearnConfig, TaskRadius, learn_radius
 from irl.data.demos import TwoPersonDemo, feature_trajectory
 from irl.data.recording import JOINT_NAMES, joint_index
@@ -22,6 +23,7 @@ from irl.errors import DemonstrationError, InvalidParameterError
 
 __all__ = [
     "DEFAULT_PARTS",
+    "identify_parts",
     "learn_parts",
     "parse_parts",
     "part_features",
@@ -108,3 +110,36 @@ def learn_parts(
                 skipped.append((str(d.recording.path or "<memory>"), f"part {part}: {exc}"))
         out[part] = learn_radius(feats, config, rng, jobs=jobs, executor=executor)
     return out, skipped
+
+
+def identify_parts(
+    demos: Sequence[TwoPersonDemo], parts: Sequence[str | int], learned: dict[str, TaskRadius]
+) -> dict[str, Identification]:
+    """Whether each part's radius is a kept distance (:mod:`irl.costmap.identify`).
+
+    Args:
+        demos: The task's demonstrations.
+        parts: The parts asked for.
+        learned: The parts whose reward showed a boundary (a radius was learned).
+    """
+    out: dict[str, Identification] = {}
+    for part in parse_parts(parts):
+        j = joint_index(part)
+        rows = []
+        for d in demos:
+            rec = d.recording
+            ok = rec.valid_joint(j, min_tracking=1)[d.frames, d.human_body]
+            if ok.sum() < 2:
+                continue
+            h = rec.xyz[d.frames[ok], d.human_body, j]
+            goal_part = d.h_hand[-1]  # h's end effector: the joint the goal is placed next to
+            rows.append((d.r_hand[ok], h, d.goal, goal_part))
+        is_goal_part = bool(demos) and all(j == d.ee_joint for d in demos)
+        t = learned.get(part)
+        out[part] = identify_part(
+            rows,
+            goal_part=is_goal_part,
+            has_boundary=t is not None,
+            n_below=0 if t is None else t.estimate.n_below,
+        )
+    return out

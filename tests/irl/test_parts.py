@@ -83,5 +83,36 @@ def test_learn_parts_recovers_hand_and_head_radii(tmp_path) -> None:
     task = doc["tasks"]["A107"]
     assert list(task["parts"]) == ["HandRight", "Head"]
     assert task["radius_m"] == task["parts"]["HandRight"]["radius_m"]
+    # the demonstrator keeps 0.5 m from the head on purpose: identified, a costmap
+    for part in ("HandRight", "Head"):
+        assert task["parts"][part]["identified"] is True, task["parts"][part]["identification"]
+        assert task["parts"][part]["costmap"] is True
     # without parts: version 1, no "parts" (the paper's file)
     assert "parts" not in radii_document(dataclasses.replace(result, parts={}))["tasks"]["A107"]
+
+
+def test_a_part_the_handshakes_never_avoid_is_not_identified(tmp_path) -> None:
+    """Issue 23: ``--parts hand_right,head`` on handshakes learned a head sphere (0.68 m) that
+    covered the arm's start; the demonstrator never avoids the head, so it is no costmap."""
+    from mjcost.app.commands.plan import task_from_radii
+
+    data = tmp_path / "data"
+    write_synthetic_corpus(data, {107: HAND}, n_demos=30, rng=np.random.default_rng(3))
+    result = learn_corpus(
+        data, config=LearnConfig(n_boot=0), rng=np.random.default_rng(0),
+        parts=("hand_right", "head"), cache_dir=False, progress=False,
+    )  # fmt: skip
+    ids = result.identified["A107"]
+    assert ids["HandRight"].identified and ids["HandRight"].goal_part
+    assert not ids["Head"].identified and "not avoided" in ids["Head"].reason
+    assert ids["Head"].n_below > 0.05 * ids["Head"].n_demos
+    doc = radii_document(result)
+    head = doc["tasks"]["A107"]["parts"]["Head"]
+    assert head["identified"] is False and head["costmap"] is False
+    assert head["identification"]["demos_compared"] == 30
+    path = tmp_path / "radii.json"
+    path.write_text(__import__("json").dumps(doc))
+    key, radius, parts = task_from_radii(path, None)
+    assert [p for p, _ in parts] == ["HandRight"]  # no head sphere for the planner
+    everything = radii_document(dataclasses.replace(result, parts_all=True))
+    assert everything["tasks"]["A107"]["parts"]["Head"]["costmap"] is True

@@ -72,6 +72,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         'joint; writes radii.json version 2 with "parts" per task; default: the right hand, '
         "version 1)",
     )
+    p.add_argument(
+        "--parts-all",
+        action="store_true",
+        help="with --parts: make every learned part a costmap, also those the demonstrations "
+        'do not identify (never avoided; by default written with "costmap": false and left out '
+        "by the planner)",
+    )
     p.add_argument("--out", type=Path, default=Path("radii.json"), help="output radii.json")
     p.add_argument("--plots", type=Path, help="directory for per-task figures")
     add_executor_arguments(
@@ -123,6 +130,7 @@ def run(args: argparse.Namespace) -> int:
             executor=executor,
             data_format=format_from_args(args),
             parts=parts,
+            parts_all=args.parts_all,
         )
     write_radii(args.out, result)
     from irl.data.actions import action_name
@@ -141,7 +149,16 @@ def run(args: argparse.Namespace) -> int:
             save_task_figures(args.plots, key, action_name(int(key[1:])), t)
         for part, pt in result.parts.get(key, {}).items():
             ci = pt.ci_label
-            print(f"{'':6s} {'  part ' + part:40s} {pt.radius_m:6.2f} m {ci:>21s} {pt.n_demos:6d}")
+            ident = result.identified.get(key, {}).get(part)
+            mark = ""
+            if ident is not None and not ident.identified:
+                mark = "  not identified" + ("" if args.parts_all else ": no costmap")
+            print(
+                f"{'':6s} {'  part ' + part:40s} {pt.radius_m:6.2f} m {ci:>21s} {'':6s} "
+                f"{pt.n_demos:6d}{mark}"
+            )
+            if ident is not None and not ident.identified:
+                print(f"{'':6s}   {ident.reason}")
             if args.plots is not None:
                 save_task_figures(args.plots, f"{key}_{part}", f"{key} {part}", pt)
     for s in result.skipped:

@@ -80,7 +80,8 @@ def task_from_radii(
     """(task, radius, parts) for ``action`` from a radii.json file (version 1 or 2).
 
     ``parts`` are the (joint name, radius [m]) pairs of a version-2 entry's ``"parts"``, empty
-    for version 1 (one sphere on the right hand).
+    for version 1 (one sphere on the right hand); parts written with ``"costmap": false`` (not
+    identified by the demonstrations, :mod:`irl.costmap.identify`) are left out.
     """
     import json
 
@@ -113,7 +114,7 @@ def task_from_radii(
     parts = tuple(
         (str(name), float(part["radius_m"]))
         for name, part in (entry.get("parts") or {}).items()
-        if part.get("radius_m") is not None
+        if part.get("radius_m") is not None and part.get("costmap", True) is not False
     )
     return key, float(parts[0][1] if parts else entry["radius_m"]), parts
 
