@@ -82,7 +82,8 @@ def task_from_radii(
     """(task, radius, parts) for ``action`` from a radii.json file (version 1 or 2).
 
     ``parts`` are the (joint name, radius [m]) pairs of a version-2 entry's ``"parts"``, empty
-    for version 1 (one sphere on the right hand).
+    for version 1 (one sphere on the right hand); parts written with ``"costmap": false`` (not
+    identified by the demonstrations, :mod:`irl.costmap.identify`) are left out.
     """
     import json
 
@@ -115,7 +116,7 @@ def task_from_radii(
     parts = tuple(
         (str(name), float(part["radius_m"]))
         for name, part in (entry.get("parts") or {}).items()
-        if part.get("radius_m") is not None
+        if part.get("radius_m") is not None and part.get("costmap", True) is not False
     )
     return key, float(parts[0][1] if parts else entry["radius_m"]), parts
 
@@ -141,6 +142,24 @@ def profile_from_radii(path: Path, action: str | None):
             f"{path}: task {key} has no learned profile; run `mjcost learn` again to add one"
         )
     return RadialProfile.from_dict(entry["profile"])
+
+
+def goal_line(goal, radius: float) -> str | None:
+    """The line ``plan`` prints about the goal (None: nothing to say), from the same
+    :class:`mjcost.plan.planner.GoalInfo` that metrics.json's ``goal`` is written from."""
+    if goal.projected:
+        return (
+            f"goal: r's terminal hand lay inside the {radius:.2f} m costmap; moved it "
+            f"{goal.shift_m * 100:.1f} cm out to the boundary (--goal-policy keep to keep it)"
+        )
+    if goal.in_costmap and goal.still_in_costmap:
+        return "goal: inside the costmap (kept: --goal-policy keep); the plan cannot be clear"
+    if goal.in_costmap:  # the goal IK found a clear arm configuration at the same target
+        return (
+            "goal: the first IK branch at r's terminal hand lay inside the costmap; the goal IK "
+            "found a clear one at the same target (kept: --goal-policy keep)"
+        )
+    return None
 
 
 def run(args: argparse.Namespace) -> int:
@@ -189,14 +208,9 @@ def run(args: argparse.Namespace) -> int:
     arm = arm_metrics(world, outcome, start_given=args.start is not None)
     files = write_plan_dir(args.out, scenario, outcome, arm=arm)
     m0, m1 = outcome.metrics["initial"], outcome.metrics["optimized"]
-    goal = outcome.goal
-    if goal.projected:
-        print(
-            f"goal: r's terminal hand lay inside the {radius:.2f} m costmap; moved it "
-            f"{goal.shift_m * 100:.1f} cm out to the boundary (--goal-policy keep to keep it)"
-        )
-    elif goal.in_costmap:
-        print("goal: inside the costmap (kept: --goal-policy keep); the plan cannot be clear")
+    line = goal_line(outcome.goal, radius)
+    if line is not None:
+        print(line)
     print(
         f"{'':10s} {'penetration':>12s} {'clearance':>10s} {'jerk':>10s} {'path':>7s}\n"
         f"{'initial':10s} {m0['max_penetration_m'] * 1000:9.1f} mm {m0['min_clearance_m']:8.3f} m "
