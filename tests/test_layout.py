@@ -16,6 +16,7 @@ _IRL_BASE = {
     "irl.status",
     "irl.io",
     "irl.executors",
+    "irl.ranges",
     "irl._exports",
     "irl._dask_preload",
 }
@@ -24,6 +25,7 @@ ALLOWED: dict[str, set[str]] = {
     "irl.status": set(),
     "irl.io": set(),
     "irl.executors": {"irl.errors", "irl._dask_preload"},
+    "irl.ranges": {"irl.errors"},
     "irl._dask_preload": set(),
     "irl._exports": set(),
     "irl": {"irl._exports"},  # the public names, loaded lazily

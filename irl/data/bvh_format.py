@@ -37,6 +37,7 @@ from irl.data.recording import (
 )
 from irl.errors import SkeletonFormatError
 from irl.io import atomic_write_text
+from irl.ranges import COORDINATE_LIMIT_M, RATE_HZ
 
 __all__ = ["read_bvh", "read_bvh_pair", "write_bvh"]
 
@@ -135,10 +136,20 @@ def _declared_frames(path: Path, text: str) -> int | None:
         declared = int(head[0].split(":", 1)[1])
     except ValueError:
         raise SkeletonFormatError(path, k + 2, "expected 'Frames: N' with an integer N") from None
+    _frame_time(path, head[1], k + 3)
     motion = [line for line in lines[k + 3 :] if line.strip()]
+    if declared < 1:
+        raise SkeletonFormatError(path, k + 2, f"'Frames: {declared}': a BVH needs >= 1 frame")
     if len(motion) < declared:
         raise SkeletonFormatError(
             path, None, f"truncated BVH: 'Frames: {declared}' but {len(motion)} motion lines"
+        )
+    if len(motion) > declared:
+        raise SkeletonFormatError(
+            path,
+            k + 2,
+            f"'Frames: {declared}' but the file has {len(motion)} motion lines (a damaged "
+            "header or two files joined); fix the count",
         )
     widths = {len(line.split()) for line in motion[:declared]}
     if len(widths) > 1:
@@ -154,6 +165,27 @@ def _declared_frames(path: Path, text: str) -> int | None:
             f"{len(motion[0].split())} (truncated or damaged file)",
         )
     return declared
+
+
+def _frame_time(path: Path, line: str, number: int) -> float:
+    """The 'Frame Time: T' line [s]; 1 / T must be a rate in :data:`irl.ranges.RATE_HZ`."""
+    if not line.strip().lower().startswith("frame time:"):
+        raise SkeletonFormatError(path, number, "expected 'Frame Time: T' after 'Frames: N'")
+    try:
+        frame_time = float(line.split(":", 1)[1])
+    except ValueError:
+        raise SkeletonFormatError(
+            path, number, "expected 'Frame Time: T' with a number T"
+        ) from None
+    rate = 1.0 / frame_time if np.isfinite(frame_time) and frame_time > 0 else 0.0
+    if not RATE_HZ.contains(rate):
+        raise SkeletonFormatError(
+            path,
+            number,
+            f"Frame Time = {frame_time!r} s is out of range; valid: {1 / RATE_HZ.high:g} to "
+            f"{1 / RATE_HZ.low:g} s (a rate of {RATE_HZ.describe()})",
+        )
+    return frame_time
 
 
 def _map_joints(
@@ -218,6 +250,16 @@ def read_bvh_pair(
         good[: x.shape[0], b] = v
     xyz = to_camera_frame(xyz, units=units, up=up)
     xyz[~good] = np.nan
+    for b, path in enumerate((Path(path_a), Path(path_b))):
+        finite = xyz[:, b][np.isfinite(xyz[:, b])]
+        worst = float(np.abs(finite).max()) if finite.size else 0.0
+        if worst > COORDINATE_LIMIT_M:
+            raise SkeletonFormatError(
+                path,
+                None,
+                f"a joint is {worst:.3g} m from the origin; valid: up to {COORDINATE_LIMIT_M:g} m "
+                "(damaged channels or wrong units)",
+            )
     present = np.asarray(good.any(axis=2))  # (F, B)
     tracking = np.where(good, 2, 0).astype(np.int8)
     tracking[~present] = -1

@@ -35,6 +35,7 @@ from irl.data.recording import (
 )
 from irl.errors import SkeletonFormatError
 from irl.io import atomic_path
+from irl.ranges import COORDINATE_LIMIT_M, RATE_HZ
 
 __all__ = ["read_c3d", "read_c3d_points", "write_c3d"]
 
@@ -57,21 +58,24 @@ def read_c3d_points(path: str | os.PathLike[str]) -> tuple[list[str], np.ndarray
     import c3d
 
     p = Path(path)
+    fh = open(p, "rb")  # a missing or unreadable file is the caller's OSError
     try:
-        with open(p, "rb") as fh, warnings.catch_warnings():
+        with fh, warnings.catch_warnings():
             warnings.simplefilter("ignore")  # "No analog data found in file."
             reader = c3d.Reader(fh)
+            _check_header(p, reader, p.stat().st_size)
             labels = [str(x).strip() for x in reader.point_labels]
             rate = float(reader.point_rate)
+            _check_rate(p, rate)
             expected = int(reader.frame_count)
             try:
                 units = reader.get("POINT:UNITS").string_value.strip()
             except (AttributeError, KeyError, ValueError, TypeError):
                 units = ""
             frames = [pts[:, :4].astype(np.float64) for _, pts, _ in reader.read_frames()]
-    except OSError:
+    except SkeletonFormatError:
         raise
-    except Exception as exc:  # c3d raises struct.error, ValueError, AssertionError, ...
+    except Exception as exc:  # c3d raises struct.error, ValueError, OSError (seek), ...
         raise SkeletonFormatError(
             p, None, f"not a readable C3D file ({type(exc).__name__}: {exc}); is it truncated?"
         ) from None
@@ -83,9 +87,51 @@ def read_c3d_points(path: str | os.PathLike[str]) -> tuple[list[str], np.ndarray
         )
     if not frames:
         raise SkeletonFormatError(p, None, "the C3D file has no frames")
-    if not rate > 0:
-        raise SkeletonFormatError(p, None, f"POINT:RATE must be > 0 Hz, got {rate}")
     return labels, np.stack(frames), rate, units
+
+
+def _check_rate(p: Path, rate: float) -> None:
+    if not RATE_HZ.contains(rate):
+        raise SkeletonFormatError(
+            p, None, f"POINT:RATE = {rate!r} Hz is out of range; valid: {RATE_HZ.describe()}"
+        )
+
+
+def _check_header(p: Path, reader: object, size: int) -> None:
+    """Reject block pointers and a scale the format cannot mean (before reading any frame)."""
+    header = getattr(reader, "header", None)
+    param = int(getattr(header, "parameter_block", 2))
+    data = int(getattr(header, "data_block", 0))
+    if not param < data <= size // 512 + 1:
+        raise SkeletonFormatError(
+            p,
+            None,
+            f"header data-start block = {data} is out of range; valid: {param + 1} to "
+            f"{size // 512 + 1} (after the parameter section, inside the file)",
+        )
+    scale = float(getattr(reader, "point_scale", 1.0))
+    if not (np.isfinite(scale) and 0 < abs(scale) <= 1e6):
+        raise SkeletonFormatError(
+            p, None, f"POINT:SCALE = {scale!r} is out of range; valid: 0 < |scale| <= 1e6"
+        )
+    first, last = int(getattr(reader, "first_frame", 1)), int(getattr(reader, "last_frame", 1))
+    if last < first:
+        raise SkeletonFormatError(
+            p, None, f"header last frame {last} is before its first frame {first}"
+        )
+
+
+def _check_coordinates(p: Path, xyz: np.ndarray) -> None:
+    """A joint farther than :data:`irl.ranges.COORDINATE_LIMIT_M` from the origin is damage."""
+    finite = xyz[np.isfinite(xyz)]
+    worst = float(np.abs(finite).max()) if finite.size else 0.0
+    if worst > COORDINATE_LIMIT_M:
+        raise SkeletonFormatError(
+            p,
+            None,
+            f"a joint coordinate is {worst:.3g} m from the origin; valid: up to "
+            f"{COORDINATE_LIMIT_M:g} m (a damaged file, or wrong POINT:UNITS / POINT:SCALE)",
+        )
 
 
 def _subjects(labels: Sequence[str]) -> dict[str, dict[str, int]]:
@@ -177,6 +223,7 @@ def read_c3d(path: str | os.PathLike[str], data: DataFormat | None = None) -> Re
             good[:, b, j] = ok
     out = to_camera_frame(out, units=units, up=up)
     out[~good] = np.nan
+    _check_coordinates(p, out)
     present = np.asarray(good.any(axis=2))  # (F, B)
     tracking = np.where(good, 2, 0).astype(np.int8)
     tracking[~present] = -1

@@ -33,6 +33,7 @@ from typing import TYPE_CHECKING
 
 from irl.data.recording import JOINT_NAMES, UNITS, UP_AXES, NtuName, Recording, joint_index
 from irl.errors import InvalidParameterError, MjcostError
+from irl.ranges import RATE_HZ
 
 if TYPE_CHECKING:
     from irl.data.ntu import CorpusResult
@@ -182,8 +183,10 @@ class DataFormat:
         choose("up axis", self.up, UP_AXES)
         for joint in self.joints:
             joint_index(joint)  # lists the valid Kinect names
-        if not (self.feature_rate > 0):
-            raise InvalidParameterError(f"feature_rate must be > 0 [Hz], got {self.feature_rate}")
+        if not RATE_HZ.contains(self.feature_rate):
+            raise InvalidParameterError(
+                f"feature_rate: {self.feature_rate!r} is out of range; valid: {RATE_HZ.describe()}"
+            )
         if "{demo}" not in self.pair_rule or "{person}" not in self.pair_rule:
             raise InvalidParameterError(
                 f"pair_rule {self.pair_rule!r} must contain {{demo}} and {{person}}, e.g. "

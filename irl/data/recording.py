@@ -18,6 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 from irl.errors import InvalidParameterError
+from irl.ranges import RATE_HZ
 
 __all__ = [
     "JOINT_NAMES",
@@ -197,8 +198,11 @@ class Recording:
             raise InvalidParameterError(
                 f"Recording.body_ids must have shape ({n_bodies},), got {self.body_ids.shape}"
             )
-        if not self.fps > 0:
-            raise InvalidParameterError(f"Recording.fps must be > 0, got {self.fps}")
+        if not RATE_HZ.contains(self.fps):
+            where = f"{self.path}: " if self.path is not None else ""
+            raise InvalidParameterError(
+                f"{where}frame rate {self.fps!r} Hz is out of range; valid: {RATE_HZ.describe()}"
+            )
         object.__setattr__(self, "xyz", xyz)
 
     @classmethod

@@ -97,10 +97,15 @@ class RecordingFailure:
 
     recording: Path
     reason: str
+    bad_input: bool = False  # the job raised an MjcostError (exit 2), not a crash (exit 1)
 
-    def summary(self) -> dict[str, str]:
+    def summary(self) -> dict[str, Any]:
         """JSON-ready form."""
-        return {"recording": str(self.recording), "reason": self.reason}
+        return {
+            "recording": str(self.recording),
+            "reason": self.reason,
+            "bad_input": self.bad_input,
+        }
 
 
 def _name_key(name: str) -> int:
@@ -380,8 +385,9 @@ def run_recordings(
             done[i] = outcome.value
         else:
             reason = outcome.error or "unknown"
-            if isinstance(outcome.exception, MjcostError):
+            bad_input = isinstance(outcome.exception, MjcostError)
+            if bad_input:
                 reason = str(outcome.exception)
-            failures[i] = RecordingFailure(jobs[i].recording, reason)
+            failures[i] = RecordingFailure(jobs[i].recording, reason, bad_input)
     reports = [done[i] for i in sorted(done)]
     return reports, [failures[i] for i in sorted(failures)], len(jobs) - len(todo)

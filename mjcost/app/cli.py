@@ -13,6 +13,7 @@ import logging
 import sys
 from collections.abc import Sequence
 
+from mjcost.app.ranges import apply_option_ranges
 from mjcost.errors import MjcostError
 
 __all__ = ["main", "build_parser"]
@@ -43,6 +44,7 @@ def build_parser() -> argparse.ArgumentParser:
     for name in _COMMANDS:
         module = importlib.import_module(f"mjcost.app.commands.{name}")
         module.register(sub)
+    apply_option_ranges(parser)  # every numeric option's valid range (mjcost.app.ranges)
     return parser
 
 
@@ -59,9 +61,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     except MjcostError as exc:
         print(f"mjcost {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # a path the user gave cannot be read or written
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"mjcost {args.command}: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print(f"mjcost {args.command}: interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:  # a bug: one line, exit 1 (the traceback with -v)
+        if args.verbose:
+            raise
+        print(
+            f"mjcost {args.command}: internal error (a bug, please report it): "
+            f"{type(exc).__name__}: {exc}; rerun with -v for the traceback",
+            file=sys.stderr,
+        )
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -122,7 +122,7 @@ class TaskReport:
     report_md: Path
     report_json: Path
     seconds: float
-    failed: tuple[dict[str, str], ...] = ()
+    failed: tuple[dict[str, Any], ...] = ()
     reused: int = 0
 
     @property

@@ -578,3 +578,8 @@ def _validate(task: Task, where: str) -> None:
             )
         if "xyz" in robot.goal and len(robot.goal["xyz"]) != 3:
             raise TaskFileError(f"{where}: robot.goal.xyz must have 3 numbers [m]")
+    from mjcost.app.ranges import check_task_ranges  # every numeric key's valid range
+
+    problem = check_task_ranges(task, where)
+    if problem is not None:
+        raise TaskFileError(problem)

@@ -47,7 +47,7 @@ class StreamConfig:
         for name in ("rate_hz", "budget_ms", "horizon_s", "commit_s", "blend_s"):
             v = getattr(self, name)
             if not (np.isfinite(v) and v > 0):
-                flag = f" (--{name.replace('_', '-')})" if name in _FLAGS else ""
+                flag = f" ({_FLAGS[name]})" if name in _FLAGS else ""
                 raise InvalidParameterError(f"{name}{flag} must be > 0, got {v}")
         for name in ("settle_s", "goal_tolerance_m", "penetration_tolerance_m"):
             v = getattr(self, name)
@@ -62,4 +62,4 @@ class StreamConfig:
         return 1.0 / self.rate_hz
 
 
-_FLAGS = ("rate_hz", "budget_ms", "horizon_s")
+_FLAGS = {"rate_hz": "--rate", "budget_ms": "--budget-ms", "horizon_s": "--horizon-s"}

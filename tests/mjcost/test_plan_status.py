@@ -96,11 +96,11 @@ def _no_nonfinite(path) -> None:
 @pytest.mark.parametrize(
     ("extra", "message"),
     [
-        (["--radius", "50"], "larger than the scene"),
+        (["--radius", "50"], "argument --radius: 50.0 is out of range"),
         (["--radius", "nan"], "argument --radius: must be a finite number"),
         (["--radius", "0.5", "--goal-xyz", "1", "inf", "0"], "--goal-xyz: must be a finite"),
         (["--radius", "0.5", "--start", "9", "0", "0", "-1.5", "0", "1.5", "0"], "--start[0]"),
-        (["--radius", "0.5", "--velocity-limit", "0"], "velocity_limit"),
+        (["--radius", "0.5", "--velocity-limit", "0"], "--velocity-limit"),
         (["--radius", "0.5", "--goal-tolerance", "0"], "--goal-tolerance"),
     ],
 )

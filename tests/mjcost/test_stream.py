@@ -283,7 +283,7 @@ def test_cli_stream_on_a_recording_shorter_than_the_horizon(tmp_path, capsys) ->
     code = main([*args, "--budget-ms", "200"])
     data = json.loads((out / "stream.json").read_text())
     s = data["summary"]
-    assert code == (0 if s["status"] == "REACHED" else 1)
+    assert code == (0 if s["status"] == "REACHED" else 3)
     assert s["recording_shorter_than_horizon"]
     assert s["max_penetration_m"] <= 0.01 and s["goal_error_m"] <= 0.02
     assert set(data["oracle"]) == {"offline", "stream", "ratios"}

@@ -91,7 +91,8 @@ def run(args: argparse.Namespace) -> int:
         print(
             f"{len(report.failed)} recording(s) failed (listed in {report.report_md}); rerun to retry them"
         )
-        return 1
+        # Bad input in every failed recording is exit 2; a job that crashed is a bug: exit 1.
+        return 2 if all(f.get("bad_input") for f in report.failed) else 1
     if report.failed_plans:
         print(
             f"{len(report.failed_plans)} of {len(report.recordings)} plans fall short: "

@@ -25,8 +25,8 @@ def register(sub: argparse._SubParsersAction) -> None:
             "and simulate the arm with mj_step while the person replays. Writes stream.json "
             "(per-frame records and a summary), trajectory.npz, stream.png and, with --video, a "
             "video of the true (green/red) and the predicted (blue) sphere. The offline plan, "
-            "which knows the future, is reported beside it. Exit code 1 when the run fails "
-            "(penetration, goal missed, deadline misses)."
+            "which knows the future, is reported beside it. Exit code 3 when the run falls "
+            "short (penetration, goal missed, deadline misses), 2 on bad input."
         ),
     )
     add_scenario_arguments(p)
@@ -90,4 +90,4 @@ def run(args: argparse.Namespace) -> int:
     print(
         f"status {s['status']}: {s['status_message']}; wrote {', '.join(map(str, files.values()))}"
     )
-    return 0 if result.status is StreamStatus.REACHED else 1
+    return 0 if result.status is StreamStatus.REACHED else 3
