@@ -17,6 +17,7 @@ _IRL_BASE = {
     "irl.io",
     "irl.executors",
     "irl.ranges",
+    "irl.cache",
     "irl._exports",
     "irl._dask_preload",
 }
@@ -26,6 +27,7 @@ ALLOWED: dict[str, set[str]] = {
     "irl.io": set(),
     "irl.executors": {"irl.errors", "irl._dask_preload"},
     "irl.ranges": {"irl.errors"},
+    "irl.cache": {"irl.io"},
     "irl._dask_preload": set(),
     "irl._exports": set(),
     "irl": {"irl._exports"},  # the public names, loaded lazily

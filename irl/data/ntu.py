@@ -48,11 +48,12 @@ from typing import Any
 
 import numpy as np
 
+from irl.cache import read_arrays, write_arrays
 from irl.data import _ntu_kernel
 from irl.data.recording import N_JOINTS, NtuName, Recording
 from irl.errors import InvalidParameterError, SkeletonFormatError
 from irl.executors import fan_out, open_executor
-from irl.io import atomic_path, atomic_write_text
+from irl.io import atomic_write_text
 from irl.io import cache_dir as _cache_root
 
 __all__ = [
@@ -762,7 +763,7 @@ def write_skeleton(
 # --------------------------------------------------------------------------------------------
 
 # Bump when the parser's output changes so stale cache entries are not reused.
-_CACHE_VERSION = 1
+_CACHE_VERSION = 2  # 2: entries checksummed and bound to their source (irl.cache)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -800,7 +801,7 @@ def _cache_file(cache_dir: Path, digest: str) -> Path:
     return cache_dir / f"{digest}.v{_CACHE_VERSION}.npz"
 
 
-def _save_cached(file: Path, rec: Recording) -> None:
+def _save_cached(file: Path, rec: Recording, digest: str) -> None:
     arrays = {
         "xyz": rec.xyz,
         "tracking": rec.tracking,
@@ -809,29 +810,28 @@ def _save_cached(file: Path, rec: Recording) -> None:
         "fps": np.float64(rec.fps),
     }
     arrays.update({f"extra__{k}": v for k, v in rec.extra.items()})
-    with atomic_path(file) as tmp:
-        np.savez(tmp, **arrays)  # type: ignore[arg-type]  # the stubs read **arrays as allow_pickle
+    write_arrays(file, arrays, bind=digest)  # an unwritable cache is skipped with a warning
 
 
-def _load_cached(file: Path, path: Path) -> Recording | None:
-    """Return the cached recording, or ``None`` when the entry is missing or unreadable."""
-    if not file.is_file():
+def _load_cached(file: Path, path: Path, digest: str) -> Recording | None:
+    """The cached recording of the file with SHA-256 ``digest``; None when missing or damaged
+    (a damaged entry, or one copied from another file's, is removed with a warning)."""
+    z = read_arrays(file, ("xyz", "tracking", "present", "body_ids", "fps"), bind=digest)
+    if z is None:
         return None
     try:
-        # Our own handle: np.load leaks its file when the zip is damaged.
-        with open(file, "rb") as fh, np.load(fh, allow_pickle=False) as z:
-            extra = {k[len("extra__") :]: z[k] for k in z.files if k.startswith("extra__")}
-            return Recording(
-                xyz=z["xyz"],
-                tracking=z["tracking"],
-                present=z["present"],
-                body_ids=z["body_ids"],
-                fps=float(z["fps"]),
-                path=path,
-                name=NtuName.parse(str(path)),
-                extra=extra,
-            )
-    except Exception as exc:  # any damage (truncated zip, missing key, bad shape): re-parse
+        extra = {k[len("extra__") :]: z[k] for k in z if k.startswith("extra__")}
+        return Recording(
+            xyz=z["xyz"],
+            tracking=z["tracking"],
+            present=z["present"],
+            body_ids=z["body_ids"],
+            fps=float(z["fps"]),
+            path=path,
+            name=NtuName.parse(str(path)),
+            extra=extra,
+        )
+    except Exception as exc:  # a checksummed entry of the wrong layout: re-parse
         _log.warning("ignoring corrupt cache entry %s (%s)", file, exc)
         return None
 
@@ -842,10 +842,11 @@ def _load_one(path: Path, cache_dir: Path | None) -> tuple[str, Any]:
         data = path.read_bytes()
     except OSError as exc:
         return "error", (None, f"cannot read the file: {exc.strerror or exc}")
-    entry = None
+    entry, digest = None, ""
     if cache_dir is not None:
-        entry = _cache_file(cache_dir, hashlib.sha256(data).hexdigest())
-        rec = _load_cached(entry, path)
+        digest = hashlib.sha256(data).hexdigest()
+        entry = _cache_file(cache_dir, digest)
+        rec = _load_cached(entry, path, digest)
         if rec is not None:
             return "ok", rec
     try:
@@ -854,10 +855,7 @@ def _load_one(path: Path, cache_dir: Path | None) -> tuple[str, Any]:
         # SkeletonFormatError does not pickle (custom __init__); send its fields instead.
         return "error", (exc.line, exc.expected)
     if entry is not None:
-        try:
-            _save_cached(entry, rec)
-        except OSError as exc:  # a read-only cache must not stop loading
-            _log.warning("cannot write cache entry %s (%s)", entry, exc)
+        _save_cached(entry, rec, digest)
     return "ok", rec
 
 

@@ -13,6 +13,7 @@ import logging
 import sys
 from collections.abc import Sequence
 
+from mjcost.app.outputs import check_outputs
 from mjcost.app.ranges import apply_option_ranges
 from mjcost.errors import MjcostError
 
@@ -57,6 +58,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         format="%(levelname)s %(name)s: %(message)s",
     )
     try:
+        check_outputs(args)  # before any work: a run that cannot write fails at once
         return int(args.run(args) or 0)
     except MjcostError as exc:
         print(f"mjcost {args.command}: error: {exc}", file=sys.stderr)

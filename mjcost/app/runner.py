@@ -31,11 +31,13 @@ from typing import Any
 
 import numpy as np
 
+from irl.cache import read_json, write_json
 from irl.costmap.learn import LearnConfig
 from irl.data.formats import DataFormat
 from irl.data.recording import NtuName, Recording
 from irl.io import atomic_write_json, atomic_write_text, cache_dir
 from mjcost.app.aggregate import aggregate, aggregate_markdown
+from mjcost.app.learn_cache import valid_learned_summary
 from mjcost.app.tasks import Task
 from mjcost.errors import InvalidParameterError
 from mjcost.plan.chomp import ChompConfig
@@ -232,18 +234,19 @@ def _learn(
             skipped,
             False,
         )
-    cache = learn_cache_dir() / _cache_key(files, task, config)
+    cache_key = _cache_key(files, task, config)
+    cache = learn_cache_dir() / cache_key
     summary_file = cache / "summary.json"
-    if summary_file.exists():
+    cached = valid_learned_summary(read_json(summary_file, bind=cache_key), summary_file)
+    if cached is not None:
         try:
-            summary = json.loads(summary_file.read_text())
             learn_dir.mkdir(parents=True, exist_ok=True)
             for png in cache.glob("*.png"):
                 shutil.copy2(png, learn_dir / png.name)
-            log(f"radius: reusing the cached result ({summary_file})")
-            return summary, recordings, skipped, True
-        except (OSError, json.JSONDecodeError):
-            pass  # a broken cache entry is recomputed
+        except OSError as exc:  # the figures are a convenience; the radius is what counts
+            log(f"radius: cannot copy the cached figures ({exc})")
+        log(f"radius: reusing the cached result ({summary_file})")
+        return cached, recordings, skipped, True
     at_rate = [resample_recording(r, data.feature_rate) for r in recordings]
     demos, bad = demonstrations(at_rate, ee_joint=task.features.ee_joint)
     skipped += [{"file": str(s.file), "reason": s.reason} for s in bad]
@@ -256,10 +259,12 @@ def _learn(
     summary = result.summary()
     summary["profile"] = task_profile(result).to_dict()
     save_task_figures(learn_dir, _task_key(task), task.task.name, result)
-    cache.mkdir(parents=True, exist_ok=True)
-    for png in learn_dir.glob(f"{_task_key(task)}_*.png"):
-        shutil.copy2(png, cache / png.name)
-    atomic_write_json(summary_file, summary)
+    if write_json(summary_file, summary, bind=cache_key):  # checksummed; skipped if unwritable
+        try:
+            for png in learn_dir.glob(f"{_task_key(task)}_*.png"):
+                shutil.copy2(png, cache / png.name)
+        except OSError as exc:
+            log(f"radius: cannot cache the figures ({exc})")
     return summary, recordings, skipped, False
 
 

@@ -22,7 +22,7 @@ import numpy as np
 import numpy.typing as npt
 import trimesh
 
-from irl.io import atomic_path
+from irl.cache import read_arrays, write_arrays
 from irl.io import cache_dir as _cache_root
 from mjcost.errors import InvalidParameterError, ModelError
 from mjcost.sim import _kernels
@@ -261,26 +261,30 @@ def build_static_sdf(
     if cache_dir is None or cache_dir:
         cache = Path(cache_dir) if cache_dir else default_cache_dir()
         path = cache / f"{key.hexdigest()[:32]}.npz"
-        if path.exists():
-            try:
-                with np.load(path) as z:
-                    return GridSDF(
-                        origin=z["origin"],
-                        spacing=float(z["spacing"]),
-                        values=z["values"],
-                        boxes=z["boxes"],
-                    )
-            except (OSError, ValueError, KeyError):
-                pass  # a corrupt cache entry is recomputed and overwritten
+        z = read_arrays(path, ("origin", "spacing", "values", "boxes"), bind=key.hexdigest())
+        if (
+            z is not None
+            and z["values"].shape == tuple(n)
+            and np.all(np.isfinite(z["values"]))
+            and np.allclose(z["origin"], lo)
+        ):
+            return GridSDF(
+                origin=z["origin"],
+                spacing=float(z["spacing"]),
+                values=z["values"],
+                boxes=z["boxes"],
+            )
     axes = [lo[i] + spacing * np.arange(n[i]) for i in range(3)]
     pts = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
     values = _signed_distance(model, data, geoms, meshes, pts).reshape(tuple(n))
     boxes = np.array([m.bounds for m in meshes])  # (k, 2, 3)
     sdf = GridSDF(origin=lo, spacing=float(spacing), values=values, boxes=boxes)
-    if cache is not None:
-        cache.mkdir(parents=True, exist_ok=True)
-        with atomic_path(path) as tmp:
-            np.savez(tmp, origin=lo, spacing=spacing, values=values, boxes=boxes)
+    if cache is not None:  # checksummed; an unwritable cache is skipped with a warning
+        write_arrays(
+            path,
+            {"origin": lo, "spacing": np.float64(spacing), "values": values, "boxes": boxes},
+            bind=key.hexdigest(),
+        )
     return sdf
 
 
