@@ -224,7 +224,36 @@ def completed_report(job: RecordingJob) -> Any | None:
     outputs = [report.video, report.contact_sheet, *report.plots.values()]
     if not all(p.is_file() for p in outputs if p is not None):
         return None
+    hashes = data.get("outputs")
+    if not isinstance(hashes, dict) or not hashes:
+        return None  # a marker without output hashes vouches for nothing
+    for rel, digest in hashes.items():
+        f = job.plan_dir / str(rel)
+        try:
+            if hashlib.sha256(f.read_bytes()).hexdigest() != digest:
+                return None  # an output is damaged: redo the recording
+        except OSError:
+            return None  # an output is missing or unreadable: redo the recording
     return report
+
+
+def _output_hashes(plan_dir: Path) -> dict[str, str]:
+    """relative path -> SHA-256 of every output under ``plan_dir`` (not the marker, not
+    temporary dot-files)."""
+    out = {}
+    for f in sorted(plan_dir.rglob("*")):
+        rel = f.relative_to(plan_dir)
+        if f.is_file() and rel.as_posix() != DONE_MARKER and not f.name.startswith("."):
+            out[rel.as_posix()] = hashlib.sha256(f.read_bytes()).hexdigest()
+    return out
+
+
+def _remove_stale_temporaries(plan_dir: Path) -> None:
+    """Temporary files a killed job left behind (``irl.io.atomic_path``'s ``.<stem>.*``)."""
+    if plan_dir.is_dir():
+        for f in plan_dir.rglob(".*"):
+            if f.is_file():
+                f.unlink(missing_ok=True)
 
 
 def _read_recording(job: RecordingJob) -> tuple[Any, Any, str | None]:
@@ -280,6 +309,7 @@ def _run_recording(job: RecordingJob) -> Any:
     task, path = job.task, job.recording
     marker = job.plan_dir / DONE_MARKER
     marker.unlink(missing_ok=True)  # outputs are about to change: no stale marker vouches
+    _remove_stale_temporaries(job.plan_dir)  # this job owns its directory
     rec, data, partner = _read_recording(job)
     arm = task.robot
     scenario = Scenario(
@@ -329,7 +359,14 @@ def _run_recording(job: RecordingJob) -> Any:
         plots=plots,
         stream=stream,
     )
-    atomic_write_json(marker, {"fingerprint": job.fingerprint, "report": _report_to_json(report)})
+    atomic_write_json(
+        marker,
+        {
+            "fingerprint": job.fingerprint,
+            "report": _report_to_json(report),
+            "outputs": _output_hashes(job.plan_dir),  # resume checks every file against these
+        },
+    )
     return report
 
 

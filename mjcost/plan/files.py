@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -133,10 +134,12 @@ def read_plan_dir(directory: str | Path) -> PlanFiles:
             times, q, q_init = z["t"], z["q"], z["q_init"]
     except FileNotFoundError as exc:
         raise InvalidParameterError(f"{traj} is missing") from exc
-    except (KeyError, ValueError, OSError) as exc:
+    except (KeyError, ValueError, OSError, EOFError, zipfile.BadZipFile) as exc:
         raise InvalidParameterError(
-            f"{traj} is not a trajectory file with t, q, q_init: {exc}"
+            f"{traj} is not a trajectory file with t, q, q_init (damaged or truncated?): {exc}"
         ) from exc
+    if not all(np.all(np.isfinite(a)) for a in (times, q, q_init)):
+        raise InvalidParameterError(f"{traj}: t, q and q_init must be finite")
     if q.shape != q_init.shape or q.shape[0] != times.shape[0]:
         raise InvalidParameterError(
             f"{traj}: t {times.shape}, q {q.shape} and q_init {q_init.shape} disagree"
@@ -148,4 +151,6 @@ def read_plan_dir(directory: str | Path) -> PlanFiles:
         metrics = {}
     except json.JSONDecodeError as exc:
         raise InvalidParameterError(f"{metrics_path}:{exc.lineno}: not valid JSON") from exc
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InvalidParameterError(f"{metrics_path} cannot be read: {exc}") from exc
     return PlanFiles(d, scenario, times, q, q_init, metrics)

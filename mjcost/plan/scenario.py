@@ -244,6 +244,8 @@ class Scenario:
             raise InvalidParameterError(f"scenario file {p} does not exist") from exc
         except json.JSONDecodeError as exc:
             raise InvalidParameterError(f"{p}:{exc.lineno}: not valid JSON ({exc.msg})") from exc
+        except (OSError, UnicodeDecodeError) as exc:
+            raise InvalidParameterError(f"scenario file {p} cannot be read: {exc}") from exc
         return cls.from_dict(data)
 
     def build(self, recording: Recording | None = None) -> World:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -262,7 +263,7 @@ def load_inputs(args: argparse.Namespace) -> Inputs:
             data = {k: np.asarray(z[k], dtype=float) for k in z.files}
     except FileNotFoundError as exc:
         raise InvalidParameterError(f"trajectory file {path} does not exist") from exc
-    except (ValueError, OSError) as exc:
+    except (ValueError, OSError, EOFError, zipfile.BadZipFile) as exc:
         raise InvalidParameterError(f"{path} is not an .npz trajectory file: {exc}") from exc
     if "q" not in data:
         raise InvalidParameterError(
