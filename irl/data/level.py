@@ -73,6 +73,11 @@ def estimate_up(recording: Recording, bodies: npt.ArrayLike | None = None) -> Le
             "SpineShoulder to estimate the up direction from"
         )
     spine_up = spine.sum(axis=0)
+    if not np.linalg.norm(spine_up) > 1e-6 * spine.shape[0]:  # all joints at one point
+        raise DemonstrationError(
+            f"{rec.path or rec.name or '<recording>'}: the spine (SpineBase to SpineShoulder) "
+            "has no length: a degenerate skeleton gives no up direction"
+        )
     spine_up /= np.linalg.norm(spine_up)
     pts = [rec.xyz[:, b, j][_valid(rec, j, b)] for j in _FEET]
     feet = np.concatenate(pts, axis=0)  # (N, 3) [m]
