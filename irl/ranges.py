@@ -90,6 +90,7 @@ RANGES: dict[str, Range] = {
     "tolerance_m": Range(0.0, 1.0, "m", open_low=True),
     "length_m": Range(0.0, 10.0, "m", why="inside a lab"),
     "offset_m": Range(-10.0, 10.0, "m", why="inside a lab"),
+    "goal_m": Range(-1000.0, 1000.0, "m", why="an unreachable goal is exit 3, not bad input"),
     "weight": Range(0.0, 1e9, open_low=True),
     "threshold": Range(0.0, 1e9, "reward/m", open_low=True),
     "velocity_limit": Range(0.01, 100.0, "rad/s"),

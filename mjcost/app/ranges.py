@@ -34,6 +34,7 @@ OPTION_RANGES: dict[str, str] = {
     "--jerk-limit": "jerk_limit",
     "--start": "joint_rad",
     "--goal-q": "joint_rad",
+    "--goal-xyz": "goal_m",
     "--human-xy": "offset_m",
     "--waypoints": "waypoints",
     "--goal-tolerance": "tolerance_m",
