@@ -9,7 +9,10 @@ joints x 3, metres, +Y up, validity, the file's own frame rate):
   ``Subject:Marker``;
 * ``bvh``: inertial suits (Xsens, Rokoko) or retargeted skeletons ``.bvh``
   (:mod:`irl.data.bvh_format`), one file per person: two files per demonstration, paired by a
-  naming rule (``{demo}_{person}.bvh``) or an explicit list.
+  naming rule (``{demo}_{person}.bvh``) or an explicit list;
+* ``rosbag``: ROS 2 bags (a directory with ``metadata.yaml``, MCAP or sqlite3; a bare ``.mcap``;
+  a ROS 1 ``.bag``) of body tracking markers as the Azure Kinect ROS driver publishes them
+  (:mod:`irl.data.rosbag_format`), one bag per demonstration.
 
 :class:`DataFormat` says how a C3D's markers or a BVH's joints become the Kinect joints the rest
 of the pipeline uses: a preset for a common marker set or skeleton (:data:`C3D_PRESETS`,
@@ -31,6 +34,7 @@ from concurrent.futures import Executor
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from irl.data.k4abt import DEFAULT_TOPIC, ROSBAG_PRESETS
 from irl.data.recording import JOINT_NAMES, UNITS, UP_AXES, NtuName, Recording, joint_index
 from irl.errors import InvalidParameterError, MjcostError
 
@@ -45,6 +49,7 @@ __all__ = [
     "DEFAULT_PAIR_RULE",
     "EXTENSIONS",
     "FORMATS",
+    "ROSBAG_PRESETS",
     "DataFormat",
     "collect_files",
     "format_of",
@@ -54,9 +59,17 @@ __all__ = [
 ]
 
 #: Recording formats.
-FORMATS: tuple[str, ...] = ("ntu", "c3d", "bvh")
-#: File extension -> format (what ``format = "auto"`` goes by).
-EXTENSIONS: dict[str, str] = {".skeleton": "ntu", ".c3d": "c3d", ".bvh": "bvh"}
+FORMATS: tuple[str, ...] = ("ntu", "c3d", "bvh", "rosbag")
+#: File extension -> format (what ``format = "auto"`` goes by; a directory with
+#: ``metadata.yaml`` is a ROS 2 bag).
+EXTENSIONS: dict[str, str] = {
+    ".skeleton": "ntu",
+    ".c3d": "c3d",
+    ".bvh": "bvh",
+    ".mcap": "rosbag",
+    ".db3": "rosbag",
+    ".bag": "rosbag",
+}
 #: The value of any :class:`DataFormat` choice that is decided by the file.
 AUTO = "auto"
 #: [Hz] rate of the IRL feature trajectories (the NTU / Kinect v2 rate).
@@ -131,7 +144,11 @@ _DEFAULTS: dict[str, tuple[str, str, str]] = {
     "c3d": ("plug-in-gait", "mm", "z"),  # units: POINT:UNITS when the file has it
     "bvh": ("mixamo", "cm", "y"),
     "ntu": ("", "m", "y"),
+    "rosbag": ("azure-kinect", "m", AUTO),  # up: detected from the skeletons
 }
+
+
+_PRESETS = {"c3d": C3D_PRESETS, "bvh": BVH_PRESETS, "rosbag": ROSBAG_PRESETS}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -155,6 +172,7 @@ class DataFormat:
         pairs: BVH: explicit ``(file_a, file_b)`` pairs instead of the rule.
         feature_rate: [Hz] rate of the IRL feature trajectories; faster recordings are
             decimated to it (recorded samples only), slower ones are kept as they are.
+        topic: ROS bags: the body tracking topic (default the Azure Kinect ROS driver's).
     """
 
     format: str = AUTO
@@ -167,6 +185,7 @@ class DataFormat:
     pair_rule: str = DEFAULT_PAIR_RULE
     pairs: tuple[tuple[str, str], ...] = ()
     feature_rate: float = DEFAULT_FEATURE_RATE
+    topic: str = DEFAULT_TOPIC
 
     def __post_init__(self) -> None:
         def choose(what: str, value: str, valid: Iterable[str]) -> None:
@@ -177,7 +196,9 @@ class DataFormat:
                 )
 
         choose("format", self.format, FORMATS)
-        choose("preset", self.preset, (*C3D_PRESETS, *BVH_PRESETS))
+        choose("preset", self.preset, (*C3D_PRESETS, *BVH_PRESETS, *ROSBAG_PRESETS))
+        if not str(self.topic).strip("/ "):
+            raise InvalidParameterError(f"topic must name a ROS topic, got {self.topic!r}")
         choose("units", self.units, UNITS)
         choose("up axis", self.up, UP_AXES)
         for joint in self.joints:
@@ -197,7 +218,7 @@ class DataFormat:
         """(preset, units, up) for a file of format ``fmt`` (``units`` may stay ``"auto"``
         for C3D, where the file says)."""
         preset, units, up = _DEFAULTS[fmt]
-        presets = C3D_PRESETS if fmt == "c3d" else BVH_PRESETS if fmt == "bvh" else {}
+        presets = _PRESETS.get(fmt, {})
         if self.preset != AUTO:
             if fmt != "ntu" and self.preset not in presets:
                 raise InvalidParameterError(
@@ -214,10 +235,10 @@ class DataFormat:
         )
 
     def joint_map(self, fmt: str) -> dict[str, tuple[str, ...]]:
-        """Kinect joint -> marker/joint names for a C3D or BVH file: preset, overrides, end
+        """Kinect joint -> marker/joint names for a C3D, BVH or bag file: preset, overrides, end
         effector (``HandRight``)."""
         preset, _, _ = self.resolved(fmt)
-        table = dict((C3D_PRESETS if fmt == "c3d" else BVH_PRESETS)[preset])
+        table = dict(_PRESETS[fmt][preset])
         table.update({JOINT_NAMES[joint_index(k)]: v for k, v in self.joints.items()})
         if self.end_effector is not None:
             table["HandRight"] = (self.end_effector,)
@@ -240,6 +261,8 @@ def format_of(path: str | os.PathLike[str], data: DataFormat | None = None) -> s
     """
     if data is not None and data.format != AUTO:
         return data.format
+    if (Path(path) / "metadata.yaml").is_file():
+        return "rosbag"
     ext = Path(path).suffix.lower()
     if ext not in EXTENSIONS:
         raise InvalidParameterError(
@@ -260,10 +283,17 @@ def collect_files(
     fmt = AUTO if data is None else data.format
     exts = {e for e, f in EXTENSIONS.items() if fmt in (AUTO, f)}
     files: list[Path] = []
+    bags = fmt in (AUTO, "rosbag")
     for item in items:
         p = Path(item)
-        if p.is_dir():
-            files.extend(sorted(f for f in p.rglob("*") if f.suffix.lower() in exts))
+        if bags and (p / "metadata.yaml").is_file():
+            files.append(p)  # a ROS 2 bag directory is one recording
+        elif p.is_dir():
+            found = sorted(f for f in p.rglob("*") if f.suffix.lower() in exts)
+            if bags:  # a bag's storage files stand for their bag directory
+                roots = {f.parent for f in p.rglob("metadata.yaml")}
+                found = sorted({f.parent if f.parent in roots else f for f in found})
+            files.extend(found)
         else:
             files.append(p)
     return files
@@ -347,6 +377,10 @@ def read_recording(
         from irl.data.c3d_format import read_c3d
 
         return read_c3d(p, data)
+    if fmt == "rosbag":
+        from irl.data.rosbag_format import read_rosbag
+
+        return read_rosbag(p, data)
     from irl.data.bvh_format import read_bvh_pair
 
     if partner is None:
@@ -385,7 +419,7 @@ def load_recordings(
 ) -> CorpusResult:
     """Load a corpus in any format: the format dispatch in front of :func:`irl.data.ntu.load_corpus`.
 
-    NTU files go through :func:`irl.data.ntu.load_corpus` (parallel, cached); C3D files and BVH
+    NTU files go through :func:`irl.data.ntu.load_corpus` (parallel, cached); C3D files, ROS bags and BVH
     pairs are read here, one recording per demonstration. Bad files are skipped and listed
     (``strict``: the first one raises).
 
@@ -435,7 +469,9 @@ def load_recordings(
         )
         recordings += res.recordings
         skipped += res.skipped
-    jobs_list: list[tuple[Path, Path | None]] = [(f, None) for f in by_fmt.get("c3d", [])]
+    jobs_list: list[tuple[Path, Path | None]] = [
+        (f, None) for f in by_fmt.get("c3d", []) + by_fmt.get("rosbag", [])
+    ]
     if by_fmt.get("bvh"):
         pairs, bad = pair_files(by_fmt["bvh"], data)
         if bad and strict:

@@ -813,8 +813,8 @@ def write_synthetic_corpus(
 ) -> list[Path]:
     """Write ``n_demos`` synthetic recordings per action as NTU ``.skeleton`` files.
 
-    ``format="c3d"`` or ``"bvh"`` records the same demonstrations as C3D files or BVH pairs
-    instead (:func:`irl.data.synth_formats.write_synthetic`).
+    ``format="c3d"``, ``"bvh"`` or ``"rosbag"`` records the same demonstrations as C3D files,
+    BVH pairs or ROS 2 bags instead (:func:`irl.data.synth_formats.write_synthetic`).
 
     Args:
         out_dir: Output directory (created if missing).
@@ -842,7 +842,9 @@ def write_synthetic_corpus(
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     used = {
-        p.stem.split("_")[0] for p in out.glob("*") if p.suffix in (".skeleton", ".c3d", ".bvh")
+        p.stem.split("_")[0]
+        for p in out.glob("*")
+        if p.suffix in (".skeleton", ".c3d", ".bvh") or (p / "metadata.yaml").is_file()
     }
     written: list[Path] = []
     for aid, radius in radii.items():

@@ -303,7 +303,8 @@ def write_synthetic_bvh(
 def write_synthetic(
     out_dir: Path, name: str, rec: Recording, fmt: str, rng: np.random.Generator
 ) -> list[Path]:
-    """Write one generated recording in ``fmt`` (``ntu``, ``c3d`` or ``bvh``); the files."""
+    """Write one generated recording in ``fmt`` (``ntu``, ``c3d``, ``bvh`` or ``rosbag``: a
+    bag directory, :func:`irl.data.rosbag_format.write_synthetic_rosbag`); the files."""
     from irl.data.ntu import write_skeleton
     from irl.data.synth import ROLE_SPURIOUS
 
@@ -317,6 +318,10 @@ def write_synthetic(
     if fmt == "bvh":
         people = [b for b in range(rec.n_bodies) if b not in spurious][:2]
         return write_synthetic_bvh(out_dir, name, rec, bodies=(people[0], people[1]))
+    if fmt == "rosbag":  # a child stream, as for C3D
+        from irl.data.rosbag_format import write_synthetic_rosbag
+
+        return [write_synthetic_rosbag(out_dir / name, rec, rng.spawn(1)[0])]
     from irl.data.formats import FORMATS
 
     raise InvalidParameterError(f"unknown format {fmt!r}; valid choices: {', '.join(FORMATS)}")

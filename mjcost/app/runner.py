@@ -196,6 +196,11 @@ def _cache_key(files: list[Path], task: Task, config: LearnConfig) -> str:
         h.update(json.dumps(data.to_dict(), sort_keys=True).encode())
     partners = {Path(a): Path(b) for a, b in data.pairs}
     for f in files:
+        if f.is_dir():  # a ROS 2 bag: its files, by name
+            for part in sorted(p for p in f.rglob("*") if p.is_file()):
+                h.update(part.relative_to(f).as_posix().encode())
+                h.update(hashlib.sha256(part.read_bytes()).digest())
+            continue
         h.update(hashlib.sha256(f.read_bytes()).digest())
         if f in partners:
             h.update(hashlib.sha256(partners[f].read_bytes()).digest())

@@ -12,12 +12,13 @@ dataclasses below, and ``mjcost run --show-defaults`` prints them::
     recordings = []               # or: explicit recording files (used for learning and planning)
 
     [data]
-    format = "auto"               # ntu, c3d or bvh; auto: by file extension
+    format = "auto"               # ntu, c3d, bvh or rosbag; auto: by file extension
+    topic = "/body_tracking_data" # rosbag: the body tracking MarkerArray topic
     preset = "auto"               # plug-in-gait (C3D) or mixamo (BVH); auto: the format's
     end_effector = "RFIN"         # end-effector marker/joint of both people (default: the preset's)
     joints = {}                   # per Kinect joint: markers (mean) / BVH joint candidates
     units = "auto"                # m, cm, mm; auto: C3D POINT:UNITS, BVH cm
-    up = "auto"                   # y or z; auto: C3D z, BVH y
+    up = "auto"                   # y or z; auto: C3D z, BVH y, rosbag from the skeletons
     subjects = []                 # C3D subjects (label prefixes) to use; default all
     pair_rule = "{demo}_{person}.bvh"  # BVH: the two files of one demonstration
     pairs = []                    # BVH: or explicit [["a.bvh", "b.bvh"], ...]
@@ -490,7 +491,7 @@ def _validate(task: Task, where: str) -> None:
     if not t.recordings and not t.actions and not own_data:
         raise TaskFileError(
             f"{where}: the task needs demonstrations: task.actions with task.data_dir, or "
-            'task.recordings (or, with [data] format = "c3d" or "bvh", task.data_dir '
+            'task.recordings (or, with [data] format = "c3d", "bvh" or "rosbag", task.data_dir '
             "alone: every recording in it, or data.pairs)"
         )
     for pair in task.data.pairs:
@@ -504,7 +505,7 @@ def _validate(task: Task, where: str) -> None:
     if t.data_dir is not None and not task.path(t.data_dir).is_dir():
         raise TaskFileError(f"{where}: task.data_dir {task.path(t.data_dir)} is not a directory")
     for r in t.recordings:
-        if not task.path(r).is_file():
+        if not task.path(r).exists():  # a file, or a ROS 2 bag directory
             raise TaskFileError(
                 f"{where}: task.recordings lists {task.path(r)}, which does not exist"
             )

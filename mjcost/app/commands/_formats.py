@@ -9,39 +9,53 @@ __all__ = ["add_format_arguments", "format_from_args"]
 
 def add_format_arguments(p: argparse.ArgumentParser) -> None:
     """Add --format and the marker/joint mapping options (defaults: :class:`DataFormat`)."""
-    from irl.data.formats import AUTO, BVH_PRESETS, C3D_PRESETS, FORMATS, DataFormat
+    from irl.data.formats import AUTO, BVH_PRESETS, C3D_PRESETS, FORMATS, ROSBAG_PRESETS, DataFormat
     from irl.data.recording import UNITS, UP_AXES
 
     d = DataFormat()
-    g = p.add_argument_group("recording format (C3D, BVH)")
+    g = p.add_argument_group("recording format (C3D, BVH, ROS bag)")
     g.add_argument(
         "--format",
         choices=(AUTO, *FORMATS),
         default=d.format,
-        help="recording format (default: by file extension: .skeleton, .c3d, .bvh)",
+        help="recording format (default: by file extension: .skeleton, .c3d, .bvh; a "
+        "directory with metadata.yaml, .mcap or .bag: rosbag)",
     )
     g.add_argument(
         "--preset",
-        choices=(AUTO, *C3D_PRESETS, *BVH_PRESETS),
+        choices=(AUTO, *C3D_PRESETS, *BVH_PRESETS, *ROSBAG_PRESETS),
         default=d.preset,
-        help="marker set (C3D) or skeleton (BVH) preset (default: plug-in-gait / mixamo)",
+        help="marker set (C3D), skeleton (BVH) or body tracker (rosbag) preset (default: "
+        "plug-in-gait / mixamo / azure-kinect)",
     )
     g.add_argument(
         "--end-effector",
         metavar="NAME",
-        help="marker (C3D) or joint (BVH) that is both people's end effector (default: "
-        "the preset's, RFIN / RightHandMiddle1)",
+        help="marker (C3D), joint (BVH) or k4abt joint (rosbag) that is both people's end "
+        "effector (default: the preset's, RFIN / RightHandMiddle1 / HAND_RIGHT)",
     )
     g.add_argument(
         "--joint",
         action="append",
         default=[],
         metavar="KINECT=NAME[,NAME]",
-        help="map a Kinect joint to markers (their mean) or BVH joint candidates, e.g. "
+        help="map a Kinect joint to markers (their mean), BVH joint candidates or k4abt "
+        "joints (their mean; names or 0..31), e.g. "
         "SpineBase=LASI,RASI,LPSI,RPSI (repeatable)",
     )
     g.add_argument("--units", choices=(AUTO, *UNITS), default=d.units, help="length units")
-    g.add_argument("--up", choices=(AUTO, *UP_AXES), default=d.up, help="up axis")
+    g.add_argument(
+        "--up",
+        choices=(AUTO, *UP_AXES),
+        default=d.up,
+        help="up axis (auto: C3D z, BVH y, rosbag detected from the skeletons)",
+    )
+    g.add_argument(
+        "--topic",
+        default=d.topic,
+        help=f"rosbag: body tracking topic, MarkerArray (default {d.topic}, the Azure Kinect "
+        "ROS driver's; a single topic ending in /body_tracking_data is found too)",
+    )
     g.add_argument(
         "--subject",
         action="append",
@@ -98,4 +112,5 @@ def format_from_args(args: argparse.Namespace):
         pair_rule=args.pair_rule,
         pairs=tuple(tuple(p) for p in args.pair),
         feature_rate=args.feature_rate,
+        topic=args.topic,
     )

@@ -122,11 +122,20 @@ def costmap_parts(args: argparse.Namespace) -> tuple[str, float, tuple[tuple[str
 
 def add_scenario_arguments(p: argparse.ArgumentParser) -> None:
     """Add ``--recording``, the costmap options (:func:`add_costmap_arguments`), the robot
-    options and the joint-limit overrides (``mjcost plan``, ``mjcost stream``)."""
-    p.add_argument("--recording", type=Path, required=True, help="recording file (.skeleton)")
+    options, the joint-limit overrides and the recording format (``mjcost plan``, ``mjcost
+    stream``)."""
+    from mjcost.app.commands._formats import add_format_arguments
+
+    p.add_argument(
+        "--recording",
+        type=Path,
+        required=True,
+        help="recording (.skeleton, .c3d, first .bvh of a pair, ROS bag directory or .mcap)",
+    )
     add_costmap_arguments(p, required=True)
     add_robot_arguments(p)
     add_limit_arguments(p)
+    add_format_arguments(p)
 
 
 def scenario_from_args(args: argparse.Namespace, **kwargs: Any) -> Any:
@@ -142,6 +151,13 @@ def scenario_from_args(args: argparse.Namespace, **kwargs: Any) -> Any:
     task, radius, parts = costmap_parts(args)
     if args.robot is not None and (args.ee_site is None or not args.joints):
         raise InvalidParameterError("--robot needs --ee-site NAME and --joints J1 J2 ...")
+    if hasattr(args, "topic") and "data" not in kwargs:  # the recording-format options
+        from irl.data.formats import DataFormat
+        from mjcost.app.commands._formats import format_from_args
+
+        data = format_from_args(args)
+        if data != DataFormat():
+            kwargs["data"] = data.to_dict()
     return Scenario(
         recording=str(args.recording),
         radii=((task, radius),),

@@ -120,7 +120,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         choices=FORMATS,
         default=FORMATS[0],
         help="ntu: .skeleton files; c3d: Plug-in Gait markers at 120 Hz, mm, z up; bvh: a "
-        "pair of files NAME_p1.bvh / NAME_p2.bvh per demonstration, 120 Hz, cm, y up "
+        "pair of files NAME_p1.bvh / NAME_p2.bvh per demonstration, 120 Hz, cm, y up; "
+        "rosbag: one ROS 2 bag (MCAP) per demonstration, the Azure Kinect ROS driver's "
+        "/body_tracking_data markers at 30 Hz, metres, depth camera frame (y down) "
         "(default: ntu)",
     )
     parser.set_defaults(run=run)
@@ -174,6 +176,14 @@ def run(args: argparse.Namespace) -> int:
         print(f"A{aid:03d} ({action_name(aid)}): {n} files, kept distance {radius:.3f} m")
     if opts != SynthOptions():
         print(f"with {opts}")
-    size = sum(p.stat().st_size for p in paths) / 1e6
+    size = (
+        sum(
+            sum(f.stat().st_size for f in p.rglob("*") if f.is_file())
+            if p.is_dir()
+            else p.stat().st_size
+            for p in paths
+        )
+        / 1e6
+    )
     print(f"wrote {len(paths)} files ({size:.1f} MB) to {args.out_dir}")
     return 0
