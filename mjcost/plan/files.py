@@ -4,7 +4,8 @@
 ``DIR/trajectory.npz`` ``t`` (n,) [s], ``q`` (n, d) [rad] optimized, ``q_init`` (n, d) initial,
                        ``t_exec`` (n,) [s] when the arm passes each waypoint at the executed
                        timing, ``t_dense`` (T,) [s] and ``q_dense`` (T, d) [rad] the executed
-                       trajectory sampled on its dense check grid
+                       trajectory sampled on its dense check grid, ``qd_dense`` and
+                       ``qdd_dense`` (T, d) its velocities and accelerations
 ``DIR/metrics.json``   metrics of the initial and optimized trajectories (``optimized.status``
                        is the plan's :class:`mjcost.plan.verdict.PlanStatus`, ``status_message`` why),
                        goal handling, the joint limits, and the optimizer's per-iteration log
@@ -73,7 +74,7 @@ def write_plan_dir(out: str | Path, scenario: Scenario, outcome: PlanOutcome) ->
         "trajectory": out / "trajectory.npz",
         "metrics": out / "metrics.json",
     }
-    t_dense, q_dense, _, _ = outcome.timing.dense()
+    t_dense, q_dense, qd_dense, qdd_dense = outcome.timing.dense()
     arrays = {
         "t": outcome.times,
         "q": outcome.optimized,
@@ -81,6 +82,8 @@ def write_plan_dir(out: str | Path, scenario: Scenario, outcome: PlanOutcome) ->
         "t_exec": outcome.timing.waypoint_times,
         "t_dense": t_dense,
         "q_dense": q_dense,
+        "qd_dense": qd_dense,
+        "qdd_dense": qdd_dense,
     }
     for name, a in arrays.items():
         if not np.all(np.isfinite(a)):
