@@ -290,9 +290,9 @@ def collect_files(
             files.append(p)  # a ROS 2 bag directory is one recording
         elif p.is_dir():
             found = sorted(f for f in p.rglob("*") if f.suffix.lower() in exts)
-            if bags:  # a bag's storage files stand for their bag directory
+            if bags:  # a bag directory stands for its storage files
                 roots = {f.parent for f in p.rglob("metadata.yaml")}
-                found = sorted({f.parent if f.parent in roots else f for f in found})
+                found = sorted({*roots, *(f for f in found if f.parent not in roots)})
             files.extend(found)
         else:
             files.append(p)
