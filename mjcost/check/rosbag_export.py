@@ -20,6 +20,9 @@ topic                       type                                content
 ``/mjcost/costmap``         ``visualization_msgs/msg/MarkerArray``   every costmap sphere
                                                                 (diameter 2 r), green while the
                                                                 arm is clear of it, red inside
+``/mjcost/arm``             ``visualization_msgs/msg/MarkerArray``   the arm as a line through
+                                                                its bodies' origins (no URDF
+                                                                needed to see it)
 ``/tf``                     ``tf2_msgs/msg/TFMessage``          arm links (MuJoCo kinematics),
                                                                 person joints
 ``/tf_static``              ``tf2_msgs/msg/TFMessage``          the arm base in the world
@@ -73,12 +76,14 @@ TOPICS: dict[str, str] = {
     "/mjcost/trajectory": "trajectory_msgs/msg/JointTrajectory",
     "/mjcost/person": "visualization_msgs/msg/MarkerArray",
     "/mjcost/costmap": "visualization_msgs/msg/MarkerArray",
+    "/mjcost/arm": "visualization_msgs/msg/MarkerArray",
     "/tf": "tf2_msgs/msg/TFMessage",
     "/tf_static": "tf2_msgs/msg/TFMessage",
 }
 _CLEAR_RGBA = (0.1, 0.8, 0.2, 0.35)
 _INSIDE_RGBA = (0.9, 0.1, 0.1, 0.5)
 _PERSON_RGBA = (0.2, 0.4, 0.9, 1.0)
+_ARM_RGBA = (0.95, 0.6, 0.1, 1.0)
 
 
 def arm_frame(body: str) -> str:
@@ -405,6 +410,23 @@ def export_rosbag(
                             rgba=_PERSON_RGBA,
                             points=list(joints[k]),
                         ),
+                    ]
+                ),
+            )
+            write(
+                "/mjcost/arm",
+                ns,
+                array(
+                    markers=[
+                        make_marker(
+                            ts,
+                            header,
+                            ns="arm_links",
+                            kind=4,  # LINE_STRIP
+                            scale=(0.05, 0.0, 0.0),
+                            rgba=_ARM_RGBA,
+                            points=list(arm_pos[k]),
+                        )
                     ]
                 ),
             )

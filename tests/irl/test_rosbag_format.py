@@ -272,3 +272,55 @@ def test_without_rosbags_the_error_names_the_extra(tmp_path, monkeypatch) -> Non
     monkeypatch.setitem(sys.modules, "rosbags.highlevel", None)  # import fails
     with pytest.raises(MissingDependencyError, match=r"mjcost\[ros\]"):
         read_rosbag(tmp_path / "anything")
+
+
+def test_a_ros1_bag_of_the_melodic_driver_reads_the_same(tmp_path) -> None:
+    from rosbags.rosbag1 import Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    rec, k4 = _truth(n=30)
+    pos = _depth(k4)
+    ts = get_typestore(Stores.ROS1_NOETIC)
+    t = ts.types
+    bag = tmp_path / "S001C001P001R001A058.bag"
+    with Writer(bag) as w:
+        conn = w.add_connection("/body_tracking_data", MARKER_ARRAY, typestore=ts)
+        for f in range(30):
+            stamp = _T0 + f * 33_333_333
+            sec, nsec = divmod(stamp, 10**9)
+            header = t["std_msgs/msg/Header"](
+                seq=f,
+                stamp=t["builtin_interfaces/msg/Time"](sec=sec, nanosec=nsec),
+                frame_id="depth_camera_link",
+            )
+            point, q = t["geometry_msgs/msg/Point"], t["geometry_msgs/msg/Quaternion"]
+            markers = [
+                t["visualization_msgs/msg/Marker"](
+                    header=header,
+                    ns="",
+                    id=(b + 1) * 100 + j,
+                    type=2,
+                    action=0,
+                    pose=t["geometry_msgs/msg/Pose"](
+                        position=point(x=pos[f, b, j, 0], y=pos[f, b, j, 1], z=pos[f, b, j, 2]),
+                        orientation=q(x=0.0, y=0.0, z=0.0, w=1.0),
+                    ),
+                    scale=t["geometry_msgs/msg/Vector3"](x=0.05, y=0.05, z=0.05),
+                    color=t["std_msgs/msg/ColorRGBA"](r=1.0, g=0.0, b=0.0, a=1.0),
+                    lifetime=t["builtin_interfaces/msg/Duration"](sec=0, nanosec=250_000_000),
+                    frame_locked=False,
+                    points=[],
+                    colors=[],
+                    text="",
+                    mesh_resource="",
+                    mesh_use_embedded_materials=False,
+                )
+                for b in range(2)
+                for j in range(32)
+            ]
+            raw = ts.serialize_ros1(t[MARKER_ARRAY](markers=markers), MARKER_ARRAY)
+            w.write(conn, stamp, raw)
+    assert format_of(bag) == "rosbag"
+    r = read_rosbag(bag)
+    assert r.fps == 30.0 and r.name.action == 58 and list(r.body_ids) == [1, 2]
+    assert np.allclose(r.xyz, _mapped(k4), atol=1e-9)

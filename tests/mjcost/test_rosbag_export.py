@@ -112,6 +112,9 @@ def test_exported_bag_holds_the_executed_plan_person_and_costmap(plan_dir, tmp_p
     # /mjcost/person: bones as a line list through h's joints
     person = {m.ns: m for m in msgs["/mjcost/person"][k][1].markers}
     assert person["person_bones"].type == 5 and len(person["person_bones"].points) == 2 * 24
+    (arm,) = msgs["/mjcost/arm"][k][1].markers
+    end = arm.points[-1]
+    assert arm.type == 4 and np.allclose([end.x, end.y, end.z], data.xpos[scene.arm_body_ids[-1]])
     # /mjcost/costmap: the sphere on h's hand with diameter 2 r, green: the plan is clear
     for _, arr in msgs["/mjcost/costmap"]:
         (sphere,) = arr.markers
