@@ -21,7 +21,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="learn per-task costmap radii from two-person recordings (NTU, C3D, BVH)",
         description=(
             "Parse the recordings under DATA_DIR (NTU .skeleton files in parallel, cached; C3D "
-            "files; BVH pairs), turn each "
+            "files; BVH pairs; ROS bags of body tracking), turn each "
             "recording into a demonstration (demonstrator r, partner h, right hands), learn a "
             "reward per task with maximum-entropy IRL and extract its costmap radius with a "
             "bootstrap interval. Writes radii.json (atomically) and, with --plots, the "
@@ -32,7 +32,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "data_dir",
         type=Path,
         metavar="DATA_DIR",
-        help="directory of recordings (.skeleton, .c3d, or .bvh pairs)",
+        help="directory of recordings (.skeleton, .c3d, .bvh pairs, or ROS bags)",
     )
     p.add_argument(
         "--action",
