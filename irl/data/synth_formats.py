@@ -319,7 +319,7 @@ def write_synthetic(
         people = [b for b in range(rec.n_bodies) if b not in spurious][:2]
         return write_synthetic_bvh(out_dir, name, rec, bodies=(people[0], people[1]))
     if fmt == "rosbag":  # a child stream, as for C3D
-        from irl.data.rosbag_format import write_synthetic_rosbag
+        from irl.data.rosbag_writer import write_synthetic_rosbag
 
         return [write_synthetic_rosbag(out_dir / name, rec, rng.spawn(1)[0])]
     from irl.data.formats import FORMATS

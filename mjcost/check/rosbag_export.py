@@ -46,7 +46,7 @@ import mujoco
 import numpy as np
 
 from irl.data.recording import JOINT_NAMES
-from irl.data.rosbag_format import DEFAULT_STORAGE, bag_writer, make_marker
+from irl.data.rosbag_writer import DEFAULT_STORAGE, bag_writer, make_marker
 from mjcost.errors import InvalidParameterError
 
 if TYPE_CHECKING:

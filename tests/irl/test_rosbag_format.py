@@ -15,12 +15,11 @@ from irl.costmap.learn import LearnConfig
 from irl.data.formats import DataFormat, collect_files, format_of, load_recordings
 from irl.data.k4abt import K4ABT_JOINTS, ROSBAG_PRESETS, k4abt_index
 from irl.data.recording import JOINT_NAMES
-from irl.data.rosbag_format import (
-    MARKER_ARRAY,
+from irl.data.rosbag_format import MARKER_ARRAY, read_rosbag
+from irl.data.rosbag_writer import (
     _k4abt_from_kinect,
     bag_writer,
     make_marker,
-    read_rosbag,
     write_body_tracking_bag,
 )
 from irl.data.synth import synth_recording, write_synthetic_corpus
@@ -59,7 +58,7 @@ def test_round_trip_recovers_the_ntu_radius(corpora) -> None:
 
 def test_a_generated_bag_is_the_generator_geometry(tmp_path) -> None:
     rec = synth_recording(0.4, np.random.default_rng(5), action=56)
-    from irl.data.rosbag_format import write_synthetic_rosbag
+    from irl.data.rosbag_writer import write_synthetic_rosbag
 
     bag = write_synthetic_rosbag(tmp_path / "S001C001P001R001A056", rec, np.random.default_rng(1))
     back = read_rosbag(bag)
@@ -324,3 +323,20 @@ def test_a_ros1_bag_of_the_melodic_driver_reads_the_same(tmp_path) -> None:
     r = read_rosbag(bag)
     assert r.fps == 30.0 and r.name.action == 58 and list(r.body_ids) == [1, 2]
     assert np.allclose(r.xyz, _mapped(k4), atol=1e-9)
+
+
+def test_a_tracker_that_renumbers_often_keeps_the_busiest_bodies(tmp_path) -> None:
+    from irl.data.rosbag_format import MAX_BODIES
+
+    rec, k4 = _truth(n=30)
+    n_extra = MAX_BODIES + 4
+    pos = np.concatenate([_depth(k4), np.repeat(_depth(k4)[:, :1], n_extra, axis=1)], axis=1)
+    ok = np.zeros(pos.shape[:3], dtype=bool)
+    ok[:, :2] = True
+    for i in range(n_extra):  # short-lived ids: one frame each
+        ok[i % 30, 2 + i] = True
+    stamps = _T0 + np.arange(30) * 33_333_333
+    ids = [1, 2] + list(range(10, 10 + n_extra))
+    r = read_rosbag(write_body_tracking_bag(tmp_path / "many", pos, ok, stamps, body_ids=ids))
+    assert r.n_bodies == MAX_BODIES and list(r.body_ids[:2]) == [1, 2]
+    assert np.allclose(r.xyz[:, :2], _mapped(k4), atol=1e-9)

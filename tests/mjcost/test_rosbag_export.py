@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 
-from irl.data.rosbag_format import write_synthetic_rosbag
+from irl.data.rosbag_writer import write_synthetic_rosbag
 from irl.data.synth import synth_recording
 from mjcost.app.cli import main
 from mjcost.check import rosbag_export as rx
