@@ -2,7 +2,8 @@
 #   make demo   runs the whole method on generated data and writes its report, videos and plots
 #   make test   installs the project with its test extras and runs the test suite
 #   make lint   ruff (lint and format) and mypy (--check-untyped-defs, see pyproject.toml)
-# Both create .venv when it is missing and install what they need (system GL libraries too).
+#   make docs   the documentation site into site/ (MkDocs, --strict: a broken link or reference fails)
+# All create .venv when it is missing and install what they need (system GL libraries too).
 
 PYTHON ?= python3
 VENV   ?= .venv
@@ -11,7 +12,7 @@ STAMP  := $(VENV)/.mjcost-installed
 OUT    ?= demo_out
 export MUJOCO_GL ?= egl
 
-.PHONY: demo test lint format bench sysdeps clean
+.PHONY: demo test lint format bench docs docs-serve sysdeps clean
 
 demo: $(STAMP)
 	$(BIN)/mjcost demo --out $(OUT)
@@ -27,6 +28,12 @@ lint: $(STAMP)
 format: $(STAMP)
 	$(BIN)/ruff format .
 	$(BIN)/ruff check --fix .
+
+docs: $(STAMP)
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict
+
+docs-serve: $(STAMP)
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs serve
 
 bench: $(STAMP)
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
@@ -53,4 +60,4 @@ sysdeps:
 	fi
 
 clean:
-	rm -rf $(VENV) $(OUT) build *.egg-info .pytest_cache .ruff_cache
+	rm -rf $(VENV) $(OUT) site build *.egg-info .pytest_cache .ruff_cache

@@ -89,7 +89,8 @@ def learn_parts(
         parts: Body parts of h (:func:`part_index` names), in order.
         config: Learning parameters (shared by every part).
         rng: Source of the bootstrap resampling (parts use it in order).
-        jobs, executor: Where the bootstrap refits run, as for :func:`irl.costmap.learn.learn_radius`.
+        jobs: Worker processes for the bootstrap refits, as for :func:`irl.costmap.learn.learn_radius`.
+        executor: Where the bootstrap refits run instead, as for :func:`irl.costmap.learn.learn_radius`.
 
     Returns:
         (Kinect part name -> learned radius, [(file, reason)] of demos left out of a part).

@@ -394,9 +394,12 @@ def load_recordings(
         data: Format and mapping (default: by extension, the presets).
         actions: Keep only recordings whose file name has one of these NTU action ids.
         strict: Raise on the first bad file.
-        jobs, cache_dir, progress, executor: As :func:`irl.data.ntu.load_corpus` (NTU files).
+        jobs: Worker processes, as :func:`irl.data.ntu.load_corpus` (NTU files).
+        cache_dir: Parse cache, as :func:`irl.data.ntu.load_corpus` (NTU files).
+        progress: Progress bar, as :func:`irl.data.ntu.load_corpus` (NTU files).
         rate: [Hz] decimate recordings faster than this to it (:func:`resample_recording`);
             None keeps every recording at its own rate.
+        executor: Where NTU files are parsed, as :func:`irl.data.ntu.load_corpus`.
 
     Returns:
         An :class:`irl.data.ntu.CorpusResult`.

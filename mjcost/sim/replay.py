@@ -489,7 +489,7 @@ class HumanReplay:
         return float(self.times[-1])
 
     def valid_interval(self, *, robot_joint: int | str | None = None) -> tuple[float, float]:
-        """[t0, t1] [s] from the first to the last frame where h's right hand is valid, and
+        """``[t0, t1]`` [s] from the first to the last frame where h's right hand is valid, and
         r's ``robot_joint`` (default ``ee_joint``) too when ``robot_body`` is set: a planner
         grid inside it holds nothing at the ends."""
         ok = self._valid[:, self.human_body, _HAND_RIGHT].copy()
