@@ -3,7 +3,8 @@
 The docstrings use Sphinx's ``:func:`name``` roles (Google style otherwise). mkdocstrings renders
 Markdown, so this rewrites each role, once the package is loaded, to an *optional* autorefs link:
 a link when the target is documented on some page of the site, plain code when it is not (a
-private helper, a third-party name), so a role never fails ``mkdocs build --strict``. Loaded by
+private helper, a third-party name), so a role never fails ``mkdocs build --strict``. A
+reStructuredText ``text::`` before a literal block becomes ``text:``. Loaded by
 ``mkdocs.yml`` (``extensions`` of the python handler); the packages themselves do not use it.
 """
 
@@ -16,6 +17,8 @@ import griffe
 
 # :func:`name`, :class:`~pkg.mod.Name`, :meth:`.Class.method` (and :py:func: spellings)
 _ROLE = re.compile(r":(?:py:)?(?:func|class|meth|attr|mod|data|exc|obj|const):`([^`]+)`")
+# "text::" before an indented block is reStructuredText's literal block; Markdown shows ":"
+_LITERAL = re.compile(r"(?<=\S)::(?=\n[ \t]*\n)")
 
 
 def _identifier(obj: griffe.Object, name: str) -> str:
@@ -44,11 +47,11 @@ def _rewrite(obj: griffe.Object, text: str) -> str:
         ident = _identifier(obj, target)
         return f'<autoref identifier="{ident}" optional><code>{shown}</code></autoref>'
 
-    return _ROLE.sub(link, text)
+    return _LITERAL.sub(":", _ROLE.sub(link, text))
 
 
 def _walk(obj: griffe.Object) -> None:
-    if obj.docstring is not None and ":" in obj.docstring.value:
+    if obj.docstring is not None and ":" in obj.docstring.value:  # every role and "::" has one
         obj.docstring.value = _rewrite(obj, obj.docstring.value)
     for member in obj.members.values():
         if not member.is_alias:
