@@ -24,6 +24,9 @@ theme:
       primary: teal
       toggle: {icon: material/weather-sunny, name: Light mode}
 
+extra_css:
+  - stylesheets/extra.css
+
 plugins:
   - search                  # built into a local index; the social and privacy plugins stay off
   - autorefs:
