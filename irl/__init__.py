@@ -1,8 +1,8 @@
 """irl: motion-capture ingestion, feature-space MDPs, maximum-entropy IRL and radius extraction.
 
 This package is pure NumPy/SciPy and never imports MuJoCo. The names below are its public API
-(stable; see the README); everything else may change between releases. They load on first use,
-so ``import irl`` stays cheap.
+(stable; see the API reference, docs/api/); everything else may change between releases. They
+load on first use, so ``import irl`` stays cheap.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """mjcost: MuJoCo scenes, costmaps, CHOMP planning, validation and rendering around learned radii.
 
-The names below are the public API (stable; see the README); everything else may change between
-releases. They load on first use, so ``import mjcost`` does not import MuJoCo.
+The names below are the public API (stable; see the API reference, docs/api/); everything else
+may change between releases. They load on first use, so ``import mjcost`` does not import MuJoCo.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Joint limits of an arm: position, velocity, acceleration and jerk, per joint.
 
-The MJCF convention (documented in the README and in ``models/arm7.xml``): position limits are
-the joints' ``range``; the derivative limits are three ``<custom><numeric>`` fields of the arm
+The MJCF convention (documented in docs/your-arm.md and in ``models/arm7.xml``): position limits
+are the joints' ``range``; the derivative limits are three ``<custom><numeric>`` fields of the arm
 file, each with one value per hinge/slide joint *in the order the joints appear in the file*::
 
     <custom>
