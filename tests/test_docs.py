@@ -85,3 +85,30 @@ def test_architecture_page_includes_architecture_md() -> None:
     for method in re.findall(r"`(\w+)`", arch.split("## The planner's stages", 1)[1]):
         if method in ("optimize", "retarget", "line", "goal_from_target", "with_costmap_at"):
             assert hasattr(PlanningProblem, method), method
+
+
+def test_griffe_extension_turns_roles_into_links_and_comments_into_docstrings() -> None:
+    """The docs build's reading of the Sphinx habits (tools/griffe_sphinx_roles.py)."""
+    import griffe
+
+    spec = importlib.util.spec_from_file_location(
+        "griffe_sphinx_roles", ROOT / "tools" / "griffe_sphinx_roles.py"
+    )
+    assert spec is not None and spec.loader is not None
+    roles = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(roles)
+    pkg = griffe.load(
+        "irl",
+        search_paths=[str(ROOT)],
+        extensions=griffe.load_extensions(roles.SphinxRoles()),
+    )
+    rate = pkg["data.formats.DEFAULT_FEATURE_RATE"]
+    assert rate.docstring is not None and rate.docstring.value.startswith("[Hz] rate of the IRL")
+    doc = pkg["data.formats.load_recordings"].docstring.value
+    assert ":func:" not in doc and ":class:" not in doc
+    # a full path stays as written; a name imported inside the function is found by its name
+    assert '<autoref identifier="irl.data.ntu.load_corpus" optional>' in doc
+    assert (
+        '<autoref identifier="irl.data.resample.resample_recording" optional>'
+        "<code>resample_recording</code></autoref>"
+    ) in doc
