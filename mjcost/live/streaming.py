@@ -35,6 +35,7 @@ from mjcost.errors import InvalidParameterError
 from mjcost.live.prediction import HandPredictor, PredictorConfig
 from mjcost.live.receding import MotionLimits, RecedingPlanner, StreamConfig, limit_step
 from mjcost.live.source import FrameSource
+from mjcost.plan.person import default_start
 from mjcost.plan.planner import PlanningProblem, PlanOutcome
 
 __all__ = [
@@ -174,7 +175,7 @@ def run_stream(
     cfg = StreamConfig() if config is None else config
     scene = problem.scene
     m, d = scene.model, scene.data
-    q = np.array(scene.home_q if q_start is None else q_start, dtype=float)
+    q = np.array(default_start(problem) if q_start is None else q_start, dtype=float)
     hand_predictor = HandPredictor(predictor)
     t_start, t_end = float(problem.times[0]), float(problem.times[-1])
     planner = RecedingPlanner(problem, goal_q, t_end, hand_predictor, cfg, limits)

@@ -20,12 +20,24 @@ import numpy as np
 import numpy.typing as npt
 
 from mjcost.plan.chomp import FieldDistances
+from mjcost.plan.timing import CHECK_SAMPLES_PER_INTERVAL
 from mjcost.sim.body import BONE_LABELS, BodyDistances
 
 if TYPE_CHECKING:
     from mjcost.plan.planner import PlanningProblem
 
-__all__ = ["blocked_by_body", "body_checks", "body_distances", "joints_at", "person_field"]
+__all__ = [
+    "START_CLEARANCE",
+    "blocked_by_body",
+    "body_checks",
+    "body_distances",
+    "default_start",
+    "joints_at",
+    "person_field",
+]
+
+#: [m] clearance from the person and the costmap that a default start moved off home keeps.
+START_CLEARANCE = 0.02
 
 # [m] distance reported for the arm's fixed base points in the optimiser's field (no motion
 # changes it; the verdict judges them separately, as "blocked by the person").
@@ -85,8 +97,61 @@ def person_field(
     return FieldDistances(distance=d, normal=g)
 
 
+def _start_clearances(problem: PlanningProblem, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(m,) [m] clearances of the movable body points at ``q`` at t = 0 (the person, the
+    costmap, the static obstacles) and their (m, n) joint-space gradients."""
+    frames = problem.distance.frames(q[None])
+    pos = frames.positions
+    jac = problem.distance.jacobians(frames)[0]  # (P, 3, n)
+    mv = ~problem.immovable_points
+    person = person_field(problem, pos, 0)
+    fields = [person, problem.fields(pos[:, :, :], exact=True, hand=problem.hand[:1])["costmap"]]
+    if problem.sdf is not None:
+        fields.append(problem._static(pos, None))
+    vals = [f.distance[0, mv] for f in fields]
+    grads = [np.einsum("pk,pkn->pn", f.normal[0, mv], jac[mv]) for f in fields]
+    return np.concatenate(vals), np.concatenate(grads)
+
+
+def default_start(problem: PlanningProblem) -> np.ndarray:
+    """(n,) [rad] the start used when none is given: the arm's home pose, or, when the person
+    (capsules + margin) covers home at t = 0 (in close tasks the person stands within the
+    sweep of an arm placed where r stood), the configuration nearest to home (joint space)
+    that keeps :data:`START_CLEARANCE` from the person and the costmap and is clear of the
+    static obstacles at t = 0 (MoveIt's ``FixStartStateCollision``). Home itself when no such
+    configuration is found (the plan is then INFEASIBLE and says why)."""
+    import scipy.optimize
+
+    home = np.asarray(problem.scene.home_q, dtype=float)
+    if not problem.person.active:
+        return home.copy()
+    vals, _ = _start_clearances(problem, home)
+    if vals.min() >= 0.0:
+        return home.copy()
+    lo, hi = problem.lower + 0.02, problem.upper - 0.02
+    sol = scipy.optimize.minimize(
+        lambda q: (0.5 * float((q - home) @ (q - home)), q - home),
+        np.clip(home, lo, hi),
+        jac=True,
+        method="SLSQP",
+        bounds=scipy.optimize.Bounds(lo, hi),
+        constraints=[
+            {
+                "type": "ineq",
+                "fun": lambda q: _start_clearances(problem, q)[0] - START_CLEARANCE,
+                "jac": lambda q: _start_clearances(problem, q)[1],
+            }
+        ],
+        options={"maxiter": 100, "ftol": 1e-8},
+    )
+    q = np.clip(np.asarray(sol.x, dtype=float), problem.lower, problem.upper)
+    return q if _start_clearances(problem, q)[0].min() >= 0.0 else home.copy()
+
+
 def blocked_by_body(
-    problem: PlanningProblem, target: npt.ArrayLike | None = None, samples_per_interval: int = 4
+    problem: PlanningProblem,
+    target: npt.ArrayLike | None = None,
+    samples_per_interval: int = CHECK_SAMPLES_PER_INTERVAL,
 ) -> tuple[float, str]:
     """``(depth [m], what)``: how deep the person (capsules + margin) comes, from the geometry
     alone, into what no plan can move: the arm's immovable points over the recording's clock

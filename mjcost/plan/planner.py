@@ -37,7 +37,7 @@ from mjcost.plan.goal_search import (
     closest_clear_configuration,
 )
 from mjcost.plan.options import GOAL_POLICIES, INIT_METHODS
-from mjcost.plan.person import body_checks, joints_at, person_field
+from mjcost.plan.person import body_checks, default_start, joints_at, person_field
 from mjcost.plan.timing import Timing, time_parameterize
 from mjcost.plan.verdict import DEFAULT_GOAL_TOLERANCE, PlanChecks, PlanStatus, Verdict, judge
 from mjcost.sim import _kernels
@@ -669,7 +669,8 @@ class PlanningProblem:
         terminal hand position, initial trajectory retargeted from r's hand path.
 
         Args:
-            q_start: (n,) [rad] start configuration (default home).
+            q_start: (n,) [rad] start configuration (default home, moved clear of the person
+                when it covers home at t = 0: :func:`mjcost.plan.person.default_start`).
             goal_q: (n,) [rad] goal configuration (exclusive with ``goal_xyz``).
             goal_xyz: (3,) [m] Cartesian end-effector goal (default: r's terminal hand).
             init: ``"retarget"`` or ``"line"``.
@@ -702,7 +703,7 @@ class PlanningProblem:
         if retime_rounds < 0:
             raise InvalidParameterError(f"retime_rounds must be >= 0, got {retime_rounds}")
         t0 = time.perf_counter()
-        qs = self.scene.home_q.copy() if q_start is None else _check_q(q_start, self, "q_start")
+        qs = default_start(self) if q_start is None else _check_q(q_start, self, "q_start")
         if goal_q is not None:
             qg = _check_q(goal_q, self, "goal_q")
             inside = self.costmap_clearance(qg, self.n - 1) < 0

@@ -241,3 +241,24 @@ def test_a_stream_around_the_torso_keeps_the_true_body_out_and_reports_it() -> N
     line = p.line(qs, qg)
     pen = rp._penetration(line, np.tile(p.hand[0], (len(line), 1)), np.full(len(line), 0.1))
     assert pen.max() > 0.05
+
+
+def test_the_default_start_moves_off_home_when_the_person_covers_it() -> None:
+    from mjcost.plan.person import START_CLEARANCE, default_start
+
+    p = _facing(0.4)  # the person stands within the sweep of the home pose
+    home = p.scene.home_q
+    pos = p.distance.frames(home[None]).positions
+    d = capsules_signed_distance(pos, p.point_radii, p.body_joints[:1], BODY_MARGIN).distance
+    assert d[0, ~p.immovable_points].min() < -0.05
+    q = default_start(p)
+    pos = p.distance.frames(q[None]).positions
+    d = capsules_signed_distance(pos, p.point_radii, p.body_joints[:1], BODY_MARGIN).distance
+    assert d[0, ~p.immovable_points].min() >= START_CLEARANCE - 1e-6
+    assert 0.0 < np.abs(q - home).max() < 0.5  # near home: the nearest clear configuration
+    out = p.plan(init="line", goal_q=_sideways(p, 1.4))
+    assert out.verdict.status is not PlanStatus.INFEASIBLE, out.verdict.reason
+    np.testing.assert_allclose(out.optimized[0], q)
+    # an explicit start inside the person is the user's: INFEASIBLE, never moved
+    bad = p.plan(init="line", q_start=home, goal_q=_sideways(p, 1.4))
+    assert bad.verdict.status is PlanStatus.INFEASIBLE
