@@ -67,6 +67,16 @@ def _frame_joints(problem: PlanningProblem) -> np.ndarray:
     return cached
 
 
+def _point_groups(problem: PlanningProblem) -> np.ndarray:
+    """(G + 1,) offsets of the body points' runs on one arm body (culled together)."""
+    cached = problem.__dict__.get("_person_groups")
+    if cached is None:
+        ids = problem.distance.points.body_ids
+        cached = np.r_[0, np.flatnonzero(np.diff(ids)) + 1, len(ids)].astype(np.int64)
+        problem.__dict__["_person_groups"] = cached
+    return cached
+
+
 def body_distances(
     problem: PlanningProblem, positions: np.ndarray, joints: np.ndarray
 ) -> BodyDistances:
@@ -80,6 +90,7 @@ def person_field(
     k: int | None = None,
     *,
     joints: np.ndarray | None = None,
+    far: float | None = None,
 ) -> FieldDistances:
     """The optimiser's ``"person"`` field at the problem's waypoints, at waypoint ``k`` alone
     for one configuration (1, P, 3), or against ``joints`` (T, 25, 3) [m] (a prediction); the
@@ -88,7 +99,9 @@ def person_field(
         joints = problem.body_joints
         if k is not None:
             joints = joints[k : k + 1 if k != -1 else None]
-    bd = body_distances(problem, positions, joints)
+    # far [m]: beyond it the distances may read far (bones culled, capsules_signed_distance)
+    groups = None if far is None else _point_groups(problem)
+    bd = problem.person.distances(positions, problem.point_radii, joints, far=far, groups=groups)
     d, g = bd.distance, bd.normal
     fixed = problem.immovable_points
     if fixed.any():

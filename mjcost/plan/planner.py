@@ -403,7 +403,8 @@ class PlanningProblem:
                 body = np.broadcast_to(
                     self.body_joints[0], (len(positions), *self.body_joints[0].shape)
                 )
-            out["person"] = person_field(self, positions, joints=body)
+            far = None if exact else _FAR_STATIC  # beyond every cost band
+            out["person"] = person_field(self, positions, joints=body, far=far)
         return out
 
     def evaluate(

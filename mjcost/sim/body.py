@@ -96,44 +96,78 @@ def _capsules_numpy(
     return d, normal, k
 
 
-def _capsules_kernel(positions, point_radii, a, b, radii):  # pragma: no cover - compiled
+def _capsules_kernel(positions, point_radii, a, b, radii, far, groups):  # pragma: no cover
     """(T, P) signed distance, (T, P, 3) normal and (T, P) nearest bone of point spheres to
-    the union of capsules with axis a -> b (T, B, 3) and radii (B,)."""
+    the union of capsules with axis a -> b (T, B, 3) and radii (B,). With ``far`` > 0, for
+    each group of points ``groups[g]:groups[g + 1]`` (e.g. one arm link) the bones whose box
+    lies farther than ``far`` from the group's box at t are skipped, and a point with every
+    bone skipped reads ``far`` with a zero normal (beyond the cost band)."""
     n_t, n_p, n_b = positions.shape[0], positions.shape[1], a.shape[1]
     d = np.empty((n_t, n_p))
-    normal = np.empty((n_t, n_p, 3))
-    bone = np.empty((n_t, n_p), dtype=np.int64)
+    normal = np.zeros((n_t, n_p, 3))
+    bone = np.zeros((n_t, n_p), dtype=np.int64)
+    near = np.empty(n_b, dtype=np.int64)
     for t in range(n_t):
-        for q in range(n_p):
-            x, y, z = positions[t, q, 0], positions[t, q, 1], positions[t, q, 2]
-            best = np.inf
-            bd = 0.0
-            bx = by = bz = 0.0
-            bk = 0
-            for k in range(n_b):
-                ax, ay, az = a[t, k, 0], a[t, k, 1], a[t, k, 2]
-                ux, uy, uz = b[t, k, 0] - ax, b[t, k, 1] - ay, b[t, k, 2] - az
-                px, py, pz = x - ax, y - ay, z - az
-                len2 = ux * ux + uy * uy + uz * uz
-                s = 0.0
-                if len2 > 1e-18:
-                    s = (px * ux + py * uy + pz * uz) / len2
-                    s = min(max(s, 0.0), 1.0)
-                vx, vy, vz = px - s * ux, py - s * uy, pz - s * uz
-                dist = math.sqrt(vx * vx + vy * vy + vz * vz)
-                gap = dist - radii[k]
-                if gap < best:
-                    best, bd, bx, by, bz, bk = gap, dist, vx, vy, vz, k
-            d[t, q] = best - point_radii[q]
-            bone[t, q] = bk
-            if bd > 1e-12:
-                normal[t, q, 0] = bx / bd
-                normal[t, q, 1] = by / bd
-                normal[t, q, 2] = bz / bd
+        for gi in range(groups.shape[0] - 1):
+            q0, q1 = groups[gi], groups[gi + 1]
+            n_near = n_b
+            if far > 0.0:  # the bones near the group's box (inline: one compiled function)
+                pos = positions[t]
+                lo0 = hi0 = pos[q0, 0]
+                lo1 = hi1 = pos[q0, 1]
+                lo2 = hi2 = pos[q0, 2]
+                rmax = point_radii[q0]
+                for q in range(q0 + 1, q1):
+                    lo0, hi0 = min(lo0, pos[q, 0]), max(hi0, pos[q, 0])
+                    lo1, hi1 = min(lo1, pos[q, 1]), max(hi1, pos[q, 1])
+                    lo2, hi2 = min(lo2, pos[q, 2]), max(hi2, pos[q, 2])
+                    rmax = max(rmax, point_radii[q])
+                n_near = 0
+                for k in range(n_b):
+                    g = far + radii[k] + rmax
+                    if (
+                        min(a[t, k, 0], b[t, k, 0]) - g <= hi0
+                        and max(a[t, k, 0], b[t, k, 0]) + g >= lo0
+                        and min(a[t, k, 1], b[t, k, 1]) - g <= hi1
+                        and max(a[t, k, 1], b[t, k, 1]) + g >= lo1
+                        and min(a[t, k, 2], b[t, k, 2]) - g <= hi2
+                        and max(a[t, k, 2], b[t, k, 2]) + g >= lo2
+                    ):
+                        near[n_near] = k
+                        n_near += 1
             else:
-                normal[t, q, 0] = 0.0
-                normal[t, q, 1] = 0.0
-                normal[t, q, 2] = 1.0
+                for k in range(n_b):
+                    near[k] = k
+            for q in range(q0, q1):
+                if n_near == 0:
+                    d[t, q] = far
+                    continue
+                x, y, z = positions[t, q, 0], positions[t, q, 1], positions[t, q, 2]
+                best = np.inf
+                bd = bx = by = bz = 0.0
+                bk = 0
+                for kk in range(n_near):
+                    k = near[kk]
+                    ax, ay, az = a[t, k, 0], a[t, k, 1], a[t, k, 2]
+                    ux, uy, uz = b[t, k, 0] - ax, b[t, k, 1] - ay, b[t, k, 2] - az
+                    px, py, pz = x - ax, y - ay, z - az
+                    len2 = ux * ux + uy * uy + uz * uz
+                    s = 0.0
+                    if len2 > 1e-18:
+                        s = min(max((px * ux + py * uy + pz * uz) / len2, 0.0), 1.0)
+                    vx, vy, vz = px - s * ux, py - s * uy, pz - s * uz
+                    dist = math.sqrt(vx * vx + vy * vy + vz * vz)
+                    gap = dist - radii[k]
+                    if gap < best:
+                        best, bd, bx, by, bz, bk = gap, dist, vx, vy, vz, k
+                d[t, q] = best - point_radii[q]
+                bone[t, q] = bk
+                if bd > 1e-12:
+                    normal[t, q, 0] = bx / bd
+                    normal[t, q, 1] = by / bd
+                    normal[t, q, 2] = bz / bd
+                else:
+                    normal[t, q, 2] = 1.0
     return d, normal, bone
 
 
@@ -156,6 +190,8 @@ def capsules_signed_distance(
     margin: float,
     *,
     use_kernel: bool = True,
+    far: float | None = None,
+    groups: np.ndarray | None = None,
 ) -> BodyDistances:
     """Signed distance of point spheres to the person's bone capsules grown by ``margin``.
 
@@ -165,6 +201,10 @@ def capsules_signed_distance(
         joints: (T, 25, 3) [m] the person's joints at the same T instants.
         margin: [m] added to every bone radius.
         use_kernel: Use the compiled kernel when numba is available (False: the numpy path).
+        far: [m] skip the bones farther than this from the box of all points at an instant (a
+            point with every bone skipped reads ``far``, normal 0); None: exact everywhere.
+        groups: (G + 1,) offsets of contiguous point groups culled together (e.g. the points
+            of one arm body); None: one group.
     """
     positions = np.ascontiguousarray(positions, dtype=float)
     joints = np.asarray(joints, dtype=float)
@@ -178,7 +218,9 @@ def capsules_signed_distance(
     pr = np.asarray(point_radii, dtype=float)
     kernel = _compiled() if use_kernel else None
     if kernel is not None:
-        d, normal, bone = kernel(positions, pr, a, b, radii)
+        cut = np.array([0, len(pr)], dtype=np.int64) if groups is None else groups
+        f = 0.0 if far is None else float(far)
+        d, normal, bone = kernel(positions, pr, a, b, radii, f, np.asarray(cut, dtype=np.int64))
     else:
         d, normal, bone = _capsules_numpy(positions, pr, a, b, radii)
     return BodyDistances(distance=d, normal=normal, bone=bone)
@@ -236,10 +278,17 @@ class PersonBody:
         return self.mode == "obstacle"
 
     def distances(
-        self, positions: np.ndarray, point_radii: np.ndarray, joints: np.ndarray
+        self,
+        positions: np.ndarray,
+        point_radii: np.ndarray,
+        joints: np.ndarray,
+        far: float | None = None,
+        groups: np.ndarray | None = None,
     ) -> BodyDistances:
         """:func:`capsules_signed_distance` with this margin."""
-        return capsules_signed_distance(positions, point_radii, joints, self.margin)
+        return capsules_signed_distance(
+            positions, point_radii, joints, self.margin, far=far, groups=groups
+        )
 
 
 def worst_contact(distances: BodyDistances, times: np.ndarray) -> tuple[float, float, str]:

@@ -42,6 +42,13 @@ def test_capsule_distance_is_exact_and_the_kernel_matches_numpy() -> None:
     b = capsules_signed_distance(pos, radii, joints, 0.02, use_kernel=False)
     np.testing.assert_allclose(a.distance, b.distance, atol=1e-12)
     np.testing.assert_allclose(a.normal, b.normal, atol=1e-9)
+    # culling bones far from each group of points changes nothing within the band
+    groups = np.array([0, 10, 11, 30])
+    c = capsules_signed_distance(pos, radii, joints, 0.02, far=0.1, groups=groups)
+    inside = a.distance < 0.1
+    np.testing.assert_allclose(c.distance[inside], a.distance[inside], atol=1e-12)
+    np.testing.assert_allclose(c.normal[inside], a.normal[inside], atol=1e-12)
+    assert np.all(c.distance[~inside] >= 0.1 - 1e-12)
     # brute force: sample each bone's segment densely
     s = np.linspace(0, 1, 4001)
     for t, k in ((0, 0), (2, 17), (3, 29)):
