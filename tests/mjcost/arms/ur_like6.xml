@@ -13,7 +13,7 @@
         <geom type="capsule" contype="0" conaffinity="0" group="2" rgba="0.7 0.7 0.75 1"/>
       </default>
       <default class="collision">
-        <geom type="capsule" group="3"/>
+        <geom type="capsule" group="2" rgba="0.45 0.65 0.8 1"/>
       </default>
       <default class="wrist">
         <general forcerange="-28 28" gainprm="100" biasprm="0 -100 -10"/>
