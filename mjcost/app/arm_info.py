@@ -33,6 +33,9 @@ def arm_lines(world: World, limits: JointLimits, *, start_given: bool = False) -
             f"{', '.join(scene.arm.joints)}"
             + (f" ({' and '.join(inferred)} inferred)" if inferred else "")
         )
+        held = world.arm_info.get("not_planned_joints") or []
+        if held:
+            lines.append(f"not arm joints (held at qpos0): {', '.join(held)}")
         mount, home = world.arm_info.get("mount", {}), world.arm_info.get("home", {})
         if mount:
             lines.append(f"arm mounted {mount['reason']}")

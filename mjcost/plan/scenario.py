@@ -339,8 +339,24 @@ class Scenario:
             replay=replay,
             scene=scene,
             times=times,
-            arm_info={"mount": mount.summary(), "home": home.summary()},
+            arm_info={
+                "mount": mount.summary(),
+                "home": home.summary(),
+                "not_planned_joints": _not_planned(arm),
+            },
         )
+
+
+def _not_planned(arm: ArmConfig | None) -> list[str]:
+    """A user arm's hinge/slide joints that are not arm joints (a gripper's, a head's): they
+    stay at ``qpos0``."""
+    if arm is None:
+        return []
+    from mjcost.sim.arm_model import load_arm_model
+
+    model = load_arm_model(arm.path)
+    one_dof = [j for j in range(model.njnt) if int(model.jnt_type[j]) in (2, 3)]  # slide, hinge
+    return [model.joint(j).name for j in one_dof if model.joint(j).name not in arm.joints]
 
 
 def _check_radii_fit(scene: Scene, radii: tuple[tuple[str, float], ...]) -> None:

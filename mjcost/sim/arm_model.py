@@ -17,6 +17,7 @@ that are not at the flange and no velocity limits at all. This module reads such
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -75,7 +76,8 @@ class ArmChain:
 
 
 def load_arm_model(path: str | Path) -> mujoco.MjModel:
-    """Compile an arm file on its own (meshes and includes resolve relative to it).
+    """Compile an arm file on its own (meshes and includes resolve relative to it); cached per
+    file and modification time (treat the model as read-only).
 
     Raises:
         ModelError: Missing file or an MJCF error (the message names the file).
@@ -83,11 +85,16 @@ def load_arm_model(path: str | Path) -> mujoco.MjModel:
     p = Path(path)
     if not p.is_file():
         raise ModelError(f"arm model file {p} does not exist")
+    return _load(str(p.resolve()), p.stat().st_mtime)
+
+
+@functools.lru_cache(maxsize=8)
+def _load(path: str, mtime: float) -> mujoco.MjModel:
     try:
-        return mujoco.MjModel.from_xml_path(str(p))
+        return mujoco.MjModel.from_xml_path(path)
     except Exception as exc:  # mujoco raises ValueError with the XML error text
         text = " ".join(str(exc).split())
-        raise ModelError(f"cannot load arm model {p}: {text}") from exc
+        raise ModelError(f"cannot load arm model {path}: {text}") from exc
 
 
 def _name(model: mujoco.MjModel, obj: mujoco.mjtObj, i: int) -> str:

@@ -185,6 +185,9 @@ def test_done_when_plan_validate_render_export_on_each_arm(
     assert metrics["arm"]["joints"] == lim["joints"] and metrics["arm"]["inferred"] == ["joints"]
     assert set(metrics["limits_source"]) == {"position", "velocity", "acceleration", "jerk"}
     assert metrics["arm"]["home"]["source"] in ("keyframe home", "search")
+    held = {"gen3_nosite.xml": ["left_finger_joint", "right_finger_joint"]}
+    held["sawyer_pedestal7.xml"] = ["head_pan"]
+    assert metrics["arm"]["not_planned_joints"] == held.get(arm, [])
     if code == 0:
         v = np.array(lim["velocity"], dtype=float)
         assert v.shape == (n,) and np.all(np.isfinite(v)) and np.all(v > 0)
