@@ -328,6 +328,7 @@ class Scenario:
             base_pos=mount.base_pos,
             base_yaw=mount.base_yaw,
             pedestal=mount.pedestal,
+            pedestal_height=mount.pedestal_height,
             parts={self.active_task: dict(self.parts)} if self.parts else None,
         )
         _check_radii_fit(scene, self.radii)

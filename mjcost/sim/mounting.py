@@ -27,6 +27,9 @@ if TYPE_CHECKING:
 
 __all__ = ["Mount", "choose_home", "mount_arm"]
 
+# [m] a base starting farther than this from the arm file's origin is moved onto the pedestal
+_BASE_OFFSET_TOLERANCE = 0.005
+
 
 @dataclasses.dataclass(frozen=True)
 class Mount:
@@ -39,6 +42,7 @@ class Mount:
         kind: ``"pedestal"`` or ``"floor"``.
         own_pedestal_m: [m] height of the arm's own fixed base (0: none).
         reason: One sentence for the report.
+        pedestal_height: [m] height of mjcost's pedestal (0 without one).
     """
 
     base_pos: tuple[float, float, float]
@@ -47,6 +51,7 @@ class Mount:
     kind: str
     own_pedestal_m: float
     reason: str
+    pedestal_height: float = 0.0
 
     def summary(self) -> dict[str, object]:
         """JSON-ready fields."""
@@ -55,6 +60,7 @@ class Mount:
             "base_yaw_rad": self.base_yaw,
             "kind": self.kind,
             "mjcost_pedestal": self.pedestal,
+            "pedestal_height_m": self.pedestal_height,
             "own_pedestal_m": self.own_pedestal_m,
             "reason": self.reason,
         }
@@ -79,10 +85,14 @@ def mount_arm(
             if height > 0
             else "on the floor (mount=floor)"
         )
-        return Mount((x, y, max(0.0, -z0)), yaw, False, kind, height, f"{why}, {facing}")
-    return Mount(
-        (x, y, z), yaw, True, kind, height, f"on a {z:.2f} m pedestal (the placement's), {facing}"
-    )
+        return Mount((x, y, max(0.0, -z0)), yaw, False, kind, height, f"{why}, {facing}", 0.0)
+    # an arm file whose base does not start at its origin (xArm: 0.12 m up) stands with its
+    # lowest fixed geom on the pedestal, not floating above it or sunk into it
+    shift = -z0 if abs(z0) > _BASE_OFFSET_TOLERANCE else 0.0
+    why = f"on a {z:.2f} m pedestal (the placement's), {facing}"
+    if shift:
+        why += f"; its base starts {z0:+.3f} m from the file's origin, so the origin is moved"
+    return Mount((x, y, z + shift), yaw, True, kind, height, why, z)
 
 
 def _has_home_key(scene: Scene) -> bool:

@@ -674,6 +674,7 @@ def build_scene(
     table: bool = True,
     table_xy: npt.ArrayLike | None = None,
     pedestal: bool = True,
+    pedestal_height: float | None = None,
     solref: Sequence[float] = (0.1, 1.0),
     solimp: Sequence[float] = (0.0001, 0.9, 0.05, 0.5, 2.0),
     parts: Mapping[str, Mapping[str, float]] | None = None,
@@ -697,6 +698,8 @@ def build_scene(
             the base).
         pedestal: Stand the arm on a cylinder pedestal of height ``base_pos[2]``; False: the
             arm's frame floats at ``base_pos`` (an arm that brings its own pedestal).
+        pedestal_height: [m] the pedestal's height when it is not ``base_pos[2]`` (an arm file
+            whose base does not start at its origin).
         solref: Contact solref of the costmap geoms (soft: time constant 0.1 s, damping 1).
         solimp: Contact solimp of the costmap geoms (impedance rising from ~0 to 0.9 over 5 cm
             of penetration, so a penetrating arm is pushed out gently).
@@ -748,12 +751,13 @@ def build_scene(
         setattr(spec.option, name, getattr(arm_spec.option, name))
     world = spec.worldbody
 
-    if pedestal and base[2] > 1e-3:
+    top = base[2] if pedestal_height is None else float(pedestal_height)
+    if pedestal and top > 1e-3:
         world.add_geom(
             name="pedestal",
             type=mujoco.mjtGeom.mjGEOM_CYLINDER,
-            size=[_PEDESTAL_RADIUS, base[2] / 2, 0],
-            pos=[base[0], base[1], base[2] / 2],
+            size=[_PEDESTAL_RADIUS, top / 2, 0],
+            pos=[base[0], base[1], top / 2],
             rgba=[0.35, 0.35, 0.38, 1],
             contype=WORLD_COLLISION[0],
             conaffinity=WORLD_COLLISION[1],

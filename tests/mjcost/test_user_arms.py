@@ -138,6 +138,15 @@ def test_mounting_and_home_are_chosen_and_stated(recording_file) -> None:
     on_ours = world("sawyer_pedestal7.xml", mount="pedestal", base_yaw_offset=0.5)
     assert on_ours.arm_info["mount"]["kind"] == "pedestal"
     assert on_ours.scene.base_yaw == pytest.approx(sawyer.scene.base_yaw + 0.5)
+    # a base 0.12 m above the file's origin stands on mjcost's pedestal, not above it
+    gen3 = world("gen3_nosite.xml")
+    m, d = gen3.scene.model, gen3.scene.data
+    pedestal = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "pedestal")
+    top = d.geom_xpos[pedestal, 2] + m.geom_size[pedestal, 1]
+    base = m.body("arm/base_link").id
+    (g,) = [g for g in range(m.ngeom) if m.geom_bodyid[g] == base]
+    assert d.geom_xpos[g, 2] - m.geom_size[g, 1] == pytest.approx(top, abs=1e-9)
+    assert gen3.arm_info["mount"]["pedestal_height_m"] == pytest.approx(top)
     # no keyframe "home": a searched pose, clear of the person by the margin over the clip
     ur = world("ur_like6.xml")
     home = ur.arm_info["home"]

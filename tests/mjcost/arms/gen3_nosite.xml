@@ -1,7 +1,8 @@
 <!-- A Kinova Gen3-type arm written for mjcost's tests (not a vendor file): no sites at all,
      joints 1, 3 and 5 continuous (no range), a two-finger gripper with its own slide joints
      and position actuators (gripper joints are not arm joints), a tendon-coupled finger
-     actuator, integrated velocity is not used. The end effector must be named: a body. -->
+     actuator, a base 0.12 m above the file's origin (as an xArm's). The end effector must be
+     named: a body. -->
 <mujoco model="gen3_nosite">
   <compiler angle="radian"/>
   <default>
@@ -13,7 +14,7 @@
     </default>
   </default>
   <worldbody>
-    <body name="base_link">
+    <body name="base_link" pos="0 0 0.12">
       <geom type="cylinder" size="0.05 0.05" pos="0 0 0.05"/>
       <body name="shoulder_link" pos="0 0 0.156">
         <joint name="joint_1" axis="0 0 1"/>
