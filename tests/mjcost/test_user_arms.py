@@ -257,3 +257,35 @@ def test_streaming_moves_an_arm_with_motors_and_continuous_joints(recording_file
     assert main([*argv, "--out", str(out)]) in (0, 3)
     summary = json.loads((out / "stream.json").read_text())["summary"]
     assert summary["path_length_m"] > 0.1 and summary["max_penetration_m"] == 0.0
+
+
+def test_a_continuous_joints_goal_is_taken_within_half_a_turn_of_the_start(
+    recording_file, monkeypatch
+) -> None:
+    """An IK goal a whole turn away on a continuous joint is the same pose: the plan goes to
+    the nearest equivalent angle instead of spinning the joint once around."""
+    import dataclasses
+
+    from mjcost.plan.planner import PlanningProblem
+
+    world = Scenario(
+        recording=str(recording_file),
+        radii=(("default", 0.2),),
+        arm_path=str(ARMS / "gen3_nosite.xml"),
+        ee_site="gripper_base",
+        n_waypoints=12,
+    ).build()
+    problem = world.problem()
+    continuous = ~np.isfinite(problem.lower)
+    assert continuous.tolist() == [True, False, True, False, True, False, False]
+    original = PlanningProblem.goal_from_target
+
+    def wound_up(self, *args, **kwargs):
+        goal = original(self, *args, **kwargs)
+        return dataclasses.replace(goal, q=goal.q + 4 * np.pi * continuous)
+
+    monkeypatch.setattr(PlanningProblem, "goal_from_target", wound_up)
+    outcome = problem.plan(retime_rounds=0, fallback_init=False)
+    moved = outcome.optimized[-1] - outcome.optimized[0]
+    assert np.all(np.abs(moved[continuous]) <= np.pi + 1e-9)
+    assert np.all(np.isfinite(outcome.optimized))
