@@ -268,7 +268,21 @@ def _validate_arm(arm: ArmConfig) -> tuple[mujoco.MjSpec, np.ndarray]:
         raise InvalidParameterError(
             f"ArmConfig.home {arm.home} lies outside the joint limits {np.c_[lo, hi].tolist()}"
         )
+    _fix_floating_base(spec, where)
     return spec, np.clip(home, lo, hi)
+
+
+def _fix_floating_base(spec: mujoco.MjSpec, where: str) -> None:
+    """Remove free joints from the arm file (a floating base would fall): mjcost mounts the arm
+    fixed. Its keyframes, whose qpos include the free joint, go too (home was read already)."""
+    free = [j for j in spec.joints if j.type == mujoco.mjtJoint.mjJNT_FREE]
+    if not free:
+        return
+    for joint in free:
+        spec.delete(joint)
+    for key in list(spec.keys):
+        spec.delete(key)
+    _log.info("%s: free joint(s) removed, the arm is mounted fixed", where)
 
 
 class Scene:

@@ -6,8 +6,8 @@
   <option integrator="implicitfast"/>
   <default>
     <default class="ur">
-      <joint axis="0 1 0" range="-6.28319 6.28319" damping="2" armature="0.1"/>
-      <general gaintype="fixed" biastype="affine" gainprm="500" biasprm="0 -500 -50"
+      <joint axis="0 1 0" range="-6.28319 6.28319" damping="200" armature="0.1"/>
+      <general gaintype="fixed" biastype="affine" gainprm="3500" biasprm="0 -3500 0"
                forcerange="-150 150"/>
       <default class="visual">
         <geom type="capsule" contype="0" conaffinity="0" group="2" rgba="0.7 0.7 0.75 1"/>
@@ -16,7 +16,8 @@
         <geom type="capsule" group="2" rgba="0.45 0.65 0.8 1"/>
       </default>
       <default class="wrist">
-        <general forcerange="-28 28" gainprm="100" biasprm="0 -100 -10"/>
+        <joint damping="15"/>
+        <general forcerange="-28 28" gainprm="3000" biasprm="0 -3000 0"/>
       </default>
     </default>
   </default>
@@ -36,13 +37,13 @@
             <joint name="elbow_joint" range="-3.1415 3.1415"/>
             <geom class="collision" size="0.04 0.19" pos="0 0 0.196"/>
             <body name="wrist_1_link" pos="0 0 0.392" quat="1 0 1 0">
-              <joint name="wrist_1_joint"/>
+              <joint name="wrist_1_joint" class="wrist"/>
               <geom class="collision" size="0.04 0.04" pos="0 0.127 0" quat="1 1 0 0"/>
               <body name="wrist_2_link" pos="0 0.127 0">
-                <joint name="wrist_2_joint" axis="0 0 1"/>
+                <joint name="wrist_2_joint" class="wrist" axis="0 0 1"/>
                 <geom class="collision" size="0.04 0.04" pos="0 0 0.1"/>
                 <body name="wrist_3_link" pos="0 0 0.1">
-                  <joint name="wrist_3_joint" limited="false"/>
+                  <joint name="wrist_3_joint" class="wrist" limited="false"/>
                   <geom class="collision" size="0.038 0.02" pos="0 0.08 0" quat="1 1 0 0"/>
                   <site name="attachment_site" pos="0 0.1 0" quat="-1 1 0 0"/>
                 </body>
