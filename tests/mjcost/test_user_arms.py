@@ -289,3 +289,26 @@ def test_a_continuous_joints_goal_is_taken_within_half_a_turn_of_the_start(
     moved = outcome.optimized[-1] - outcome.optimized[0]
     assert np.all(np.abs(moved[continuous]) <= np.pi + 1e-9)
     assert np.all(np.isfinite(outcome.optimized))
+
+
+def test_a_floating_base_is_mounted_fixed(tmp_path) -> None:
+    """An arm file whose base has a free joint (and a keyframe over it) is mounted fixed: the
+    free joint would let the arm fall in simulation."""
+    from mjcost.sim.scene import ArmConfig, build_scene
+
+    text = (ARMS / "ur_like6.xml").read_text()
+    text = text.replace(
+        '<body name="base" childclass="ur">',
+        '<body name="base" childclass="ur"><freejoint name="float"/>',
+    )
+    text = text.replace(
+        "</actuator>",
+        '</actuator><keyframe><key name="start" qpos="0 0 0 1 0 0 0 0 -1 1 0 0 0"/></keyframe>',
+    )
+    path = tmp_path / "floating.xml"
+    path.write_text(text)
+    chain = infer_arm(load_arm_model(path))
+    assert "float" not in chain.joints and len(chain.joints) == 6
+    scene = build_scene(0.2, arm=ArmConfig(path, chain.ee_site, chain.joints))
+    assert not np.any(scene.model.jnt_type == mujoco.mjtJoint.mjJNT_FREE)
+    assert scene.n_arm == 6
