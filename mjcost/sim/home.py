@@ -17,7 +17,9 @@ When none is clear the clearest one is taken and the reason says so.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+from collections.abc import Iterator
 from typing import TYPE_CHECKING
 
 import mujoco
@@ -163,9 +165,25 @@ class _Clearance:
         return person, static, costmap, selfd
 
 
+@contextlib.contextmanager
+def _person_restored(scene: Scene) -> Iterator[None]:
+    """Posing the person frame by frame edits the scene's mocap and its bones' sizes: put them
+    back afterwards (the scene looks as it did before the search)."""
+    m, d, bones = scene.model, scene.data, scene.human_bone_geom_ids
+    saved = (d.mocap_pos.copy(), d.mocap_quat.copy())
+    sizes = (m.geom_size[bones].copy(), m.geom_rbound[bones].copy(), m.geom_aabb[bones].copy())
+    try:
+        yield
+    finally:
+        d.mocap_pos[:], d.mocap_quat[:] = saved
+        m.geom_size[bones], m.geom_rbound[bones], m.geom_aabb[bones] = sizes
+        mujoco.mj_forward(m, d)
+
+
 def home_clearances(scene: Scene, human: HumanTrajectory, q: np.ndarray) -> tuple[float, ...]:
     """(person, scene, costmap, self) [m] clearances of the arm at ``q`` over ``human``."""
-    return _Clearance(scene, human).measure(np.asarray(q, dtype=float))
+    with _person_restored(scene):
+        return _Clearance(scene, human).measure(np.asarray(q, dtype=float))
 
 
 def _retraction(scene: Scene, data: mujoco.MjData) -> float:
@@ -186,7 +204,11 @@ def find_safe_home(
         human: The person over the clip (e.g. ``replay.sample(times)``).
         rng: Candidate sampling (default: seeded, so the same arm gets the same home).
     """
-    rng = np.random.default_rng(0) if rng is None else rng
+    with _person_restored(scene):
+        return _search(scene, human, np.random.default_rng(0) if rng is None else rng)
+
+
+def _search(scene: Scene, human: HumanTrajectory, rng: np.random.Generator) -> HomeChoice:
     check = _Clearance(scene, human)
     lo, hi = sampling_bounds(scene.joint_limits[:, 0], scene.joint_limits[:, 1], scene.home_q)
     qs = np.vstack([scene.home_q, rng.uniform(lo, hi, (_CANDIDATES, scene.n_arm))])

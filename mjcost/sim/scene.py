@@ -346,6 +346,8 @@ class Scene:
             # there; a motor's or a velocity servo's ctrl is not, so they are not driven by q
             servo = int(m.actuator_biastype[a]) == int(mujoco.mjtBias.mjBIAS_AFFINE)
             servo = servo and float(m.actuator_biasprm[a, 1]) < 0
+            # an <intvelocity> servo integrates ctrl (a speed) into its target: not a target
+            servo = servo and int(m.actuator_dyntype[a]) != int(mujoco.mjtDyn.mjDYN_INTEGRATOR)
             if servo and int(m.actuator_trntype[a]) == int(mujoco.mjtTrn.mjTRN_JOINT):
                 hit = np.flatnonzero(self.arm_joint_ids == m.actuator_trnid[a, 0])
                 if hit.size:
