@@ -155,7 +155,8 @@ def scenario_from_args(args: argparse.Namespace, **kwargs: Any) -> Any:
         radii=((task, radius),),
         parts=parts,
         robot_body=args.robot_body,
-        arm_path=None if args.robot is None else str(args.robot),
+        # absolute: render/validate read scenario.json from anywhere
+        arm_path=None if args.robot is None else str(Path(args.robot).resolve()),
         ee_site=args.ee_site,
         arm_joints=None if args.joints is None else tuple(args.joints),
         # commands without the limit overrides (export) keep the arm model's limits
@@ -281,7 +282,8 @@ def load_inputs(args: argparse.Namespace) -> Inputs:
         recording=str(args.recording),
         radii=(("default", float(args.radius)),),
         robot_body=args.robot_body,
-        arm_path=None if args.robot is None else str(args.robot),
+        # absolute: render/validate read scenario.json from anywhere
+        arm_path=None if args.robot is None else str(Path(args.robot).resolve()),
         ee_site=args.ee_site,
         arm_joints=None if args.joints is None else tuple(args.joints),
         n_waypoints=int(q.shape[0]),
