@@ -219,7 +219,7 @@ def test_done_when_plan_validate_render_export_on_each_arm(
     assert exported.nkey > 0 and exported.nmesh == _model(arm).nmesh
 
 
-def test_the_user_arm_example_task_runs(tmp_path) -> None:
+def test_the_user_arm_example_task_runs(tmp_path, capsys) -> None:
     """examples/tasks/your_arm.toml: a task with nothing but the arm's file plans and reports
     where its joint limits came from."""
     example = Path(__file__).resolve().parents[2] / "examples" / "tasks" / "your_arm.toml"
@@ -236,6 +236,9 @@ def test_the_user_arm_example_task_runs(tmp_path) -> None:
     out = tmp_path / "out"
     code = main(["run", str(task), "--out", str(out), "--no-render"])
     assert code in (0, 3)
+    assert (
+        "limits: the arm file gives no velocity/acceleration/jerk limits" in capsys.readouterr().out
+    )
     report = json.loads(next(out.rglob("report.json")).read_text())
     (entry,) = report["recordings"]
     assert entry["optimized"]["limits_source"]["velocity"] == "default"

@@ -87,6 +87,13 @@ def run(args: argparse.Namespace) -> int:
             executor=executor,
         )
     print(f"wrote {report.report_md} and {report.report_json} in {report.seconds:.1f} s")
+    sources = report.recordings[0].optimized.get("limits_source", {}) if report.recordings else {}
+    defaulted = [k for k, v in sources.items() if "default" in str(v)]
+    if defaulted:  # one line, as `mjcost plan` says it
+        print(
+            f"limits: the arm file gives no {'/'.join(defaulted)} limits; planned with mjcost's "
+            "conservative defaults (robot.velocity_limit ... to give yours; docs/your-arm.md)"
+        )
     if report.failed:
         print(
             f"{len(report.failed)} recording(s) failed (listed in {report.report_md}); rerun to retry them"
