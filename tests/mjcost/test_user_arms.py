@@ -138,6 +138,15 @@ def test_mounting_and_home_are_chosen_and_stated(recording_file) -> None:
     on_ours = world("sawyer_pedestal7.xml", mount="pedestal", base_yaw_offset=0.5)
     assert on_ours.arm_info["mount"]["kind"] == "pedestal"
     assert on_ours.scene.base_yaw == pytest.approx(sawyer.scene.base_yaw + 0.5)
+    # a base 0.12 m above the file's origin stands on mjcost's pedestal, not above it
+    gen3 = world("gen3_nosite.xml")
+    m, d = gen3.scene.model, gen3.scene.data
+    pedestal = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "pedestal")
+    top = d.geom_xpos[pedestal, 2] + m.geom_size[pedestal, 1]
+    base = m.body("arm/base_link").id
+    (g,) = [g for g in range(m.ngeom) if m.geom_bodyid[g] == base]
+    assert d.geom_xpos[g, 2] - m.geom_size[g, 1] == pytest.approx(top, abs=1e-9)
+    assert gen3.arm_info["mount"]["pedestal_height_m"] == pytest.approx(top)
     # no keyframe "home": a searched pose, clear of the person by the margin over the clip
     ur = world("ur_like6.xml")
     home = ur.arm_info["home"]
@@ -185,6 +194,9 @@ def test_done_when_plan_validate_render_export_on_each_arm(
     assert metrics["arm"]["joints"] == lim["joints"] and metrics["arm"]["inferred"] == ["joints"]
     assert set(metrics["limits_source"]) == {"position", "velocity", "acceleration", "jerk"}
     assert metrics["arm"]["home"]["source"] in ("keyframe home", "search")
+    held = {"gen3_nosite.xml": ["left_finger_joint", "right_finger_joint"]}
+    held["sawyer_pedestal7.xml"] = ["head_pan"]
+    assert metrics["arm"]["not_planned_joints"] == held.get(arm, [])
     if code == 0:
         v = np.array(lim["velocity"], dtype=float)
         assert v.shape == (n,) and np.all(np.isfinite(v)) and np.all(v > 0)
@@ -207,7 +219,7 @@ def test_done_when_plan_validate_render_export_on_each_arm(
     assert exported.nkey > 0 and exported.nmesh == _model(arm).nmesh
 
 
-def test_the_user_arm_example_task_runs(tmp_path) -> None:
+def test_the_user_arm_example_task_runs(tmp_path, capsys) -> None:
     """examples/tasks/your_arm.toml: a task with nothing but the arm's file plans and reports
     where its joint limits came from."""
     example = Path(__file__).resolve().parents[2] / "examples" / "tasks" / "your_arm.toml"
@@ -224,6 +236,9 @@ def test_the_user_arm_example_task_runs(tmp_path) -> None:
     out = tmp_path / "out"
     code = main(["run", str(task), "--out", str(out), "--no-render"])
     assert code in (0, 3)
+    assert (
+        "limits: the arm file gives no velocity/acceleration/jerk limits" in capsys.readouterr().out
+    )
     report = json.loads(next(out.rglob("report.json")).read_text())
     (entry,) = report["recordings"]
     assert entry["optimized"]["limits_source"]["velocity"] == "default"
@@ -245,3 +260,58 @@ def test_streaming_moves_an_arm_with_motors_and_continuous_joints(recording_file
     assert main([*argv, "--out", str(out)]) in (0, 3)
     summary = json.loads((out / "stream.json").read_text())["summary"]
     assert summary["path_length_m"] > 0.1 and summary["max_penetration_m"] == 0.0
+
+
+def test_a_continuous_joints_goal_is_taken_within_half_a_turn_of_the_start(
+    recording_file, monkeypatch
+) -> None:
+    """An IK goal a whole turn away on a continuous joint is the same pose: the plan goes to
+    the nearest equivalent angle instead of spinning the joint once around."""
+    import dataclasses
+
+    from mjcost.plan.planner import PlanningProblem
+
+    world = Scenario(
+        recording=str(recording_file),
+        radii=(("default", 0.2),),
+        arm_path=str(ARMS / "gen3_nosite.xml"),
+        ee_site="gripper_base",
+        n_waypoints=12,
+    ).build()
+    problem = world.problem()
+    continuous = ~np.isfinite(problem.lower)
+    assert continuous.tolist() == [True, False, True, False, True, False, False]
+    original = PlanningProblem.goal_from_target
+
+    def wound_up(self, *args, **kwargs):
+        goal = original(self, *args, **kwargs)
+        return dataclasses.replace(goal, q=goal.q + 4 * np.pi * continuous)
+
+    monkeypatch.setattr(PlanningProblem, "goal_from_target", wound_up)
+    outcome = problem.plan(retime_rounds=0, fallback_init=False)
+    moved = outcome.optimized[-1] - outcome.optimized[0]
+    assert np.all(np.abs(moved[continuous]) <= np.pi + 1e-9)
+    assert np.all(np.isfinite(outcome.optimized))
+
+
+def test_a_floating_base_is_mounted_fixed(tmp_path) -> None:
+    """An arm file whose base has a free joint (and a keyframe over it) is mounted fixed: the
+    free joint would let the arm fall in simulation."""
+    from mjcost.sim.scene import ArmConfig, build_scene
+
+    text = (ARMS / "ur_like6.xml").read_text()
+    text = text.replace(
+        '<body name="base" childclass="ur">',
+        '<body name="base" childclass="ur"><freejoint name="float"/>',
+    )
+    text = text.replace(
+        "</actuator>",
+        '</actuator><keyframe><key name="start" qpos="0 0 0 1 0 0 0 0 -1 1 0 0 0"/></keyframe>',
+    )
+    path = tmp_path / "floating.xml"
+    path.write_text(text)
+    chain = infer_arm(load_arm_model(path))
+    assert "float" not in chain.joints and len(chain.joints) == 6
+    scene = build_scene(0.2, arm=ArmConfig(path, chain.ee_site, chain.joints))
+    assert not np.any(scene.model.jnt_type == mujoco.mjtJoint.mjJNT_FREE)
+    assert scene.n_arm == 6
