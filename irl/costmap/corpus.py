@@ -320,6 +320,8 @@ def _actors(demo: TwoPersonDemo) -> dict[str, object]:
     if sel is not None:
         out["why"] = sel.reasons.get(demo.robot_body, "")
         out["dropped"] = {str(b): r for b, r in sorted(sel.dropped.items())}
+    if demo.cleaning:
+        out["samples"] = demo.cleaning
     if demo.level is not None:
         out["tilt_deg"] = round(demo.level.tilt_deg, 2)
     return out

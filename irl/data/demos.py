@@ -32,6 +32,12 @@ tracks stay in camera space (distances, and so the IRL features, do not depend o
 
 Untracked joints (state 0 or all-zero coordinates) and frames missing a body are dropped,
 never interpolated: the demo keeps only frames where both end effectors are valid.
+
+Before all of this, implausible *samples* (a joint that jumps away from its own running median
+faster than 4 m/s: Kinect foot glitches, torso samples swapped between hugging bodies) are
+marked untracked (:mod:`irl.data.plausibility`), so a glitching joint costs its samples, not the
+person. A demonstration is rejected only when fewer than :data:`MIN_KEPT_SHARE` of its actors'
+common frames keep both end effectors; ``TwoPersonDemo.cleaning`` says what was dropped.
 """
 
 from __future__ import annotations
@@ -44,6 +50,7 @@ import numpy as np
 import numpy.typing as npt
 
 from irl.data.level import Level, estimate_up, level_points
+from irl.data.plausibility import MIN_KEPT_SHARE, clean_recording
 from irl.data.recording import Recording, joint_index
 from irl.errors import DemonstrationError, InvalidParameterError
 
@@ -317,6 +324,8 @@ class TwoPersonDemo:
         level: The up direction of the two actors (``level.rotation @ camera`` is upright);
             the tracks stay in camera space (distances do not change), consumers that place
             people in a world (replay, rendering) apply it.
+        cleaning: What was dropped: implausible samples of the two actors and frames without
+            both end effectors (:mod:`irl.data.plausibility`).
     """
 
     recording: Recording
@@ -329,6 +338,7 @@ class TwoPersonDemo:
     goal: np.ndarray
     selection: ActorSelection | None = None
     level: Level | None = None
+    cleaning: str = ""
 
     def __post_init__(self) -> None:
         t = self.frames.shape[0]
@@ -371,6 +381,8 @@ def two_person_demo(
             f"robot body {robot} is out of range for {_label(rec)}, which has bodies "
             f"0..{rec.n_bodies - 1}"
         )
+    raw = rec
+    rec, cleaned = clean_recording(rec)
     sel = select_actors(rec)
     if robot is None:
         a, b = sel.actors
@@ -382,10 +394,20 @@ def two_person_demo(
         b = others[0]
     valid = rec.valid_joint(joint, min_tracking=1)
     frames = np.flatnonzero(valid[:, a] & valid[:, b])
+    common = int(np.sum(raw.present[:, a] & raw.present[:, b]))
+    dropped = common - frames.size
+    what = cleaned.describe([a, b])
+    note = f"{what}; kept {frames.size} of {common} common frames ({dropped} without both end effectors)"
     if frames.size < 2:
         raise DemonstrationError(
             f"{_label(rec)}: expected at least 2 frames where both bodies' end effector "
-            f"{joint} is tracked, found {frames.size}"
+            f"{joint} is tracked, found {frames.size}; {what}"
+        )
+    if frames.size < MIN_KEPT_SHARE * common:
+        raise DemonstrationError(
+            f"{_label(rec)}: too little remains: {frames.size} of the actors' {common} common "
+            f"frames keep both end effectors (joint {joint}) plausible and tracked, need "
+            f"{max(2, int(np.ceil(MIN_KEPT_SHARE * common)))}; {what}"
         )
     try:
         level: Level | None = estimate_up(rec, [a, b])
@@ -415,6 +437,7 @@ def two_person_demo(
         goal=g,
         selection=sel,
         level=level,
+        cleaning=note,
     )
 
 

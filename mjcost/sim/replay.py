@@ -132,8 +132,13 @@ def levelled(recording: Recording, bodies: Sequence[int]) -> tuple[Recording, np
     """The recording rotated so that ``bodies`` stand upright, and that (3, 3) rotation.
 
     The up direction comes from :func:`irl.data.level.estimate_up` (feet over the clip, else the
-    mean spine); a recording without a valid spine is left as it is (identity).
+    mean spine); a recording without a valid spine is left as it is (identity). Implausible
+    samples (:mod:`irl.data.plausibility`: foot glitches, swapped torso samples) are marked
+    untracked first, so the up direction ignores them and the replay interpolates over them.
     """
+    from irl.data.plausibility import clean_recording
+
+    recording = clean_recording(recording)[0]
     try:
         rot = estimate_up(recording, list(bodies)).rotation
     except MjcostError:
