@@ -24,6 +24,7 @@ from irl.costmap.profile import task_profile
 from irl.data.actions import TWO_PERSON_ACTIONS, action_name, is_two_person
 from irl.data.demos import DEFAULT_EE_JOINT, TwoPersonDemo, feature_trajectory, two_person_demo
 from irl.data.formats import DataFormat, load_recordings
+from irl.data.levelling import GroupLevel, level_groups
 from irl.data.ntu import SkippedFile
 from irl.data.recording import Recording
 from irl.errors import InvalidParameterError, MjcostError
@@ -37,6 +38,7 @@ __all__ = [
     "LearnedCorpus",
     "demonstrations",
     "learn_corpus",
+    "camera_summary",
     "radii_document",
     "write_radii",
 ]
@@ -66,6 +68,8 @@ class LearnedCorpus:
         identified: Task key -> part -> whether the demonstrations identify it
             (:mod:`irl.costmap.identify`).
         parts_all: Unidentified parts are costmaps too (``--parts-all``).
+        cameras: Camera group -> its up direction (:mod:`irl.data.levelling`); every
+            demonstration's ``level`` is its camera's.
     """
 
     tasks: dict[str, TaskRadius]
@@ -75,6 +79,7 @@ class LearnedCorpus:
     parts: dict[str, dict[str, TaskRadius]] = dataclasses.field(default_factory=dict)
     identified: dict[str, dict[str, Identification]] = dataclasses.field(default_factory=dict)
     parts_all: bool = False
+    cameras: dict[str, GroupLevel] = dataclasses.field(default_factory=dict)
 
 
 def demonstrations(
@@ -111,6 +116,7 @@ def learn_corpus(
     data_format: DataFormat | None = None,
     parts: Sequence[str | int] | None = None,
     parts_all: bool = False,
+    camera_group: str | None = None,
 ) -> LearnedCorpus:
     """Learn one radius per task from a directory (or list) of NTU recordings.
 
@@ -140,6 +146,9 @@ def learn_corpus(
         parts_all: Make every learned part a costmap, also those the demonstrations do not
             identify (:mod:`irl.costmap.identify`; by default those are written with
             ``"costmap": false`` and the planner leaves them out).
+        camera_group: Which recordings share a camera, levelled together
+            (:func:`irl.data.levelling.camera_key`: ``"ntu"`` by default, ``"recording"``,
+            ``"all"`` or a regular expression over the file path).
 
     Raises:
         InvalidParameterError: No recording of the requested actions was found.
@@ -168,6 +177,7 @@ def learn_corpus(
             jobs,
             parts,
             parts_all,
+            camera_group,
         )
 
 
@@ -185,6 +195,7 @@ def _learn_corpus(
     jobs: int,
     parts: Sequence[str | int] | None,
     parts_all: bool = False,
+    camera_group: str | None = None,
 ) -> LearnedCorpus:
     loaded = load_recordings(
         data,
@@ -224,9 +235,11 @@ def _learn_corpus(
     by_part: dict[str, dict[str, TaskRadius]] = {}
     identified: dict[str, dict[str, Identification]] = {}
     demos_by_task: dict[str, list[TwoPersonDemo]] = {}
+    built = {a: demonstrations(by_action[a], ee_joint=ee_joint, strict=strict) for a in by_action}
+    cameras = _level_by_camera(built, camera_group)
     for action in sorted(by_action):
         key = task_key(action)
-        demos, bad = demonstrations(by_action[action], ee_joint=ee_joint, strict=strict)
+        demos, bad = built[action]
         skipped.extend(bad)
         if not demos:
             reasons = "; ".join(f"{s.file.name}: {s.reason}" for s in bad[:3])
@@ -267,7 +280,62 @@ def _learn_corpus(
         parts=by_part,
         identified=identified,
         parts_all=parts_all,
+        cameras=cameras,
     )
+
+
+def _level_by_camera(
+    built: dict[int, tuple[list[TwoPersonDemo], list[SkippedFile]]], rule: str | None
+) -> dict[str, GroupLevel]:
+    """Level every demonstration by its camera group, in place of its own estimate; each demo's
+    ``level_report`` keeps its own estimate, the group's and the angle between them."""
+    flat = [(a, i, d) for a, (demos, _) in built.items() for i, d in enumerate(demos)]
+    if not flat:
+        return {}
+    keys, groups, alone = level_groups(
+        [(d.recording, [d.robot_body, d.human_body]) for _, _, d in flat], rule
+    )
+    for (action, i, d), key, own in zip(flat, keys, alone, strict=True):
+        group = groups.get(key)
+        if group is None:
+            continue
+        angle = float("nan")
+        if own is not None:
+            angle = float(np.degrees(np.arccos(np.clip(own.up @ group.level.up, -1.0, 1.0))))
+        report = {
+            "camera": key,
+            "tilt_deg": round(group.level.tilt_deg, 2),
+            "method": group.level.method,
+            "own_tilt_deg": None if own is None else round(own.tilt_deg, 2),
+            "own_method": None if own is None else own.method,
+            "naive_tilt_deg": None if d.level is None else round(d.level.tilt_deg, 2),
+            "spread_deg": round(angle, 2) if np.isfinite(angle) else None,
+        }
+        built[action][0][i] = dataclasses.replace(d, level=group.level, level_report=report)
+    return groups
+
+
+def camera_summary(result: LearnedCorpus) -> dict[str, dict[str, object]]:
+    """Camera group -> its tilt, up direction, method, recordings and the largest angle between
+    a recording's own estimate and the group's (``spread_deg``), for radii.json."""
+    cameras: dict[str, dict[str, object]] = {}
+    for key, g in result.cameras.items():
+        spreads: list[float] = []
+        for demos in result.demos.values():
+            for d in demos:
+                rep = d.level_report or {}
+                x = rep.get("spread_deg")
+                if rep.get("camera") == key and isinstance(x, float):
+                    spreads.append(x)
+        cameras[key] = {
+            "tilt_deg": round(g.level.tilt_deg, 2),
+            "up": [round(float(x), 6) for x in g.level.up],
+            "method": g.level.method,
+            "why": g.why,
+            "recordings": g.n_recordings,
+            "spread_deg": round(max(spreads), 2) if spreads else None,
+        }
+    return cameras
 
 
 def radii_document(result: LearnedCorpus) -> dict[str, object]:
@@ -290,9 +358,11 @@ def radii_document(result: LearnedCorpus) -> dict[str, object]:
                 for p, r in result.parts[key].items()
             }
         tasks[key] = entry
+    cameras = camera_summary(result)
     return {
         "version": RADII_VERSION_PARTS if result.parts else RADII_VERSION,
         "tasks": tasks,
+        "cameras": cameras,
         "skipped": [{"file": str(s.file), "reason": s.reason} for s in result.skipped],
     }
 
@@ -324,6 +394,8 @@ def _actors(demo: TwoPersonDemo) -> dict[str, object]:
         out["samples"] = demo.cleaning
     if demo.level is not None:
         out["tilt_deg"] = round(demo.level.tilt_deg, 2)
+    if demo.level_report:
+        out["level"] = demo.level_report
     return out
 
 

@@ -326,6 +326,8 @@ class TwoPersonDemo:
             people in a world (replay, rendering) apply it.
         cleaning: What was dropped: implausible samples of the two actors and frames without
             both end effectors (:mod:`irl.data.plausibility`).
+        level_report: When levelled by camera (:mod:`irl.data.levelling`): the camera group,
+            its tilt, this recording's own and naive estimates and the spread between them.
     """
 
     recording: Recording
@@ -339,6 +341,7 @@ class TwoPersonDemo:
     selection: ActorSelection | None = None
     level: Level | None = None
     cleaning: str = ""
+    level_report: dict[str, object] | None = None
 
     def __post_init__(self) -> None:
         t = self.frames.shape[0]

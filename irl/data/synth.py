@@ -66,6 +66,16 @@ class SynthOptions:
             frames (in about 8 % of its frames) while present in most of the clip.
         tilt_deg: (low, high) [deg] camera pitch per recording (the Kinect looks down), plus a
             roll of N(0, 2 deg) when high > 0; (0, 0) for a level camera.
+        camera_pitch_deg: (mean, sd) [deg] pitch **per camera** instead: every recording of one
+            setup and camera (the NTU name's S and C) gets the same pitch N(mean, sd), roll
+            N(0, 2 deg) and floor height, drawn from ``camera_seed`` and the camera alone, as a
+            camera that does not move within a setup; (0, 0): off. Overrides ``tilt_deg``.
+        camera_seed: Seed of the per-camera geometry.
+        foot_glitch: Probability per actor and frame that a foot or ankle sample jumps 0.15-0.5 m
+            for 1-3 frames (real Kinect files: 10-36 of 62-79 transitions have a foot or ankle
+            faster than 4 m/s), with 1 cm of extra jitter on the feet; 0: off.
+        lean_deg: [deg] both people lean in towards each other by up to this much during the
+            reach (0: the demonstrator alone, by up to 0.15 rad, as before).
     """
 
     spread_m: float = 0.0
@@ -73,6 +83,10 @@ class SynthOptions:
     p_jitter_spurious: float = 0.0
     p_teleport_spurious: float = 0.0
     tilt_deg: tuple[float, float] = (0.0, 0.0)
+    camera_pitch_deg: tuple[float, float] = (0.0, 0.0)
+    camera_seed: int = 0
+    foot_glitch: float = 0.0
+    lean_deg: float = 0.0
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.spread_m <= 0.2:
@@ -87,6 +101,30 @@ class SynthOptions:
                 f"tilt_deg must be (low, high) with 0 <= low <= high <= 45 deg, got {self.tilt_deg}"
             )
         object.__setattr__(self, "tilt_deg", (lo, hi))
+        mean, sd = (float(v) for v in self.camera_pitch_deg)
+        if not (0.0 <= mean <= 40.0 and 0.0 <= sd <= 10.0):
+            raise InvalidParameterError(
+                f"camera_pitch_deg must be (mean, sd) with 0 <= mean <= 40 and 0 <= sd <= 10 deg, "
+                f"got {self.camera_pitch_deg}"
+            )
+        object.__setattr__(self, "camera_pitch_deg", (mean, sd))
+        if not 0.0 <= self.foot_glitch <= 0.5:
+            raise InvalidParameterError(f"foot_glitch must be in [0, 0.5], got {self.foot_glitch}")
+        if not 0.0 <= self.lean_deg <= 20.0:
+            raise InvalidParameterError(f"lean_deg must be in [0, 20] deg, got {self.lean_deg}")
+
+    def camera_geometry(self, name: NtuName) -> tuple[float, float, float] | None:
+        """(pitch [rad], roll [rad], floor height [m]) of a recording's camera, or None (off)."""
+        mean, sd = self.camera_pitch_deg
+        if mean <= 0.0:
+            return None
+        g = np.random.default_rng([int(self.camera_seed), 23, name.setup, name.camera])
+        pitch = float(np.clip(g.normal(mean, sd), 0.0, 45.0))
+        return (
+            np.deg2rad(pitch),
+            np.deg2rad(float(g.normal(0.0, 2.0))),
+            float(g.uniform(-1.0, -0.65)),
+        )
 
     @classmethod
     def messy(cls) -> SynthOptions:
@@ -484,9 +522,15 @@ def synth_recording(
     radius = float(radius_m)
     n = int(n_frames) if n_frames is not None else int(rng.integers(40, 121))
     t = np.arange(n, dtype=np.float64)
+    camera = None
+    if opts.camera_pitch_deg[0] > 0:  # the camera's geometry follows from its name
+        name = name if name is not None else synth_name(action, rng)
+        camera = opts.camera_geometry(name)
 
     for _attempt in range(100):  # redraw only physically impossible (out of reach) layouts
-        layout = _draw_layout(radius, n, t, rng, keep_m)
+        layout = _draw_layout(
+            radius, n, t, rng, keep_m, None if camera is None else camera[2], opts.lean_deg
+        )
         if layout is not None:
             break
     else:  # pragma: no cover - the ranges above make this practically unreachable
@@ -496,6 +540,9 @@ def synth_recording(
     # Sensor jitter on every joint (the geometry above is exact before it).
     r_xyz = r_xyz + _jitter(r_xyz.shape, noise_m, rng)
     h_xyz = h_xyz + _jitter(h_xyz.shape, noise_m, rng)
+    if opts.foot_glitch:
+        r_xyz = _foot_glitches(r_xyz, opts.foot_glitch, rng)
+        h_xyz = _foot_glitches(h_xyz, opts.foot_glitch, rng)
     bodies = [(r_xyz, extra_r, ROLE_DEMONSTRATOR), (h_xyz, extra_h, ROLE_PARTNER)]
     if rng.random() < 0.5:
         bodies.reverse()  # which actor the sensor lists first is arbitrary
@@ -506,7 +553,10 @@ def synth_recording(
     if opts.p_teleport_spurious and rng.random() < opts.p_teleport_spurious:
         bodies.insert(int(rng.integers(0, len(bodies) + 1)), _teleporting_body(n, mid, rng))
     lo_deg, hi_deg = opts.tilt_deg
-    if hi_deg > 0:
+    if camera is not None:
+        tilt = tilt_rotation(camera[0], camera[1])
+        bodies = [(b[0] @ tilt.T, b[1], b[2]) for b in bodies]
+    elif hi_deg > 0:
         pitch = np.deg2rad(rng.uniform(lo_deg, hi_deg))
         tilt = tilt_rotation(pitch, np.deg2rad(rng.normal(0.0, 2.0)))
         bodies = [(b[0] @ tilt.T, b[1], b[2]) for b in bodies]
@@ -576,10 +626,14 @@ def _draw_layout(
     t: np.ndarray,
     rng: np.random.Generator,
     keep_m: Mapping[str | int, float] | None = None,
+    floor_m: float | None = None,
+    lean_deg: float = 0.0,
 ):
     """Draw one scene; None when the random choices give an unreachable configuration."""
     h_r, h_h = rng.uniform(1.55, 1.90, size=2)  # body heights [m]
     floor = rng.uniform(-1.0, -0.65)
+    if floor_m is not None:  # the camera's floor (SynthOptions.camera_geometry)
+        floor = floor_m
     mid = np.array([rng.uniform(-0.4, 0.4), floor, rng.uniform(2.9, 3.4)])
     alpha = rng.uniform(-np.deg2rad(35), np.deg2rad(35)) + (np.pi if rng.random() < 0.5 else 0.0)
     a = np.array([np.cos(alpha), 0.0, np.sin(alpha)])  # horizontal direction from h to r
@@ -625,7 +679,7 @@ def _draw_layout(
     p_star = h_hand[t_arr] + radius * u  # where r's hand stops
 
     # Place r's final stance so the right shoulder is comfortably within reach of p_star.
-    lean_end = rng.uniform(0.0, 0.15)
+    lean_end = rng.uniform(0.0, np.deg2rad(lean_deg) if lean_deg else 0.15)
     reach = rng.uniform(0.55, 0.85) * (_L_UPPER + _L_FORE + _L_HAND) * h_r
     c = h_root0 + _shoulder_offset(r_axes, h_r, lean_end) - p_star
     ac = float(a @ c)
@@ -650,7 +704,12 @@ def _draw_layout(
     )
 
     left_h = 0.01 * np.sin(2 * np.pi * 0.3 * t / 30.0)[:, None] * h_axes[2]
-    h_xyz = _pose(h_root, h_axes, h_h, h_hand, left_h, np.zeros(n), np.zeros(n))
+    h_lean = np.zeros(n)
+    if lean_deg:  # the partner leans in too
+        h_lean = rng.uniform(0.0, np.deg2rad(lean_deg)) * _minjerk(
+            (t - t_arm) / max(t_arr - t_arm, 1.0)
+        )
+    h_xyz = _pose(h_root, h_axes, h_h, h_hand, left_h, h_lean, np.zeros(n))
 
     # r's right hand: blend from the hanging rest pose to the hover point next to h's hand.
     rest = _rest_right_hand(r_root, r_axes, h_r, lean)
@@ -691,8 +750,24 @@ def _draw_layout(
     )
     r_xyz = _pose(r_root, r_axes, h_r, r_hand, left_r, lean, step)
     extra_r = {"lean": lean, "axes": r_axes}
-    extra_h = {"lean": np.zeros(n), "axes": h_axes}
+    extra_h = {"lean": h_lean, "axes": h_axes}
     return r_xyz, h_xyz, r_hand, h_hand, t_arr, extra_r, extra_h, mid
+
+
+_FEET = np.array([14, 15, 18, 19])  # AnkleLeft, FootLeft, AnkleRight, FootRight
+
+
+def _foot_glitches(xyz: np.ndarray, p: float, rng: np.random.Generator) -> np.ndarray:
+    """(T, 25, 3) [m] a body with Kinect foot glitches: 1 cm of extra AR jitter on the feet and
+    ankles, and with probability ``p`` per frame one of them jumps 0.15-0.5 m for 1-3 frames."""
+    out = xyz.copy()
+    n = out.shape[0]
+    out[:, _FEET] += _jitter((n, _FEET.size, 3), 0.01, rng)
+    for f in np.flatnonzero(rng.random(n) < p):
+        j = int(rng.choice(_FEET))
+        d = rng.normal(0.0, 1.0, 3)
+        out[f : f + int(rng.integers(1, 4)), j] += rng.uniform(0.15, 0.5) * d / np.linalg.norm(d)
+    return out
 
 
 def _standing(n: int, root: np.ndarray, rng: np.random.Generator):

@@ -79,6 +79,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         'do not identify (never avoided; by default written with "costmap": false and left out '
         "by the planner)",
     )
+    p.add_argument(
+        "--camera-group",
+        metavar="RULE",
+        help="which recordings share a camera and are levelled together: ntu (the default: "
+        "setup and camera of the NTU name, SsssCccc), recording (each its own), all (one "
+        "camera), or a regular expression whose first group (or match) in the file path names "
+        "the camera",
+    )
     p.add_argument("--out", type=Path, default=Path("radii.json"), help="output radii.json")
     p.add_argument("--plots", type=Path, help="directory for per-task figures")
     add_executor_arguments(
@@ -131,6 +139,7 @@ def run(args: argparse.Namespace) -> int:
             data_format=format_from_args(args),
             parts=parts,
             parts_all=args.parts_all,
+            camera_group=args.camera_group,
         )
     write_radii(args.out, result)
     from irl.data.actions import action_name
@@ -161,6 +170,16 @@ def run(args: argparse.Namespace) -> int:
                 print(f"{'':6s}   {ident.reason}")
             if args.plots is not None:
                 save_task_figures(args.plots, f"{key}_{part}", f"{key} {part}", pt)
+    if result.cameras:
+        print(f"{'camera':12s} {'tilt':>7s} {'method':6s} {'recordings':>10s} {'spread':>7s}")
+        from irl.costmap.corpus import camera_summary
+
+        for cam, c in camera_summary(result).items():
+            spread = "-" if c["spread_deg"] is None else f"{c['spread_deg']}°"
+            print(
+                f"{cam[:12]:12s} {c['tilt_deg']!s:>6s}° {c['method']!s:6s} "
+                f"{c['recordings']!s:>10s} {spread:>7s}"
+            )
     for s in result.skipped:
         if s.reason.startswith("task "):
             print(f"{s.file}: {s.reason}")

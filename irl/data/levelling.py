@@ -1,0 +1,288 @@
+"""Levelling per camera: one up direction for every recording a camera made.
+
+A Kinect does not move within an NTU setup, yet levelling each recording on its own gave three
+recordings of S001C001 16.1, 24.4 and 30.1 degrees: one recording's feet span the floor in one
+direction only (0.07-0.10 m across it against a plane 0.03-0.04 m thick), Kinect feet jump
+(10-36 of 62-79 transitions with a foot faster than 4 m/s), and people lean in to reach, which
+tilts their spines. Here the up direction is estimated once per **camera group** from every
+recording that shares it:
+
+1. **samples**: the actors' feet and ankles, without implausible samples
+   (:mod:`irl.data.plausibility`) and only while the foot stands still (stance: slower than
+   :data:`STANCE_SPEED` m/s), since a swinging foot is above the floor; and the actors'
+   SpineBase -> SpineShoulder directions;
+2. **spine prior**: the robust mean spine direction (unit directions, those more than
+   :data:`SPINE_CONE_DEG` from the running mean dropped, iterated);
+3. **feet plane**: one plane through all the group's stance samples (the camera and its floor
+   are fixed, so every recording's people stand on it, at different places), fitted by
+   iteratively reweighted least squares (Tukey's biweight on the residuals, scale from their
+   MAD), starting from the spine prior. It is used when it is **well conditioned**: the points
+   spread at least :data:`MIN_FLOOR_SPREAD_M` (RMS) along the floor's second direction and the
+   plane is thin against that spread (RMS thickness at most :data:`MAX_THICKNESS_RATIO` of it),
+   and it agrees with the spine prior within :data:`MAX_PRIOR_DEG` (people do not lean more than
+   that on average); otherwise the spine prior is the answer.
+
+Groups (:func:`camera_key`): NTU names carry the setup and the camera (``S001C001``); for other
+data a rule says which recordings share a camera: ``"ntu"`` (default; recordings without an NTU
+name are their own group), ``"recording"`` (each its own), ``"all"`` (one camera), or a regular
+expression whose first group (or whole match) in the file path is the camera.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+from collections.abc import Sequence
+
+import numpy as np
+
+from irl.data.level import Level, level_rotation
+from irl.data.plausibility import implausible_samples
+from irl.data.recording import Recording
+from irl.errors import InvalidParameterError
+
+__all__ = [
+    "CAMERA_RULES",
+    "MAX_PRIOR_DEG",
+    "MAX_THICKNESS_RATIO",
+    "MIN_FLOOR_SPREAD_M",
+    "SPINE_CONE_DEG",
+    "STANCE_SPEED",
+    "GroupLevel",
+    "LevelEvidence",
+    "camera_key",
+    "estimate_group_up",
+    "level_evidence",
+    "level_groups",
+]
+
+_FEET = (14, 15, 18, 19)  # AnkleLeft, FootLeft, AnkleRight, FootRight
+_SPINE_BASE, _SPINE_SHOULDER = 0, 20
+_Y = np.array([0.0, 1.0, 0.0])
+#: Named camera rules; anything else is a regular expression over the file path.
+CAMERA_RULES = ("ntu", "recording", "all")
+#: [m/s] a foot sample is on the floor while it moves slower than this.
+STANCE_SPEED = 0.3
+#: [m] RMS spread the stance samples need along the floor's second direction.
+MIN_FLOOR_SPREAD_M = 0.15
+#: Largest RMS thickness of the feet plane, as a share of that spread.
+MAX_THICKNESS_RATIO = 0.2
+#: [deg] largest angle between the feet plane's normal and the spine prior.
+MAX_PRIOR_DEG = 12.0
+#: [deg] spine directions farther than this from the running mean are left out of the prior.
+SPINE_CONE_DEG = 15.0
+
+
+def camera_key(recording: Recording, rule: str | None = None) -> str:
+    """The camera group of a recording under ``rule`` (module docstring).
+
+    Raises:
+        InvalidParameterError: The rule is not a named rule nor a valid regular expression.
+    """
+    rule = "ntu" if rule is None else rule
+    label = str(recording.path) if recording.path is not None else str(recording.name or "")
+    if rule == "all":
+        return "all"
+    if rule == "ntu":
+        n = recording.name
+        return f"S{n.setup:03d}C{n.camera:03d}" if n is not None else label
+    if rule == "recording":
+        return label
+    try:
+        pattern = re.compile(rule)
+    except re.error as exc:
+        raise InvalidParameterError(
+            f"camera group rule {rule!r} is not a valid regular expression ({exc}); valid "
+            f"choices: {', '.join(CAMERA_RULES)} or a regular expression over the file path"
+        ) from None
+    m = pattern.search(label)
+    if m is None:
+        return label
+    return m.group(1) if m.groups() and m.group(1) is not None else m.group(0)
+
+
+@dataclasses.dataclass(frozen=True)
+class LevelEvidence:
+    """The samples one recording contributes to its camera's up direction.
+
+    Attributes:
+        feet: (N, 3) [m] stance foot and ankle samples, camera space.
+        spines: (M, 3) unit SpineBase -> SpineShoulder directions.
+    """
+
+    feet: np.ndarray
+    spines: np.ndarray
+
+
+def level_evidence(recording: Recording, bodies: Sequence[int] | None = None) -> LevelEvidence:
+    """Stance foot samples and spine directions of ``bodies`` (default all), glitches left out."""
+    rec = recording
+    b = list(range(rec.n_bodies)) if bodies is None else [int(x) for x in bodies]
+    ok = rec.valid_joints(min_tracking=1) & ~implausible_samples(rec)  # (F, B, 25)
+    feet = []
+    for body in b:
+        for j in _FEET:
+            frames = np.flatnonzero(ok[:, body, j])
+            if frames.size < 3:
+                continue
+            p = rec.xyz[frames, body, j]  # (n, 3) [m]
+            dt = np.diff(frames) / rec.fps
+            v = np.linalg.norm(np.diff(p, axis=0), axis=1) / dt  # (n-1,) [m/s]
+            slow = np.zeros(frames.size, dtype=bool)  # both neighbouring steps slow
+            slow[1:-1] = (v[:-1] < STANCE_SPEED) & (v[1:] < STANCE_SPEED)
+            feet.append(p[slow])
+    both = ok[:, b, _SPINE_BASE] & ok[:, b, _SPINE_SHOULDER]  # (F, b)
+    spine = rec.xyz[:, b, _SPINE_SHOULDER] - rec.xyz[:, b, _SPINE_BASE]
+    spine = spine[both]
+    norm = np.linalg.norm(spine, axis=1)
+    spine = spine[norm > 1e-6] / norm[norm > 1e-6, None]
+    return LevelEvidence(
+        feet=np.concatenate(feet, axis=0) if feet else np.zeros((0, 3)),
+        spines=spine if spine.size else np.zeros((0, 3)),
+    )
+
+
+@dataclasses.dataclass(frozen=True)
+class GroupLevel:
+    """The up direction of one camera group.
+
+    Attributes:
+        key: The camera group.
+        level: The group's up direction and levelling rotation (``method`` ``"feet"`` or
+            ``"spine"``).
+        n_recordings: Recordings in the group.
+        spine_up: (3,) the spine prior.
+        floor_spread_m: [m] RMS spread of the stance samples along the floor's second direction.
+        thickness_m: [m] RMS thickness of the fitted feet plane (inliers).
+        n_feet: Stance samples used.
+        why: Why this method.
+    """
+
+    key: str
+    level: Level
+    n_recordings: int
+    spine_up: np.ndarray
+    floor_spread_m: float
+    thickness_m: float
+    n_feet: int
+    why: str
+
+
+def _spine_prior(spines: np.ndarray) -> np.ndarray:
+    u = spines.mean(axis=0)
+    u /= np.linalg.norm(u)
+    cone = np.cos(np.deg2rad(SPINE_CONE_DEG))
+    for _ in range(5):
+        keep = spines @ u >= cone
+        if not keep.any():
+            break
+        u = spines[keep].mean(axis=0)
+        u /= np.linalg.norm(u)
+    return u
+
+
+def _plane_irls(
+    points: np.ndarray, normal0: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(normal, singular values of the weighted inliers (3,), weights (N,)) of a robust plane."""
+    n = normal0 / np.linalg.norm(normal0)
+    w = np.ones(points.shape[0])
+    sv = np.zeros(3)
+    for _ in range(20):
+        c = (w[:, None] * points).sum(axis=0) / w.sum()
+        e = (points - c) @ n
+        scale = max(1.4826 * float(np.median(np.abs(e - np.median(e)))), 0.005)
+        u = e / (4.685 * scale)
+        w = np.where(np.abs(u) < 1.0, (1.0 - u**2) ** 2, 0.0)
+        if w.sum() < 8:
+            break
+        c = (w[:, None] * points).sum(axis=0) / w.sum()
+        x = (points - c) * np.sqrt(w)[:, None]
+        _, sv, vt = np.linalg.svd(x, full_matrices=False)
+        new = vt[2] * np.sign(vt[2] @ normal0)
+        done = float(new @ n) > np.cos(np.deg2rad(0.01))
+        n = new
+        sv = sv / np.sqrt(w.sum())  # RMS spreads
+        if done:
+            break
+    return n, sv, w
+
+
+def _tilt(up: np.ndarray) -> float:
+    return float(np.degrees(np.arccos(np.clip(up @ _Y, -1.0, 1.0))))
+
+
+def estimate_group_up(key: str, evidence: Sequence[LevelEvidence]) -> GroupLevel:
+    """The up direction of one camera group from its recordings' evidence (module docstring).
+
+    Raises:
+        InvalidParameterError: No spine direction in any recording of the group.
+    """
+    spines = np.concatenate([e.spines for e in evidence], axis=0)
+    if spines.shape[0] == 0:
+        raise InvalidParameterError(
+            f"camera group {key}: no frame with a valid SpineBase and SpineShoulder to level by"
+        )
+    prior = _spine_prior(spines)
+    feet = np.concatenate([e.feet for e in evidence], axis=0)
+    up, method = prior, "spine"
+    spread = thick = float("nan")
+    why = "fewer than 8 stance foot samples"
+    if feet.shape[0] >= 8:
+        normal, sv, w = _plane_irls(feet, prior)
+        spread, thick = float(sv[1]), float(sv[2])
+        angle = float(np.degrees(np.arccos(np.clip(normal @ prior, -1.0, 1.0))))
+        if spread < MIN_FLOOR_SPREAD_M:
+            why = f"feet span the floor by {spread:.3f} m (< {MIN_FLOOR_SPREAD_M} m) across"
+        elif thick > MAX_THICKNESS_RATIO * spread:
+            why = f"feet plane {thick:.3f} m thick for a {spread:.3f} m spread"
+        elif angle > MAX_PRIOR_DEG:
+            why = f"feet plane {angle:.1f} deg from the mean spine (> {MAX_PRIOR_DEG:g})"
+        else:
+            up, method = normal, "feet"
+            why = (
+                f"feet plane of {int((w > 0).sum())} stance samples, spread {spread:.3f} m, "
+                f"thickness {thick:.3f} m, {angle:.1f} deg from the mean spine"
+            )
+    level = Level(up=up, rotation=level_rotation(up), method=method, tilt_deg=_tilt(up))
+    return GroupLevel(
+        key=key,
+        level=level,
+        n_recordings=len(evidence),
+        spine_up=prior,
+        floor_spread_m=spread,
+        thickness_m=thick,
+        n_feet=int(feet.shape[0]),
+        why=why,
+    )
+
+
+def level_groups(
+    recordings: Sequence[tuple[Recording, Sequence[int] | None]], rule: str | None = None
+) -> tuple[list[str], dict[str, GroupLevel], list[Level | None]]:
+    """Level every recording by its camera group.
+
+    Args:
+        recordings: (recording, actor bodies or None for all) pairs.
+        rule: Camera group rule (:func:`camera_key`).
+
+    Returns:
+        (camera key of each recording, key -> the group's level, each recording's own estimate
+        by the same method on its samples alone, None where it has no spine).
+    """
+    keys = [camera_key(r, rule) for r, _ in recordings]
+    evidence = [level_evidence(r, b) for r, b in recordings]
+    groups: dict[str, GroupLevel] = {}
+    for key in dict.fromkeys(keys):
+        members = [e for k, e in zip(keys, evidence, strict=True) if k == key]
+        try:
+            groups[key] = estimate_group_up(key, members)
+        except InvalidParameterError:
+            continue
+    alone: list[Level | None] = []
+    for k, e in zip(keys, evidence, strict=True):
+        try:
+            alone.append(estimate_group_up(k, [e]).level)
+        except InvalidParameterError:
+            alone.append(None)
+    return keys, groups, alone
