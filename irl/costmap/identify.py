@@ -10,7 +10,8 @@ robust psi found a supported step: a radius was learned) **and**
 
 * it is the **goal part**, the partner's joint that the task's goal is placed next to (h's end
   effector, the paper's costmap: the goal is r's hand at the kept distance from it), or
-* the demonstrations **respect** its boundary: at most :data:`MAX_BELOW_SHARE` of them come
+* at least :data:`MIN_RESPECTING` demonstrations **respect** its boundary: at most
+  :data:`MAX_BELOW_SHARE` of them come
   closer than the reward's boundary cell (a kept distance is one nobody goes below; a handshake's
   closest approaches to the head spread below any boundary the reward draws), or
 * the demonstrations **avoid** it: in at least :data:`MIN_AVOIDING` demonstrations (and
@@ -42,6 +43,7 @@ __all__ = [
     "MAX_BELOW_SHARE",
     "MIN_AVOIDING",
     "MIN_AVOIDING_SHARE",
+    "MIN_RESPECTING",
     "Identification",
     "counterfactual_closest",
     "identify_part",
@@ -55,6 +57,9 @@ MIN_AVOIDING = 2
 MIN_AVOIDING_SHARE = 0.05
 #: Largest share of demonstrations below the boundary cell of a respected boundary.
 MAX_BELOW_SHARE = 0.05
+#: Fewest demonstrations for a respected boundary to mean anything (one demonstration respects
+#: every boundary drawn at its own closest approach).
+MIN_RESPECTING = 5
 
 
 @dataclasses.dataclass(frozen=True)
@@ -156,7 +161,7 @@ def identify_part(
         ok, why = False, "the learned reward shows no supported boundary"
     elif goal_part:
         ok, why = True, "the goal part: the task's goal is placed next to it"
-    elif n_below <= MAX_BELOW_SHARE * n:
+    elif n >= MIN_RESPECTING and n_below <= MAX_BELOW_SHARE * n:
         ok, why = (
             True,
             (f"respected: {n_below} of {n} demonstrations come closer than the reward's boundary"),
@@ -175,9 +180,15 @@ def identify_part(
             (
                 f"not avoided: only {n_avoid} of {n} demonstrations stay more than "
                 f"{100 * AVOID_MARGIN_M:.0f} cm farther than the goal-directed path would come "
-                f"(needed {max(MIN_AVOIDING, int(np.ceil(MIN_AVOIDING_SHARE * n)))}) and {n_below} "
-                f"come closer than the reward's boundary (allowed {int(MAX_BELOW_SHARE * n)}): the "
-                "radius is where the task put the hand, not a kept distance"
+                f"(needed {max(MIN_AVOIDING, int(np.ceil(MIN_AVOIDING_SHARE * n)))}) and "
+                + (
+                    f"{n_below} come closer than the reward's boundary (allowed "
+                    f"{int(MAX_BELOW_SHARE * n)})"
+                    if n >= MIN_RESPECTING
+                    else f"{n} demonstrations cannot show a respected boundary (needed "
+                    f"{MIN_RESPECTING})"
+                )
+                + ": the radius is where the task put the hand, not a kept distance"
             ),
         )
     return Identification(ok, why, goal_part, n_avoid, n, med, top, int(n_below))

@@ -16,7 +16,9 @@ recording that shares it:
 3. **feet plane**: one plane through all the group's stance samples (the camera and its floor
    are fixed, so every recording's people stand on it, at different places), fitted by
    iteratively reweighted least squares (Tukey's biweight on the residuals, scale from their
-   MAD), starting from the spine prior. It is used when it is **well conditioned**: the points
+   MAD), starting from the spine prior; when the recordings' feet do not sit at one height
+   (more than :data:`FLOOR_OFFSET_TOL_M` apart along the normal), each keeps its own floor
+   height and only the normal is shared. It is used when it is **well conditioned**: the points
    spread at least :data:`MIN_FLOOR_SPREAD_M` (RMS) along the floor's second direction and the
    plane is thin against that spread (RMS thickness at most :data:`MAX_THICKNESS_RATIO` of it),
    and it agrees with the spine prior within :data:`MAX_PRIOR_DEG` (people do not lean more than
@@ -43,6 +45,7 @@ from irl.errors import InvalidParameterError
 
 __all__ = [
     "CAMERA_RULES",
+    "FLOOR_OFFSET_TOL_M",
     "MAX_PRIOR_DEG",
     "MAX_THICKNESS_RATIO",
     "MIN_FLOOR_SPREAD_M",
@@ -69,6 +72,8 @@ MIN_FLOOR_SPREAD_M = 0.15
 MAX_THICKNESS_RATIO = 0.2
 #: [deg] largest angle between the feet plane's normal and the spine prior.
 MAX_PRIOR_DEG = 12.0
+#: [m] recordings whose feet sit within this of one height share one floor.
+FLOOR_OFFSET_TOL_M = 0.03
 #: [deg] spine directions farther than this from the running mean are left out of the prior.
 SPINE_CONE_DEG = 15.0
 
@@ -224,25 +229,38 @@ def estimate_group_up(key: str, evidence: Sequence[LevelEvidence]) -> GroupLevel
             f"camera group {key}: no frame with a valid SpineBase and SpineShoulder to level by"
         )
     prior = _spine_prior(spines)
-    feet = np.concatenate([e.feet for e in evidence], axis=0)
+    groups = [e.feet for e in evidence if e.feet.shape[0]]
+    feet = np.concatenate(groups, axis=0) if groups else np.zeros((0, 3))
     up, method = prior, "spine"
     spread = thick = float("nan")
     why = "fewer than 8 stance foot samples"
     if feet.shape[0] >= 8:
         normal, sv, w = _plane_irls(feet, prior)
+        # One camera, one floor: the recordings' feet should sit at one height along the
+        # normal. When they do not (a rule that groups recordings of different cameras, or
+        # data whose origin moves), each recording keeps its own floor height and only the
+        # normal is shared.
+        heights = [float(np.median(f @ normal)) for f in groups]
+        shared = max(heights) - min(heights) <= FLOOR_OFFSET_TOL_M
+        if not shared:
+            centred = np.concatenate([f - np.median(f, axis=0) for f in groups], axis=0)
+            normal, sv, w = _plane_irls(centred, prior)
         spread, thick = float(sv[1]), float(sv[2])
         angle = float(np.degrees(np.arccos(np.clip(normal @ prior, -1.0, 1.0))))
+        floor = "one floor" if shared else "a floor height per recording"
         if spread < MIN_FLOOR_SPREAD_M:
-            why = f"feet span the floor by {spread:.3f} m (< {MIN_FLOOR_SPREAD_M} m) across"
+            why = (
+                f"feet span the floor by {spread:.3f} m (< {MIN_FLOOR_SPREAD_M} m) across ({floor})"
+            )
         elif thick > MAX_THICKNESS_RATIO * spread:
-            why = f"feet plane {thick:.3f} m thick for a {spread:.3f} m spread"
+            why = f"feet plane {thick:.3f} m thick for a {spread:.3f} m spread ({floor})"
         elif angle > MAX_PRIOR_DEG:
             why = f"feet plane {angle:.1f} deg from the mean spine (> {MAX_PRIOR_DEG:g})"
         else:
             up, method = normal, "feet"
             why = (
-                f"feet plane of {int((w > 0).sum())} stance samples, spread {spread:.3f} m, "
-                f"thickness {thick:.3f} m, {angle:.1f} deg from the mean spine"
+                f"feet plane of {int((w > 0).sum())} stance samples ({floor}), spread "
+                f"{spread:.3f} m, thickness {thick:.3f} m, {angle:.1f} deg from the mean spine"
             )
     level = Level(up=up, rotation=level_rotation(up), method=method, tilt_deg=_tilt(up))
     return GroupLevel(
