@@ -113,10 +113,13 @@ class LevelEvidence:
     Attributes:
         feet: (N, 3) [m] stance foot and ankle samples, camera space.
         spines: (M, 3) unit SpineBase -> SpineShoulder directions.
+        kinds: (N,) int, 0 for an ankle sample, 1 for a foot (they stand at different heights
+            above the floor, so each kind gets its own offset along the normal).
     """
 
     feet: np.ndarray
     spines: np.ndarray
+    kinds: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
 
 def level_evidence(recording: Recording, bodies: Sequence[int] | None = None) -> LevelEvidence:
@@ -124,7 +127,7 @@ def level_evidence(recording: Recording, bodies: Sequence[int] | None = None) ->
     rec = recording
     b = list(range(rec.n_bodies)) if bodies is None else [int(x) for x in bodies]
     ok = rec.valid_joints(min_tracking=1) & ~implausible_samples(rec)  # (F, B, 25)
-    feet = []
+    feet, kinds = [], []
     for body in b:
         for j in _FEET:
             frames = np.flatnonzero(ok[:, body, j])
@@ -136,6 +139,7 @@ def level_evidence(recording: Recording, bodies: Sequence[int] | None = None) ->
             slow = np.zeros(frames.size, dtype=bool)  # both neighbouring steps slow
             slow[1:-1] = (v[:-1] < STANCE_SPEED) & (v[1:] < STANCE_SPEED)
             feet.append(p[slow])
+            kinds.append(np.full(int(slow.sum()), 0 if j in (14, 18) else 1, dtype=np.int64))
     both = ok[:, b, _SPINE_BASE] & ok[:, b, _SPINE_SHOULDER]  # (F, b)
     spine = rec.xyz[:, b, _SPINE_SHOULDER] - rec.xyz[:, b, _SPINE_BASE]
     spine = spine[both]
@@ -144,6 +148,7 @@ def level_evidence(recording: Recording, bodies: Sequence[int] | None = None) ->
     return LevelEvidence(
         feet=np.concatenate(feet, axis=0) if feet else np.zeros((0, 3)),
         spines=spine if spine.size else np.zeros((0, 3)),
+        kinds=np.concatenate(kinds) if kinds else np.zeros(0, dtype=np.int64),
     )
 
 
@@ -187,22 +192,27 @@ def _spine_prior(spines: np.ndarray) -> np.ndarray:
 
 
 def _plane_irls(
-    points: np.ndarray, normal0: np.ndarray
+    points: np.ndarray, labels: np.ndarray, normal0: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(normal, singular values of the weighted inliers (3,), weights (N,)) of a robust plane."""
+    """(normal, RMS spreads of the weighted inliers (3,), weights (N,)) of a robust plane with
+    one offset per label (a shared normal; each label's samples centred on their own mean)."""
     n = normal0 / np.linalg.norm(normal0)
     w = np.ones(points.shape[0])
     sv = np.zeros(3)
+    ids = np.unique(labels)
     for _ in range(20):
-        c = (w[:, None] * points).sum(axis=0) / w.sum()
-        e = (points - c) @ n
+        centred = points.copy()
+        for k in ids:
+            m = labels == k
+            wk = w[m] if w[m].sum() > 0 else np.ones(int(m.sum()))
+            centred[m] -= (wk[:, None] * points[m]).sum(axis=0) / wk.sum()
+        e = centred @ n
         scale = max(1.4826 * float(np.median(np.abs(e - np.median(e)))), 0.005)
         u = e / (4.685 * scale)
         w = np.where(np.abs(u) < 1.0, (1.0 - u**2) ** 2, 0.0)
         if w.sum() < 8:
             break
-        c = (w[:, None] * points).sum(axis=0) / w.sum()
-        x = (points - c) * np.sqrt(w)[:, None]
+        x = centred * np.sqrt(w)[:, None]
         _, sv, vt = np.linalg.svd(x, full_matrices=False)
         new = vt[2] * np.sign(vt[2] @ normal0)
         done = float(new @ n) > np.cos(np.deg2rad(0.01))
@@ -229,22 +239,32 @@ def estimate_group_up(key: str, evidence: Sequence[LevelEvidence]) -> GroupLevel
             f"camera group {key}: no frame with a valid SpineBase and SpineShoulder to level by"
         )
     prior = _spine_prior(spines)
-    groups = [e.feet for e in evidence if e.feet.shape[0]]
-    feet = np.concatenate(groups, axis=0) if groups else np.zeros((0, 3))
+    used = [e for e in evidence if e.feet.shape[0]]
+    feet = np.concatenate([e.feet for e in used], axis=0) if used else np.zeros((0, 3))
+    kinds = np.concatenate([e.kinds for e in used]) if used else np.zeros(0, dtype=np.int64)
+    rec_of = (
+        np.concatenate([np.full(e.feet.shape[0], i) for i, e in enumerate(used)]) if used else kinds
+    )
     up, method = prior, "spine"
     spread = thick = float("nan")
     why = "fewer than 8 stance foot samples"
     if feet.shape[0] >= 8:
-        normal, sv, w = _plane_irls(feet, prior)
-        # One camera, one floor: the recordings' feet should sit at one height along the
-        # normal. When they do not (a rule that groups recordings of different cameras, or
-        # data whose origin moves), each recording keeps its own floor height and only the
-        # normal is shared.
-        heights = [float(np.median(f @ normal)) for f in groups]
-        shared = max(heights) - min(heights) <= FLOOR_OFFSET_TOL_M
+        normal, sv, w = _plane_irls(feet, kinds, prior)
+        # One camera, one floor: every recording's ankles (and feet) should sit at one height
+        # along the normal. When they do not (a rule that groups recordings of different
+        # cameras, or data whose origin moves), each recording keeps its own floor height and
+        # only the normal is shared (which loses the spread between the recordings).
+        per_kind = {
+            k: [
+                float(np.median(feet[(rec_of == i) & (kinds == k)] @ normal))
+                for i in range(len(used))
+                if np.any((rec_of == i) & (kinds == k))
+            ]
+            for k in (0, 1)
+        }
+        shared = all(max(v) - min(v) <= FLOOR_OFFSET_TOL_M for v in per_kind.values() if v)
         if not shared:
-            centred = np.concatenate([f - np.median(f, axis=0) for f in groups], axis=0)
-            normal, sv, w = _plane_irls(centred, prior)
+            normal, sv, w = _plane_irls(feet, 2 * rec_of + kinds, prior)
         spread, thick = float(sv[1]), float(sv[2])
         angle = float(np.degrees(np.arccos(np.clip(normal @ prior, -1.0, 1.0))))
         floor = "one floor" if shared else "a floor height per recording"
