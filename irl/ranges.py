@@ -78,7 +78,6 @@ RANGES: dict[str, Range] = {
     "waypoints": Range(3, 10_000, integer=True, why="~0.6 KB of planner memory each"),
     "recordings": Range(1, 1_000_000, integer=True),
     "demos": Range(1, 100_000, integer=True),
-    "count": Range(1, 1_000_000, integer=True),
     "body_index": Range(0, 64, integer=True),
     "frame_index": Range(0, 10_000_000, integer=True),
     "sheet_frames": Range(0, 1000, integer=True),

@@ -21,6 +21,7 @@ from hypothesis import strategies as st
 
 from irl.data.bvh_format import read_bvh
 from irl.data.c3d_format import read_c3d
+from irl.data.ntu import parse_skeleton_text, write_skeleton
 from irl.data.synth import reach_recording
 from irl.data.synth_formats import write_synthetic_bvh, write_synthetic_c3d
 from irl.errors import MjcostError
@@ -41,6 +42,7 @@ _REC = reach_recording(n_frames=24)
 _C3D = write_synthetic_c3d(_TMP / "S001C001P001R001A107.c3d", _REC, np.random.default_rng(0))
 _BVH = write_synthetic_bvh(_TMP, "S001C001P001R001A107", _REC, bodies=(0, 1))
 _C3D_BYTES = _C3D.read_bytes()
+_NTU_LINES = write_skeleton(_TMP / "S001C001P001R001A107.skeleton", _REC).read_text().splitlines()
 _BVH_TEXT = _BVH[0].read_text()
 
 
@@ -129,6 +131,37 @@ def test_fuzz_bvh_reader(tmp_path_factory, line, token, mode) -> None:
         return
     assert RATE_HZ.contains(rate)
     assert all(p.ndim == 2 and p.shape[1] == 3 for p in positions.values())
+
+
+# ----------------------------------------------------------------------------- NTU
+@FUZZ
+@given(
+    edits=st.lists(
+        st.tuples(
+            st.integers(0, len(_NTU_LINES) - 1),
+            st.sampled_from([*_TOKENS, "999999999", "26", "2", "1e30 1e30 1e30"]),
+            st.booleans(),
+        ),
+        min_size=1,
+        max_size=4,
+    )
+)
+def test_fuzz_ntu_reader(edits) -> None:
+    lines = list(_NTU_LINES)
+    for i, token, whole in edits:
+        parts = lines[i].split()
+        if whole or not parts:
+            lines[i] = token
+        else:
+            parts[len(parts) // 2] = token
+            lines[i] = " ".join(parts)
+    path = _TMP / "S001C001P001R001A107.skeleton"
+    try:
+        rec = parse_skeleton_text("\n".join(lines) + "\n", path)
+    except MjcostError as exc:
+        assert str(path) in str(exc)
+        return
+    _assert_sane(rec)
 
 
 # ----------------------------------------------------------------------------- task files

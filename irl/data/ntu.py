@@ -55,6 +55,7 @@ from irl.errors import InvalidParameterError, SkeletonFormatError
 from irl.executors import fan_out, open_executor
 from irl.io import atomic_write_text
 from irl.io import cache_dir as _cache_root
+from irl.ranges import COORDINATE_LIMIT_M
 
 __all__ = [
     "BODY_FIELDS",
@@ -661,7 +662,17 @@ def parse_skeleton_text(text: str | bytes, path: str | os.PathLike[str] | None =
         parsed = _parse_fast(data)
     except _Reject:
         parsed = _parse_reference(data, path)  # raises the precise error
-    return _assemble(parsed, path)
+    rec = _assemble(parsed, path)
+    finite = rec.xyz[np.isfinite(rec.xyz)]
+    worst = float(np.abs(finite).max()) if finite.size else 0.0
+    if worst > COORDINATE_LIMIT_M:  # a Kinect sees a few metres; this is damage
+        raise SkeletonFormatError(
+            path,
+            None,
+            f"a joint coordinate is {worst:.3g} m from the camera; valid: up to "
+            f"{COORDINATE_LIMIT_M:g} m (a damaged file)",
+        )
+    return rec
 
 
 def read_skeleton(path: str | os.PathLike[str]) -> Recording:
