@@ -46,7 +46,7 @@ def test_resume_redoes_a_recording_whose_outputs_are_damaged(
         "npz truncated": lambda: (plan / "trajectory.npz").write_bytes(
             (plan / "trajectory.npz").read_bytes()[:300]
         ),
-        "metrics deleted": lambda: (plan / "metrics.json").unlink(),
+        "metrics deleted": (plan / "metrics.json").unlink,
     }
     for what, damage in damages.items():
         damage()
