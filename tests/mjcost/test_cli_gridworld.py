@@ -6,6 +6,7 @@ import json
 
 import matplotlib.image as mpimg
 import numpy as np
+import pytest
 
 from mjcost.app.cli import main
 
@@ -31,5 +32,7 @@ def test_gridworld_command_writes_metrics_and_figures(tmp_path, capsys) -> None:
 
 
 def test_bad_argument_is_reported_with_exit_code_2(tmp_path, capsys) -> None:
-    assert main(["gridworld", "--out", str(tmp_path), "--z", "-1"]) == 2
-    assert "must be > 0" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:  # the option's range (mjcost.app.ranges)
+        main(["gridworld", "--out", str(tmp_path), "--z", "-1"])
+    assert exc.value.code == 2
+    assert "argument --z: -1.0 is out of range" in capsys.readouterr().err

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+import pytest
+
 from irl.data.synth import SynthOptions
 from mjcost.app.cli import main
 from mjcost.app.commands import synth
@@ -31,5 +33,9 @@ def test_messy_synth_writes_files(tmp_path, capsys):
 
 
 def test_bad_option_is_one_line_error(tmp_path, capsys):
-    assert main(["synth", str(tmp_path), "--action", "58=0.27", "--closer", "2"]) == 2
-    assert "p_closer must be in [0, 1]" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:  # the option's range (mjcost.app.ranges)
+        main(["synth", str(tmp_path), "--action", "58=0.27", "--closer", "2"])
+    assert exc.value.code == 2
+    assert "argument --closer: 2.0 is out of range; valid: a number 0 to 1" in (
+        capsys.readouterr().err
+    )

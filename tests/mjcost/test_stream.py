@@ -292,8 +292,10 @@ def test_cli_stream_on_a_recording_shorter_than_the_horizon(tmp_path, capsys) ->
         assert z["q"].shape == (s["frames"] + 1, 7) and np.all(np.isfinite(z["q"]))
     assert (out / "stream.png").stat().st_size > 1000
     assert "status" in capsys.readouterr().out
-    assert main([*args, "--budget-ms", "0.0001", "--out", str(tmp_path / "x")]) == 2
-    assert "--budget-ms" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:  # below the option's range (mjcost.app.ranges)
+        main([*args, "--budget-ms", "0.0001", "--out", str(tmp_path / "x")])
+    assert exc.value.code == 2
+    assert "argument --budget-ms: 0.0001 is out of range" in capsys.readouterr().err
 
 
 def test_task_mode_stream_streams_every_planned_recording(tmp_path, monkeypatch) -> None:
