@@ -938,7 +938,11 @@ def load_corpus(
     else:
         cache = Path(cache_dir)
     if cache is not None:
-        cache.mkdir(parents=True, exist_ok=True)
+        try:
+            cache.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:  # a cache only saves time: go on without it
+            _log.warning("cannot use the parse cache %s (%s); parsing without it", cache, exc)
+            cache = None
 
     bar = tqdm(total=len(files), desc="NTU skeletons", unit="file", disable=not progress)
     try:
