@@ -291,6 +291,8 @@ def read_rosbag(path: str | os.PathLike[str], data: Any = None) -> Recording:
     data = DataFormat() if data is None else data
     p = bag_root(path)
     topic, messages, frames, skipped = read_body_markers(p, data.topic)
+    if len(frames) > 1:  # an empty frame_id (invalid in ROS) does not count as another frame
+        frames.discard("")
     if len(frames) > 1:
         raise SkeletonFormatError(
             p,

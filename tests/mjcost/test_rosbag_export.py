@@ -198,6 +198,8 @@ def test_a_task_file_learns_and_plans_from_bags(tmp_path, monkeypatch) -> None:
     write_synthetic_corpus(
         tmp_path / "data", {56: 0.3}, n_demos=6, rng=np.random.default_rng(2), format="rosbag"
     )
+    for i, bag in enumerate(sorted((tmp_path / "data").iterdir())):  # no NTU names: the
+        bag.rename(bag.with_name(f"take_{i:02d}"))  # task says what they demonstrate
     task = tmp_path / "t.toml"
     task.write_text(
         '[task]\nname = "hand over"\ndata_dir = "data"\n[data]\nformat = "rosbag"\n'
