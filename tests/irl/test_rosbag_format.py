@@ -340,3 +340,37 @@ def test_a_tracker_that_renumbers_often_keeps_the_busiest_bodies(tmp_path) -> No
     r = read_rosbag(write_body_tracking_bag(tmp_path / "many", pos, ok, stamps, body_ids=ids))
     assert r.n_bodies == MAX_BODIES and list(r.body_ids[:2]) == [1, 2]
     assert np.allclose(r.xyz[:, :2], _mapped(k4), atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("storage", "mode"), [("sqlite3", "FILE"), ("sqlite3", "MESSAGE"), ("mcap", "MESSAGE")]
+)
+def test_a_zstd_compressed_bag_reads_the_same(tmp_path, storage, mode) -> None:
+    """`ros2 bag record --compression-mode file|message --compression-format zstd`."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
+    from rosbags.typesys import Stores, get_typestore
+
+    rec, k4 = _truth(n=30)
+    stamps = _T0 + np.arange(30) * 33_333_333
+    ok = np.ones(k4.shape[:3], dtype=bool)
+    plain = read_rosbag(write_body_tracking_bag(tmp_path / "plain", _depth(k4), ok, stamps))
+    ts = get_typestore(Stores.ROS2_HUMBLE)
+    plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
+    w = Writer(tmp_path / "zstd", version=8, storage_plugin=plugin)
+    w.set_compression(CompressionMode[mode], CompressionFormat.ZSTD)
+    with w:
+        conn = w.add_connection("/body_tracking_data", MARKER_ARRAY, typestore=ts)
+        for t, raw in _raw_messages(tmp_path / "plain"):
+            w.write(conn, t, raw)
+    assert list((tmp_path / "zstd").glob("*.zstd")) or mode != "FILE"
+    zstd = read_rosbag(tmp_path / "zstd")
+    assert np.array_equal(zstd.xyz, plain.xyz, equal_nan=True) and zstd.fps == plain.fps
+
+
+def _raw_messages(path: Path) -> list[tuple[int, bytes]]:
+    """(receive time, raw CDR) of every message of a bag."""
+    from rosbags.highlevel import AnyReader
+
+    with AnyReader([path]) as r:
+        return [(t, bytes(raw)) for _, t, raw in r.messages()]
