@@ -14,7 +14,7 @@ order), ``pose.position`` in metres. Then:
 
 * a frame's time is its markers' ``header.stamp`` (the capture time), or the bag's receive time
   when the stamp is zero; messages are sorted by it (a bag may hold them out of order), and a
-  message with the same stamp as an earlier one replaces it;
+  message with the same stamp as an earlier one overwrites the markers they share;
 * the frame rate is the median stamp step; frames sit on that grid (a dropped frame is a frame
   without bodies, never interpolated);
 * ``DELETE`` / ``DELETEALL`` markers (RViz housekeeping) and markers that are not one shape
