@@ -44,10 +44,11 @@ def bag_writer(
     path: str | os.PathLike[str], storage: str = DEFAULT_STORAGE
 ) -> Iterator[tuple[Any, Any]]:
     """``(rosbags Writer, typestore)`` writing a bag directory that appears at ``path`` only
-    when the block succeeds (an existing bag there is replaced).
+    when the block succeeds (an existing bag or empty directory there is replaced).
 
     Raises:
-        InvalidParameterError: Unknown storage (lists :data:`STORAGES`).
+        InvalidParameterError: Unknown storage (lists :data:`STORAGES`), or ``path`` is a file or
+            a directory that is neither a bag nor empty (nothing is deleted).
         MissingDependencyError: ``rosbags`` is not installed.
     """
     if storage not in STORAGES:
@@ -56,6 +57,13 @@ def bag_writer(
         )
     rb = _rosbags()
     out = Path(path)
+    if out.is_dir() and not (out / "metadata.yaml").is_file() and any(out.iterdir()):
+        raise InvalidParameterError(
+            f"{out} is a directory that is not a ROS bag; refusing to replace it (give a new "
+            "directory name for the bag)"
+        )
+    if out.exists() and not out.is_dir():
+        raise InvalidParameterError(f"{out} is a file; a ROS 2 bag is a directory: give a new name")
     out.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
     tmp = staging / out.name
@@ -67,8 +75,6 @@ def bag_writer(
             yield writer, ros_typestore()
         if out.is_dir():
             shutil.rmtree(out)
-        elif out.exists():
-            out.unlink()
         tmp.rename(out)
     finally:
         shutil.rmtree(staging, ignore_errors=True)

@@ -171,6 +171,19 @@ def test_export_rosbag_errors_are_one_line(plan_dir, bag_recording, tmp_path, ca
     assert main(["export", "--stream-dir", str(tmp_path), "--rosbag", str(tmp_path / "b")]) == 2
     err = capsys.readouterr().err
     assert "stream.json is missing" in err and len(err.strip().splitlines()) == 1
+    # a directory of other files is never replaced by a bag
+    keep = tmp_path / "mine"
+    keep.mkdir()
+    (keep / "notes.txt").write_text("mine")
+    assert main(["export", "--plan-dir", str(plan_dir), "--rosbag", str(keep)]) == 2
+    assert "not a ROS bag; refusing" in capsys.readouterr().err
+    assert (keep / "notes.txt").read_text() == "mine"
+    # ... but an earlier bag is
+    bag = tmp_path / "again"
+    for _ in range(2):
+        assert main(["export", "--plan-dir", str(plan_dir), "--rosbag", str(bag)]) == 0
+    assert sorted(p.name for p in bag.iterdir()) == ["again.mcap", "metadata.yaml"]
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".again")]  # no staging left
 
 
 def test_synth_bags_then_learn_and_a_wrong_topic(tmp_path, capsys, monkeypatch) -> None:
