@@ -97,11 +97,17 @@ def _rosbags() -> Any:
 
 
 @functools.cache
-def ros_typestore() -> Any:
-    """The ROS 2 Humble type store (standard messages) of ``rosbags``; one per process (it
-    compiles its (de)serializers on first use)."""
+def ros_typestore(store: str = "ROS2_HUMBLE") -> Any:
+    """A ``rosbags`` type store of the standard messages (default ROS 2 Humble); one per
+    process (it compiles its (de)serializers on first use)."""
     rb = _rosbags()
-    return rb.typesys.get_typestore(rb.typesys.Stores.ROS2_HUMBLE)
+    return rb.typesys.get_typestore(rb.typesys.Stores[store])
+
+
+#: Type stores tried, in order, for bags that do not carry their message definitions (sqlite3
+#: bags before Iron): Humble's Marker (Humble..Jazzy), then Foxy's (Foxy, Galactic: no texture
+#: or mesh_file fields; the Azure Kinect driver's ROS 2 port started on Foxy).
+_FALLBACK_STORES = ("ROS2_HUMBLE", "ROS2_FOXY")
 
 
 def is_bag(path: str | os.PathLike[str]) -> bool:
@@ -179,15 +185,32 @@ def read_body_markers(
             topics the bag has).
         MissingDependencyError: ``rosbags`` is not installed.
     """
-    rb = _rosbags()
+    _rosbags()  # the missing extra first: it is the fix whatever the path
     p = bag_root(path)
     if not p.exists():
         raise SkeletonFormatError(p, None, "no such bag (directory with metadata.yaml, or .mcap)")
+    first: SkeletonFormatError | None = None
+    for store in _FALLBACK_STORES:
+        try:
+            return _read_markers(p, topic, store)
+        except SkeletonFormatError as exc:
+            if not exc.expected.startswith("not a readable ROS bag"):
+                raise
+            first = first or exc  # another store's Marker layout may fit (an older distro)
+    assert first is not None
+    raise first
+
+
+def _read_markers(
+    p: Path, topic: str, store: str
+) -> tuple[str, list[tuple[int, int, dict[tuple[str, int], np.ndarray]]], set[str], int]:
+    """:func:`read_body_markers` with ``store`` for messages without stored definitions."""
+    rb = _rosbags()
     out: list[tuple[int, int, dict[tuple[str, int], np.ndarray]]] = []
     frames: set[str] = set()
     skipped = 0
     try:
-        with rb.highlevel.AnyReader([p], default_typestore=ros_typestore()) as reader:
+        with rb.highlevel.AnyReader([p], default_typestore=ros_typestore(store)) as reader:
             conns = _pick_topic(p, reader.connections, topic)
             name = conns[0].topic
             for conn, t_ns, raw in reader.messages(connections=conns):

@@ -374,3 +374,73 @@ def _raw_messages(path: Path) -> list[tuple[int, bytes]]:
 
     with AnyReader([path]) as r:
         return [(t, bytes(raw)) for _, t, raw in r.messages()]
+
+
+@pytest.mark.parametrize("distro", ["ROS2_FOXY", "ROS2_HUMBLE"])
+def test_a_sqlite3_bag_without_message_definitions_of_an_older_distro(tmp_path, distro) -> None:
+    """sqlite3 bags recorded before Iron carry no message definitions; Foxy/Galactic Markers
+    lack Humble's texture and mesh_file fields (the driver's ROS 2 port started on Foxy)."""
+    import sqlite3
+
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    rec, k4 = _truth(n=30)
+    pos = _depth(k4)
+    ts = get_typestore(Stores[distro])
+    t = ts.types
+    bag = tmp_path / "old"
+    with Writer(bag, version=8, storage_plugin=StoragePlugin.SQLITE3) as w:
+        conn = w.add_connection("/body_tracking_data", MARKER_ARRAY, typestore=ts)
+        for f in range(30):
+            stamp = _T0 + f * 33_333_333
+            sec, nsec = divmod(stamp, 10**9)
+            header = t["std_msgs/msg/Header"](
+                stamp=t["builtin_interfaces/msg/Time"](sec=sec, nanosec=nsec),
+                frame_id="depth_camera_link",
+            )
+            if distro == "ROS2_HUMBLE":
+                markers = [
+                    make_marker(ts, header, mid=(b + 1) * 100 + j, position=pos[f, b, j])
+                    for b in range(2)
+                    for j in range(32)
+                ]
+            else:
+                point, q = t["geometry_msgs/msg/Point"], t["geometry_msgs/msg/Quaternion"]
+                markers = [
+                    t["visualization_msgs/msg/Marker"](
+                        header=header,
+                        ns="",
+                        id=(b + 1) * 100 + j,
+                        type=2,
+                        action=0,
+                        pose=t["geometry_msgs/msg/Pose"](
+                            position=point(x=pos[f, b, j, 0], y=pos[f, b, j, 1], z=pos[f, b, j, 2]),
+                            orientation=q(x=0.0, y=0.0, z=0.0, w=1.0),
+                        ),
+                        scale=t["geometry_msgs/msg/Vector3"](x=0.05, y=0.05, z=0.05),
+                        color=t["std_msgs/msg/ColorRGBA"](r=1.0, g=0.0, b=0.0, a=1.0),
+                        lifetime=t["builtin_interfaces/msg/Duration"](sec=0, nanosec=250_000_000),
+                        frame_locked=False,
+                        points=[],
+                        colors=[],
+                        text="",
+                        mesh_resource="",
+                        mesh_use_embedded_materials=False,
+                    )
+                    for b in range(2)
+                    for j in range(32)
+                ]
+            raw = ts.serialize_cdr(t[MARKER_ARRAY](markers=markers), MARKER_ARRAY)
+            w.write(conn, stamp + 3_000_000, raw)
+    db = next(bag.glob("*.db3"))
+    with sqlite3.connect(db) as con:  # as a Foxy / Humble recorder leaves it: no definitions
+        con.execute("DELETE FROM message_definitions")
+    if distro == "ROS2_FOXY":  # Humble's layout does not fit: the reader falls back to Foxy's
+        from irl.data.rosbag_format import _read_markers
+
+        with pytest.raises(SkeletonFormatError, match="not a readable ROS bag"):
+            _read_markers(bag, "/body_tracking_data", "ROS2_HUMBLE")
+    r = read_rosbag(bag)
+    assert r.fps == 30.0 and list(r.body_ids) == [1, 2]
+    assert np.allclose(r.xyz, _mapped(k4), atol=1e-9)
