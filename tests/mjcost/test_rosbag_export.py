@@ -227,3 +227,22 @@ def test_a_task_file_learns_and_plans_from_bags(tmp_path, monkeypatch) -> None:
     (rec,) = report["recordings"]
     assert (Path(rec["recording"]) / "metadata.yaml").is_file()
     assert rec["optimized"]["max_penetration_m"] <= 1e-3
+
+
+def test_the_core_imports_and_runs_without_rosbags(tmp_path) -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; sys.modules['rosbags'] = None\n"  # as if the extra were not installed
+        "from mjcost.app.cli import main\n"
+        "import mjcost.check.rosbag_export, irl.data.formats\n"
+        f"sys.exit(main(['synth', {str(tmp_path / 'd')!r}, '--action', '58=0.3', '--demos', '1',"
+        " '--format', 'rosbag']))\n"
+    )
+    run = subprocess.run(
+        [sys.executable, "-c", code], check=False, capture_output=True, text=True, timeout=120
+    )
+    assert run.returncode == 2, run.stderr
+    assert "pip install 'mjcost[ros]'" in run.stderr and "Traceback" not in run.stderr
+    assert len(run.stderr.strip().splitlines()) == 1
