@@ -289,9 +289,10 @@ def collect_files(
         if bags and (p / "metadata.yaml").is_file():
             files.append(p)  # a ROS 2 bag directory is one recording
         elif p.is_dir():
-            found = sorted(f for f in p.rglob("*") if f.suffix.lower() in exts)
+            walk = list(p.rglob("*"))  # one walk of the tree
+            found = sorted(f for f in walk if f.suffix.lower() in exts)
             if bags:  # a bag directory stands for its storage files
-                roots = {f.parent for f in p.rglob("metadata.yaml")}
+                roots = {f.parent for f in walk if f.name == "metadata.yaml"}
                 found = sorted({*roots, *(f for f in found if f.parent not in roots)})
             files.extend(found)
         else:
