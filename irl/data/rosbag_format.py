@@ -14,7 +14,7 @@ order), ``pose.position`` in metres. Then:
 
 * a frame's time is its markers' ``header.stamp`` (the capture time), or the bag's receive time
   when the stamp is zero; messages are sorted by it (a bag may hold them out of order), and a
-  message with the same stamp as an earlier one replaces it;
+  message with the same stamp as an earlier one overwrites the markers they share;
 * the frame rate is the median stamp step; frames sit on that grid (a dropped frame is a frame
   without bodies, never interpolated);
 * ``DELETE`` / ``DELETEALL`` markers (RViz housekeeping) and markers that are not one shape
@@ -97,11 +97,17 @@ def _rosbags() -> Any:
 
 
 @functools.cache
-def ros_typestore() -> Any:
-    """The ROS 2 Humble type store (standard messages) of ``rosbags``; one per process (it
-    compiles its (de)serializers on first use)."""
+def ros_typestore(store: str = "ROS2_HUMBLE") -> Any:
+    """A ``rosbags`` type store of the standard messages (default ROS 2 Humble); one per
+    process (it compiles its (de)serializers on first use)."""
     rb = _rosbags()
-    return rb.typesys.get_typestore(rb.typesys.Stores.ROS2_HUMBLE)
+    return rb.typesys.get_typestore(rb.typesys.Stores[store])
+
+
+#: Type stores tried, in order, for bags that do not carry their message definitions (sqlite3
+#: bags before Iron): Humble's Marker (Humble..Jazzy), then Foxy's (Foxy, Galactic: no texture
+#: or mesh_file fields; the Azure Kinect driver's ROS 2 port started on Foxy).
+_FALLBACK_STORES = ("ROS2_HUMBLE", "ROS2_FOXY")
 
 
 def is_bag(path: str | os.PathLike[str]) -> bool:
@@ -179,15 +185,32 @@ def read_body_markers(
             topics the bag has).
         MissingDependencyError: ``rosbags`` is not installed.
     """
-    rb = _rosbags()
+    _rosbags()  # the missing extra first: it is the fix whatever the path
     p = bag_root(path)
     if not p.exists():
         raise SkeletonFormatError(p, None, "no such bag (directory with metadata.yaml, or .mcap)")
+    first: SkeletonFormatError | None = None
+    for store in _FALLBACK_STORES:
+        try:
+            return _read_markers(p, topic, store)
+        except SkeletonFormatError as exc:
+            if not exc.expected.startswith("not a readable ROS bag"):
+                raise
+            first = first or exc  # another store's Marker layout may fit (an older distro)
+    assert first is not None
+    raise first
+
+
+def _read_markers(
+    p: Path, topic: str, store: str
+) -> tuple[str, list[tuple[int, int, dict[tuple[str, int], np.ndarray]]], set[str], int]:
+    """:func:`read_body_markers` with ``store`` for messages without stored definitions."""
+    rb = _rosbags()
     out: list[tuple[int, int, dict[tuple[str, int], np.ndarray]]] = []
     frames: set[str] = set()
     skipped = 0
     try:
-        with rb.highlevel.AnyReader([p], default_typestore=ros_typestore()) as reader:
+        with rb.highlevel.AnyReader([p], default_typestore=ros_typestore(store)) as reader:
             conns = _pick_topic(p, reader.connections, topic)
             name = conns[0].topic
             for conn, t_ns, raw in reader.messages(connections=conns):
@@ -291,6 +314,8 @@ def read_rosbag(path: str | os.PathLike[str], data: Any = None) -> Recording:
     data = DataFormat() if data is None else data
     p = bag_root(path)
     topic, messages, frames, skipped = read_body_markers(p, data.topic)
+    if len(frames) > 1:  # an empty frame_id (invalid in ROS) does not count as another frame
+        frames.discard("")
     if len(frames) > 1:
         raise SkeletonFormatError(
             p,

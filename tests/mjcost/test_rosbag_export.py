@@ -171,6 +171,19 @@ def test_export_rosbag_errors_are_one_line(plan_dir, bag_recording, tmp_path, ca
     assert main(["export", "--stream-dir", str(tmp_path), "--rosbag", str(tmp_path / "b")]) == 2
     err = capsys.readouterr().err
     assert "stream.json is missing" in err and len(err.strip().splitlines()) == 1
+    # a directory of other files is never replaced by a bag
+    keep = tmp_path / "mine"
+    keep.mkdir()
+    (keep / "notes.txt").write_text("mine")
+    assert main(["export", "--plan-dir", str(plan_dir), "--rosbag", str(keep)]) == 2
+    assert "not a ROS bag; refusing" in capsys.readouterr().err
+    assert (keep / "notes.txt").read_text() == "mine"
+    # ... but an earlier bag is
+    bag = tmp_path / "again"
+    for _ in range(2):
+        assert main(["export", "--plan-dir", str(plan_dir), "--rosbag", str(bag)]) == 0
+    assert sorted(p.name for p in bag.iterdir()) == ["again.mcap", "metadata.yaml"]
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".again")]  # no staging left
 
 
 def test_synth_bags_then_learn_and_a_wrong_topic(tmp_path, capsys, monkeypatch) -> None:
@@ -198,6 +211,8 @@ def test_a_task_file_learns_and_plans_from_bags(tmp_path, monkeypatch) -> None:
     write_synthetic_corpus(
         tmp_path / "data", {56: 0.3}, n_demos=6, rng=np.random.default_rng(2), format="rosbag"
     )
+    for i, bag in enumerate(sorted((tmp_path / "data").iterdir())):  # no NTU names: the
+        bag.rename(bag.with_name(f"take_{i:02d}"))  # task says what they demonstrate
     task = tmp_path / "t.toml"
     task.write_text(
         '[task]\nname = "hand over"\ndata_dir = "data"\n[data]\nformat = "rosbag"\n'
@@ -212,3 +227,22 @@ def test_a_task_file_learns_and_plans_from_bags(tmp_path, monkeypatch) -> None:
     (rec,) = report["recordings"]
     assert (Path(rec["recording"]) / "metadata.yaml").is_file()
     assert rec["optimized"]["max_penetration_m"] <= 1e-3
+
+
+def test_the_core_imports_and_runs_without_rosbags(tmp_path) -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; sys.modules['rosbags'] = None\n"  # as if the extra were not installed
+        "from mjcost.app.cli import main\n"
+        "import mjcost.check.rosbag_export, irl.data.formats\n"
+        f"sys.exit(main(['synth', {str(tmp_path / 'd')!r}, '--action', '58=0.3', '--demos', '1',"
+        " '--format', 'rosbag']))\n"
+    )
+    run = subprocess.run(
+        [sys.executable, "-c", code], check=False, capture_output=True, text=True, timeout=120
+    )
+    assert run.returncode == 2, run.stderr
+    assert "pip install 'mjcost[ros]'" in run.stderr and "Traceback" not in run.stderr
+    assert len(run.stderr.strip().splitlines()) == 1
