@@ -39,6 +39,10 @@ __all__ = [
 #: [m] clearance from the person and the costmap that a default start moved off home keeps.
 START_CLEARANCE = 0.02
 
+# [m] the executed check is exact within this clearance (bones farther away are culled) ...
+_REPORT_FAR = 0.1
+# ... and beyond it the reported clearance is measured on every this many dense samples.
+_REPORT_STRIDE = 8
 # [m] distance reported for the arm's fixed base points in the optimiser's field (no motion
 # changes it; the verdict judges them separately, as "blocked by the person").
 _FIXED_CLEAR = 1.0
@@ -205,7 +209,20 @@ def body_checks(
         target: (3,) [m] the requested end-effector goal (checked against the final pose).
     """
     joints = joints_at(problem, clock)
-    bd = body_distances(problem, positions, joints)
+    # Bones beyond _REPORT_FAR of an arm link are culled (exact within it: every contact and
+    # every clearance below it); when the whole motion stays beyond it, the reported clearance
+    # is the exact one on every _REPORT_STRIDE-th sample.
+    bd = problem.person.distances(
+        positions, problem.point_radii, joints, far=_REPORT_FAR, groups=_point_groups(problem)
+    )
+    if bd.distance.min() >= _REPORT_FAR:  # nothing near: the clearance on a coarser grid
+        sub = slice(None, None, _REPORT_STRIDE)
+        coarse = body_distances(problem, positions[sub], joints[sub])
+        far = np.full_like(bd.distance, np.inf)
+        far[sub] = coarse.distance
+        bone = np.zeros_like(bd.bone)
+        bone[sub] = coarse.bone
+        bd = BodyDistances(far, bd.normal, bone)
     goal_in = ""
     goal_depth = 0.0
     if target is not None:
