@@ -142,8 +142,8 @@ def default_start(problem: PlanningProblem) -> np.ndarray:
     home = np.asarray(problem.scene.home_q, dtype=float)
     if not problem.person.active:
         return home.copy()
-    vals, _ = _start_clearances(problem, home)
-    if vals.min() >= 0.0:
+    pos = problem.distance.frames(home[None]).positions
+    if person_field(problem, pos, 0).distance.min() >= 0.0:  # home in the costmap stays home
         return home.copy()
     lo, hi = problem.lower + 0.02, problem.upper - 0.02
     sol = scipy.optimize.minimize(
