@@ -315,3 +315,20 @@ def test_a_floating_base_is_mounted_fixed(tmp_path) -> None:
     scene = build_scene(0.2, arm=ArmConfig(path, chain.ee_site, chain.joints))
     assert not np.any(scene.model.jnt_type == mujoco.mjtJoint.mjJNT_FREE)
     assert scene.n_arm == 6
+
+
+def test_task_file_robot_keys_for_a_user_arm(tmp_path) -> None:
+    from mjcost.app.tasks import load_task
+    from mjcost.errors import TaskFileError
+
+    (tmp_path / "data").mkdir()
+    arm = json.dumps(str(ARMS / "gen3_nosite.xml"))
+    base = f'[task]\nname = "t"\nactions = [107]\ndata_dir = "data"\n[robot]\nmodel = {arm}\n'
+    path = tmp_path / "t.toml"
+    path.write_text(base + 'ee_site = "gripper_base"\nhome = [0, 0.2, 0, 1, 0, 1, 0]\n')
+    task = load_task(path)  # no joints needed: they are inferred
+    assert task.robot.joints == () and task.robot.home == (0, 0.2, 0, 1, 0, 1, 0)
+    assert task.robot.mount == "auto"
+    path.write_text(base + 'mount = "table"\n')
+    with pytest.raises(TaskFileError, match="robot.mount must be one of auto, pedestal, floor"):
+        load_task(path)
