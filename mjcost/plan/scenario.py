@@ -205,7 +205,8 @@ class Scenario:
                 raise InvalidParameterError(f"robot.home must be finite [rad], got {self.arm_home}")
         if self.mount not in MOUNTS:
             raise InvalidParameterError(
-                f"unknown mount {self.mount!r}; valid choices: {', '.join(MOUNTS)}"
+                f"unknown mount {self.mount!r} (--mount / robot.mount); valid choices: "
+                f"{', '.join(MOUNTS)}"
             )
         if self.limits_from not in LIMIT_GIVERS:
             raise InvalidParameterError(

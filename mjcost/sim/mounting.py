@@ -79,6 +79,11 @@ def mount_arm(
     x, y, z = (float(v) for v in placement.base_pos)
     yaw = float(placement.base_yaw) + float(yaw_offset)
     facing = f"+x facing the person (yaw {np.degrees(yaw):.0f} deg)"
+    if yaw_offset:
+        facing = (
+            f"+x turned {np.degrees(yaw_offset):+.0f} deg from facing the person "
+            f"(base_yaw_offset; yaw {np.degrees(yaw):.0f} deg)"
+        )
     if kind == "floor":
         why = (
             f"on the floor on its own {height:.2f} m pedestal"

@@ -138,6 +138,7 @@ def test_mounting_and_home_are_chosen_and_stated(recording_file) -> None:
     on_ours = world("sawyer_pedestal7.xml", mount="pedestal", base_yaw_offset=0.5)
     assert on_ours.arm_info["mount"]["kind"] == "pedestal"
     assert on_ours.scene.base_yaw == pytest.approx(sawyer.scene.base_yaw + 0.5)
+    assert "turned +29 deg from facing the person" in on_ours.arm_info["mount"]["reason"]
     # a base 0.12 m above the file's origin stands on mjcost's pedestal, not above it
     gen3 = world("gen3_nosite.xml")
     m, d = gen3.scene.model, gen3.scene.data

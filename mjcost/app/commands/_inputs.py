@@ -134,6 +134,17 @@ def add_scenario_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--recording", type=Path, required=True, help="recording file (.skeleton)")
     add_costmap_arguments(p, required=True)
     add_robot_arguments(p)
+    p.add_argument(
+        "--mount",
+        help="auto (the default: on the floor when --robot brings its own pedestal), pedestal "
+        "or floor (docs/your-arm.md)",
+    )
+    p.add_argument(
+        "--base-yaw-offset",
+        type=finite_float,
+        metavar="RAD",
+        help="turn the arm's base this much beyond facing the person [rad] (default 0)",
+    )
     add_limit_arguments(p)
 
 
@@ -159,6 +170,11 @@ def scenario_from_args(args: argparse.Namespace, **kwargs: Any) -> Any:
         arm_path=None if args.robot is None else str(Path(args.robot).resolve()),
         ee_site=args.ee_site,
         arm_joints=None if args.joints is None else tuple(args.joints),
+        **{
+            k: getattr(args, k)
+            for k in ("mount", "base_yaw_offset")
+            if getattr(args, k, None) is not None
+        },
         # commands without the limit overrides (export) keep the arm model's limits
         velocity_limit=getattr(args, "velocity_limit", None),
         acceleration_limit=getattr(args, "acceleration_limit", None),
