@@ -441,8 +441,21 @@ def _jitter(shape: tuple[int, ...], sigma: float, rng: np.random.Generator) -> n
     return e
 
 
-def synth_name(action: int, rng: np.random.Generator) -> NtuName:
-    """A random NTU name for an action: NTU120 classes (A061+) use setups S018-S032."""
+def synth_name(action: int, rng: np.random.Generator, cameras: int | None = None) -> NtuName:
+    """A random NTU name for an action: NTU120 classes (A061+) use setups S018-S032.
+
+    ``cameras``: draw the setup and camera from the first N (setup, camera) pairs only (three
+    cameras per setup), so that N cameras record the whole corpus.
+    """
+    if cameras is not None:
+        c = int(rng.integers(0, cameras))
+        return NtuName(
+            setup=(18 if action > 60 else 1) + c // 3,
+            camera=1 + c % 3,
+            performer=int(rng.integers(1, 107)),
+            replication=int(rng.integers(1, 3)),
+            action=int(action),
+        )
     setup = int(rng.integers(18, 33)) if action > 60 else int(rng.integers(1, 18))
     return NtuName(
         setup=setup,
@@ -885,6 +898,7 @@ def write_synthetic_corpus(
     options: SynthOptions | None = None,
     format: str = "ntu",
     keep_m: Mapping[int, Mapping[str | int, float]] | None = None,
+    cameras: int | None = None,
 ) -> list[Path]:
     """Write ``n_demos`` synthetic recordings per action as NTU ``.skeleton`` files.
 
@@ -900,6 +914,8 @@ def write_synthetic_corpus(
             demonstrator keeps :meth:`SynthOptions.kept_distance` of its action's radius.
         keep_m: Action id -> further kept distances from other joints of the partner (see
             :func:`synth_recording`).
+        cameras: Record the corpus with this many cameras (:func:`synth_name`); None: any of
+            the dataset's.
 
     Returns:
         The written files, named ``SsssCcccPpppRrrrAaaa.skeleton`` (unique names).
@@ -923,7 +939,7 @@ def write_synthetic_corpus(
     for aid, radius in radii.items():
         for _ in range(n_demos):
             for _tries in range(1000):
-                name = synth_name(aid, rng)
+                name = synth_name(aid, rng, cameras)
                 if str(name) not in used:
                     break
             else:  # pragma: no cover - 32*3*106*2 names per action

@@ -102,3 +102,13 @@ def test_learn_reports_each_recordings_estimate_the_cameras_and_the_spread(tmp_p
         lv = a["level"]
         assert lv["tilt_deg"] == doc["cameras"][lv["camera"]]["tilt_deg"] == a["tilt_deg"]
         assert {"own_tilt_deg", "naive_tilt_deg", "spread_deg", "method"} <= set(lv)
+
+
+def test_a_corpus_recorded_by_two_cameras(tmp_path) -> None:
+    from irl.data.synth import write_synthetic_corpus
+
+    files = write_synthetic_corpus(
+        tmp_path, {58: 0.15}, n_demos=6, rng=np.random.default_rng(0), options=OPTS, cameras=2
+    )
+    names = {NtuName.parse(str(p)) for p in files}
+    assert {(n.setup, n.camera) for n in names if n is not None} <= {(1, 1), (1, 2)}

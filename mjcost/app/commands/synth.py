@@ -115,6 +115,24 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help=f"camera pitch range [deg] (default {d.tilt_deg[0]:g} {d.tilt_deg[1]:g}; --messy: "
         f"{m.tilt_deg[0]:g} {m.tilt_deg[1]:g})",
     )
+    g.add_argument(
+        "--camera-pitch",
+        type=float,
+        nargs=2,
+        metavar=("MEAN", "SD"),
+        help="pitch [deg] per camera instead of per recording: every recording of one setup "
+        "and camera gets the same N(MEAN, SD) pitch, roll and floor (e.g. 17 3)",
+    )
+    g.add_argument("--cameras", type=int, metavar="N", help="record with N cameras only")
+    g.add_argument(
+        "--foot-glitch",
+        type=float,
+        metavar="P",
+        help="probability per actor and frame of a foot or ankle sample jumping 0.15-0.5 m",
+    )
+    g.add_argument(
+        "--lean", type=float, metavar="DEG", help="both people lean in by up to DEG degrees"
+    )
     parser.add_argument(
         "--format",
         choices=FORMATS,
@@ -139,6 +157,9 @@ def synth_options(args: argparse.Namespace):
         "p_jitter_spurious": args.jitter_spurious,
         "p_teleport_spurious": args.teleport_spurious,
         "tilt_deg": None if args.tilt is None else tuple(args.tilt),
+        "camera_pitch_deg": None if args.camera_pitch is None else tuple(args.camera_pitch),
+        "foot_glitch": args.foot_glitch,
+        "lean_deg": args.lean,
     }
     return dataclasses.replace(opts, **{k: v for k, v in over.items() if v is not None})
 
@@ -153,6 +174,8 @@ def run(args: argparse.Namespace) -> int:
 
     if args.demos < 1:
         raise InvalidParameterError(f"--demos must be >= 1, got {args.demos}")
+    if args.cameras is not None and not 1 <= args.cameras <= 45:
+        raise InvalidParameterError(f"--cameras must be in 1..45, got {args.cameras}")
     radii: dict[int, float] = {}
     for aid, radius in args.actions:
         if aid in radii and radii[aid] != radius:
@@ -168,6 +191,7 @@ def run(args: argparse.Namespace) -> int:
         rng=np.random.default_rng(args.seed),
         options=opts,
         format=args.format,
+        cameras=args.cameras,
     )
     for aid, radius in radii.items():
         n = sum(1 for p in paths if p.stem.split("_")[0].endswith(f"A{aid:03d}"))
