@@ -44,7 +44,7 @@ MIN_KEPT_SHARE = 0.5
 
 
 def _running_median(p: np.ndarray, window: int) -> np.ndarray:
-    """(n, 3) running median over ``window`` samples (shrinking at the ends)."""
+    """(n, ...) running median along axis 0 over ``window`` samples (ends repeated)."""
     n = p.shape[0]
     half = window // 2
     if n <= 2:
@@ -63,13 +63,18 @@ def implausible_samples(
     out = np.zeros_like(valid)
     tol = max_speed / rec.fps  # [m] one frame at the fastest plausible speed
     for b in range(rec.n_bodies):
+        # Joints valid in the same frames share one batched median (most joints of a body).
+        masks: dict[bytes, list[int]] = {}
         for j in range(valid.shape[2]):
-            frames = np.flatnonzero(valid[:, b, j])
+            masks.setdefault(valid[:, b, j].tobytes(), []).append(j)
+        for joints in masks.values():
+            frames = np.flatnonzero(valid[:, b, joints[0]])
             if frames.size < 3:
                 continue
-            p = rec.xyz[frames, b, j]  # (n, 3) [m]
-            dev = np.linalg.norm(p - _running_median(p, window), axis=1)
-            out[frames[dev > tol], b, j] = True
+            p = rec.xyz[frames][:, b][:, joints]  # (n, k, 3) [m]
+            dev = np.linalg.norm(p - _running_median(p, window), axis=-1)  # (n, k)
+            rows, cols = np.nonzero(dev > tol)
+            out[frames[rows], b, np.asarray(joints)[cols]] = True
     return out
 
 
