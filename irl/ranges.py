@@ -63,9 +63,10 @@ def _num(x: float) -> str:
     return str(int(x)) if float(x).is_integer() and abs(x) < 1e15 else f"{x:g}"
 
 
-# Largest sizes: a plan of N waypoints costs ~0.6 KB per waypoint in CHOMP's matrices (the
-# 1e8-waypoint probe asked for 56 GiB), so 10,000 waypoints stay under ~10 MB; bootstrap and
-# iteration counts bound the run time (each bootstrap resample is one ME-IRL fit).
+# Largest sizes (measured with `mjcost plan`, 2 loaded cores): 1000 waypoints plan in 10 s at
+# 345 MB peak (the process's baseline), 10,000 take 284 s and 3.5 GB (CHOMP's matrices grow
+# ~n^2), so the bound is 1000; bootstrap and iteration counts bound the run time (each
+# bootstrap resample is one ME-IRL fit).
 RANGES: dict[str, Range] = {
     "rate_hz": Range(1.0, 10_000.0, "Hz", why="mocap runs at 30-1000 Hz"),
     "replan_rate_hz": Range(1.0, 1000.0, "Hz", why="one CHOMP replan per tick"),
@@ -75,7 +76,7 @@ RANGES: dict[str, Range] = {
     "bootstrap": Range(0, 10_000, integer=True, why="each resample is one ME-IRL fit"),
     "irl_iterations": Range(1, 100_000, integer=True),
     "chomp_iterations": Range(1, 100_000, integer=True),
-    "waypoints": Range(3, 10_000, integer=True, why="~0.6 KB of planner memory each"),
+    "waypoints": Range(3, 1000, integer=True, why="CHOMP's cost grows ~n^2; 1000 take ~10 s"),
     "recordings": Range(1, 1_000_000, integer=True),
     "demos": Range(1, 100_000, integer=True),
     "body_index": Range(0, 64, integer=True),

@@ -317,3 +317,13 @@ def test_validate_on_a_truncated_plan_npz_is_one_line(tmp_path, capsys) -> None:
     assert main(["validate", "--plan-dir", str(d), "--out", str(tmp_path / "v")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "trajectory.npz is not a trajectory file" in err[0]
+
+
+@pytest.mark.parametrize("content", [b"{}", b"[1, 2]", b"\xff\xfe\x00garbage", b'{"recording": 3}'])
+def test_a_damaged_scenario_file_is_one_line(tmp_path, capsys, content) -> None:
+    d = tmp_path / "plan"
+    d.mkdir()
+    (d / "scenario.json").write_bytes(content)
+    assert main(["validate", "--plan-dir", str(d), "--out", str(tmp_path / "v")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "scenario" in err[0] and "internal error" not in err[0]

@@ -246,7 +246,14 @@ class Scenario:
             raise InvalidParameterError(f"{p}:{exc.lineno}: not valid JSON ({exc.msg})") from exc
         except (OSError, UnicodeDecodeError) as exc:
             raise InvalidParameterError(f"scenario file {p} cannot be read: {exc}") from exc
-        return cls.from_dict(data)
+        if not isinstance(data, Mapping):
+            raise InvalidParameterError(f"{p}: a scenario must be a JSON object, got {data!r}")
+        try:
+            return cls.from_dict(data)
+        except (TypeError, ValueError) as exc:  # a missing key, a wrong type (damaged file)
+            if isinstance(exc, InvalidParameterError):
+                raise InvalidParameterError(f"{p}: {exc}") from exc
+            raise InvalidParameterError(f"{p}: not a scenario written by mjcost ({exc})") from exc
 
     def build(self, recording: Recording | None = None) -> World:
         """Read the recording (unless given), assign roles, place it, build the scene."""
