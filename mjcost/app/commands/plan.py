@@ -208,9 +208,9 @@ def run(args: argparse.Namespace) -> int:
     arm = arm_metrics(world, outcome, start_given=args.start is not None)
     files = write_plan_dir(args.out, scenario, outcome, arm=arm)
     m0, m1 = outcome.metrics["initial"], outcome.metrics["optimized"]
-    line = goal_line(outcome.goal, radius)
-    if line is not None:
-        print(line)
+    goal_text = goal_line(outcome.goal, radius)
+    if goal_text is not None:
+        print(goal_text)
     print(
         f"{'':10s} {'penetration':>12s} {'clearance':>10s} {'jerk':>10s} {'path':>7s}\n"
         f"{'initial':10s} {m0['max_penetration_m'] * 1000:9.1f} mm {m0['min_clearance_m']:8.3f} m "
