@@ -133,6 +133,10 @@ def check_task_ranges(task: Any, where: str) -> str | None:
             )
     if isinstance(robot.start, tuple) and len(robot.start) != n_joints:
         return f"{where}: robot.start has {len(robot.start)} values; valid: {n_joints} [rad]"
+    if any(v % 2 for v in task.render.size):
+        return (
+            f"{where}: render.size: {list(task.render.size)}; valid: even numbers (H.264 yuv420p)"
+        )
     if isinstance(robot.goal, dict) and "q" in robot.goal and len(robot.goal["q"]) != n_joints:
         return f"{where}: robot.goal.q has {len(robot.goal['q'])} values; valid: {n_joints}"
     return None

@@ -28,6 +28,11 @@ def parse_size(text: str) -> tuple[int, int]:
         raise argparse.ArgumentTypeError(
             f"size {text!r}: width and height must be even and >= 16 (H.264 yuv420p)"
         )
+    from irl.ranges import violation
+
+    problem = violation("pixels", max(w, h))
+    if problem is not None:
+        raise argparse.ArgumentTypeError(f"size {text!r}: {problem}")
     return w, h
 
 
