@@ -327,3 +327,10 @@ def test_a_damaged_scenario_file_is_one_line(tmp_path, capsys, content) -> None:
     assert main(["validate", "--plan-dir", str(d), "--out", str(tmp_path / "v")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "scenario" in err[0] and "internal error" not in err[0]
+
+
+def test_a_feature_grid_too_large_for_memory_is_refused_before_allocation() -> None:
+    from irl.model.grid import FeatureGrid
+
+    with pytest.raises(InvalidParameterError, match="valid: up to 100000"):
+        FeatureGrid(lower=(0.0, 0.0), z=(0.001, 0.001), shape=(3000, 3000))

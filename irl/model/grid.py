@@ -15,6 +15,7 @@ import numpy as np
 import numpy.typing as npt
 
 from irl.errors import DemonstrationError, InvalidParameterError
+from irl.ranges import MAX_GRID_STATES
 
 __all__ = [
     "MARGIN_CELLS",
@@ -102,6 +103,13 @@ class FeatureGrid:
         for i, n in enumerate(self.shape):
             if int(n) != n or n < 1:
                 raise InvalidParameterError(f"shape[{i}] must be a positive integer, got {n}")
+        n_states = int(np.prod([int(n) for n in self.shape], dtype=object))
+        if n_states > MAX_GRID_STATES:
+            raise InvalidParameterError(
+                f"the feature grid would have {n_states} states (shape {tuple(self.shape)}); "
+                f"valid: up to {MAX_GRID_STATES} (memory): use a coarser z, or check the "
+                "recordings for people metres apart"
+            )
 
     @classmethod
     def from_bounds(
