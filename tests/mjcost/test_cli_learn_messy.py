@@ -46,3 +46,29 @@ def test_learn_table_marks_missing_intervals_unidentified_parts_and_cameras(
     doc = json.loads(radii.read_text())
     assert doc["tasks"]["A058"]["parts"]["Head"]["costmap"] is True
     assert "not identified" in out and "no costmap" not in out
+
+
+def test_handshakes_with_a_head_part_plan_without_a_blocking_head_sphere(tmp_path, capsys) -> None:
+    """Issue 23: ``--parts hand_right,head`` on handshakes learned a head sphere that covered
+    the arm's start (3 of 3 plans INFEASIBLE). The head is not identified, so it is no costmap;
+    ``--parts-all`` (the old behaviour) is the baseline that shows the failure."""
+    from mjcost.plan.files import read_plan_dir
+
+    data = tmp_path / "data"
+    files = sorted(
+        write_synthetic_corpus(data, {58: 0.15}, n_demos=12, rng=np.random.default_rng(7))
+    )
+    learn = ["learn", str(data), "--parts", "hand_right,head", "--bootstrap", "0", "--quiet"]
+    statuses = {}
+    for name, extra in (("identified", []), ("all", ["--parts-all"])):
+        radii = tmp_path / f"radii_{name}.json"
+        assert main([*learn, *extra, "--no-cache", "--out", str(radii)]) == 0
+        statuses[name] = []
+        for i, rec in enumerate(files[:2]):
+            out = tmp_path / f"plan_{name}{i}"
+            main(["plan", "--recording", str(rec), "--radii", str(radii), "--out", str(out)])
+            m = read_plan_dir(out).metrics["optimized"]
+            statuses[name].append((m["status"], m["status_message"]))
+    capsys.readouterr()
+    assert all(s == "SUCCESS" for s, _ in statuses["identified"]), statuses
+    assert any("start configuration" in why for _, why in statuses["all"]), statuses
