@@ -85,3 +85,20 @@ def test_a_fast_punch_is_not_implausible() -> None:
     xyz[35:, 0, 11] += 5 * step
     assert 6.0 > MAX_JOINT_SPEED
     assert not implausible_samples(dataclasses.replace(rec, xyz=xyz))[:, 0, 11].any()
+
+
+def test_a_punch_out_and_back_is_not_implausible() -> None:
+    """The fist's tip (the closest approach of a punch) is kept: 0.5 m out in 0.15 s and back,
+    peak 5.9 m/s (the median of 7 frames lies 0.10 m behind the tip, below 0.133 m)."""
+    rng = np.random.default_rng(7)
+    rec = synth_recording(0.3, rng, n_frames=60, p_spurious=0.0, p_dropped=0.0, p_untracked=0.0)
+    t = np.arange(rec.n_frames) / rec.fps
+    s_out, s_back = np.clip((t - 1.3) / 0.15, 0, 1), np.clip((t - 1.45) / 0.15, 0, 1)
+    x = 0.5 * (
+        (10 * s_out**3 - 15 * s_out**4 + 6 * s_out**5)
+        - (10 * s_back**3 - 15 * s_back**4 + 6 * s_back**5)
+    )
+    xyz = rec.xyz.copy()
+    xyz[:, 0, 11, 2] += x
+    assert np.abs(np.diff(x)).max() * rec.fps > 5.5
+    assert not implausible_samples(dataclasses.replace(rec, xyz=xyz))[:, 0, 11].any()
