@@ -29,7 +29,7 @@ import numpy as np
 import numpy.typing as npt
 
 from irl.io import atomic_path, atomic_write_json
-from mjcost.check.contact import body_contact
+from mjcost.check.contact import measure_body
 from mjcost.check.playback import interpolate_joints, sphere_clearance
 from mjcost.errors import InvalidParameterError
 from mjcost.live.prediction import HandPredictor, PredictorConfig
@@ -328,7 +328,7 @@ def run_stream(
     pen = np.maximum(-clear_a, 0.0)
     # the arm's geoms against the true person's capsules (MuJoCo's distances), at every step
     steps = slice(0, K * n_sub + 1)
-    body = body_contact(scene, q_sim[steps], truth.joints[steps]).summary()
+    body = measure_body(scene, problem.distance, q_sim[steps], truth.joints[steps]).summary()
     summary: dict[str, Any] = {
         **body,
         "body": problem.person.mode,
