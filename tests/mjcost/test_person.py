@@ -269,3 +269,76 @@ def test_the_default_start_moves_off_home_when_the_person_covers_it() -> None:
     # an explicit start inside the person is the user's: INFEASIBLE, never moved
     bad = p.plan(init="line", q_start=home, goal_q=_sideways(p, 1.4))
     assert bad.verdict.status is PlanStatus.INFEASIBLE
+
+
+_LINK_OBJ = "\n".join(  # a 0.3 x 0.06 x 0.06 m bar along +x, as a mesh
+    [f"v {x} {y} {z}" for x in (0.0, 0.3) for y in (-0.03, 0.03) for z in (-0.03, 0.03)]
+    + ["f 1 2 4", "f 1 4 3", "f 5 7 8", "f 5 8 6", "f 1 5 6", "f 1 6 2"]
+    + ["f 3 4 8", "f 3 8 7", "f 1 3 7", "f 1 7 5", "f 2 6 8", "f 2 8 4"]
+)
+_MESH_ARM = """
+<mujoco model="bar_arm">
+  <compiler angle="radian" meshdir="assets"/>
+  <asset><mesh name="bar" file="bar.obj"/></asset>
+  <worldbody>
+    <body name="base">
+      <geom name="base_g" type="cylinder" size="0.06 0.05"/>
+      <body name="l1" pos="0 0 0.1">
+        <joint name="yaw" axis="0 0 1" range="-3 3"/>
+        <geom name="l1_g" type="cylinder" fromto="0 0 0 0 0 0.35" size="0.05"/>
+        <body name="l2" pos="0 0 0.35">
+          <joint name="pitch" axis="0 1 0" range="-2.5 2.5"/>
+          <geom name="l2_g" type="mesh" mesh="bar"/>
+          <body name="l3" pos="0.3 0 0">
+            <joint name="elbow" axis="0 1 0" range="-2.5 2.5"/>
+            <geom name="l3_g" type="box" size="0.15 0.025 0.025" pos="0.15 0 0"/>
+            <body name="l4" pos="0.3 0 0">
+              <joint name="wrist" axis="1 0 0" range="-3 3"/>
+              <geom name="l4_g" type="capsule" fromto="0 0 0 0.1 0 0" size="0.03"/>
+              <site name="tool" pos="0.12 0 0"/>
+            </body>
+          </body>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>
+    <position joint="yaw" kp="200"/><position joint="pitch" kp="200"/>
+    <position joint="elbow" kp="200"/><position joint="wrist" kp="200"/>
+  </actuator>
+  <keyframe><key name="home" qpos="0 0.4 0.6 0"/></keyframe>
+</mujoco>
+"""
+
+
+def test_an_arm_of_meshes_and_boxes_is_covered_and_planned_around_the_person(tmp_path) -> None:
+    from mjcost.sim.scene import ArmConfig
+
+    (tmp_path / "assets").mkdir()
+    (tmp_path / "assets" / "bar.obj").write_text(_LINK_OBJ)
+    (tmp_path / "bar_arm.xml").write_text(_MESH_ARM)
+    arm = ArmConfig(tmp_path / "bar_arm.xml", "tool", ("yaw", "pitch", "elbow", "wrist"))
+    rec = reach_recording(n_frames=45, distance=1.3, reach=0.3, human_body=0)
+    pl = Placement.facing_robot(rec, 0, human_xy=(0.45, 0.0), base_pos=(0.0, 0.0, 0.75))
+    replay = HumanReplay(rec, 0, 1, pl)
+    scene = build_scene(0.1, placement=pl, arm=arm)
+    p = PlanningProblem(scene, replay, replay.time_grid(32))
+    # coverage: the planner's spheres never call clear what MuJoCo's geoms put in a bone
+    rng = np.random.default_rng(5)
+    q = rng.uniform(p.lower, p.upper, (300, scene.n_arm))
+    joints = np.repeat(p.body_joints[:1], len(q), axis=0)
+    pos = p.distance.frames(q).positions
+    d = capsules_signed_distance(pos, p.point_radii, joints, BODY_MARGIN).distance
+    clear = d[:, ~p.immovable_points].min(axis=1) >= 0
+    mj = body_contact(scene, q, joints).min_clearance
+    assert clear.sum() > 10 and (mj < 0).sum() > 5
+    assert np.all(mj[clear] >= 0.0)
+    # a sweep from one side to the other around the person: never SUCCESS inside it
+    qs = np.array([-1.3, 0.2, 0.9, 0.0])
+    qg = np.array([1.3, 0.2, 0.9, 0.0])
+    line = p.line(qs, qg)
+    assert body_contact(scene, line, p.body_joints).max_depth_m > 0.05  # straight: through
+    out = p.plan(q_start=qs, goal_q=qg, init="line")
+    assert out.verdict.status is PlanStatus.SUCCESS, out.verdict.reason
+    t, qd, _, _ = out.timing.dense()
+    assert body_contact(scene, qd, joints_at(p, p.times[0] + t)).frames_in_contact == 0
