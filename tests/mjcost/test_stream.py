@@ -291,7 +291,9 @@ def test_cli_stream_on_a_recording_shorter_than_the_horizon(tmp_path, capsys) ->
     with np.load(out / "trajectory.npz") as z:
         assert z["q"].shape == (s["frames"] + 1, 7) and np.all(np.isfinite(z["q"]))
     assert (out / "stream.png").stat().st_size > 1000
-    assert "status" in capsys.readouterr().out
+    text = capsys.readouterr().out
+    assert "status" in text and "person (obstacle): 0 simulated steps in contact" in text
+    assert s["body"] == "obstacle" and s["body_max_depth_m"] == 0.0
     assert main([*args, "--budget-ms", "0.0001", "--out", str(tmp_path / "x")]) == 2
     assert "--budget-ms" in capsys.readouterr().err
 

@@ -87,6 +87,11 @@ def run(args: argparse.Namespace) -> int:
             f"{name:9s} {m['max_penetration_m'] * 1e3:9.1f} mm {m['min_clearance_m']:8.3f} m "
             f"{m['path_length_m']:5.2f} m {ttg:>8s} {m['goal_error_m'] * 1e3:6.1f} mm"
         )
+    touched = ", ".join(s["body_parts"]) or "none"
+    print(
+        f"person ({s['body']}): {s['body_frames_in_contact']} simulated steps in contact, "
+        f"max {s['body_max_depth_m'] * 1e3:.1f} mm (bones: {touched})"
+    )
     print(
         f"status {s['status']}: {s['status_message']}; wrote {', '.join(map(str, files.values()))}"
     )
