@@ -31,7 +31,7 @@ _PUBLIC = {
     "TaskReport": "mjcost.app.runner",
     # the world and a plan
     "Scenario": "mjcost.plan.scenario",
-    "build_scene": "mjcost.sim.scene",
+    "build_scene": "mjcost.sim.build",
     "PlanningProblem": "mjcost.plan.planner",
     "ChompConfig": "mjcost.plan.chomp",
     "PlanStatus": "mjcost.plan.verdict",

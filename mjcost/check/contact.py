@@ -15,8 +15,8 @@ import mujoco
 import numpy as np
 
 from mjcost.sim.body import BONE_LABELS, bone_clearances
+from mjcost.sim.compiled_scene import Scene
 from mjcost.sim.distance import ArmDistance
-from mjcost.sim.scene import Scene
 from mjcost.sim.skeleton import bone_poses
 
 __all__ = ["SCREEN_M", "BodyContact", "arm_collision_geoms", "body_contact", "measure_body"]

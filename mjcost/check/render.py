@@ -39,7 +39,7 @@ from mjcost.check.glbackend import RENDER_BACKEND_FIX
 from mjcost.check.playback import frame_times, interpolate_joints, sphere_clearance
 from mjcost.errors import InvalidParameterError, NameNotFoundError, RenderBackendError
 from mjcost.plan.planner import PlanningProblem
-from mjcost.sim.scene import Scene
+from mjcost.sim.compiled_scene import Scene
 
 __all__ = [
     "CLEAR_RGB",
@@ -137,7 +137,7 @@ class RenderResult:
 class FrameRenderer:
     """One renderer for one scene, camera and size; colours the costmap by clearance.
 
-    The human is posed by the caller (:meth:`mjcost.sim.scene.Scene.set_human_frame`); :meth:`draw`
+    The human is posed by the caller (:meth:`mjcost.sim.compiled_scene.Scene.set_human_frame`); :meth:`draw`
     sets the arm, the sphere colour, runs ``mj_forward`` and renders. Uses ``scene.data``. The
     sphere's colour is restored by :meth:`close`.
 

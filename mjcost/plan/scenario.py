@@ -23,7 +23,8 @@ from mjcost.sim.body import BODY_MARGIN, BODY_MODES
 from mjcost.sim.replay import FACING_HUMAN_XY, PEDESTAL_HEIGHT, HumanReplay, Placement
 
 if TYPE_CHECKING:  # the scene imports MuJoCo; the CLI and task files read Scenario's defaults
-    from mjcost.sim.scene import ArmConfig, Scene
+    from mjcost.sim.arm_config import ArmConfig
+    from mjcost.sim.compiled_scene import Scene
 
 __all__ = [
     "Scenario",
@@ -238,8 +239,8 @@ class Scenario:
         given: :func:`mjcost.sim.arm_model.infer_arm`)."""
         if self.arm_path is None:
             return None
+        from mjcost.sim.arm_config import ArmConfig
         from mjcost.sim.arm_model import infer_arm, load_arm_model
-        from mjcost.sim.scene import ArmConfig
 
         chain = infer_arm(
             load_arm_model(self.arm_path), self.ee_site, self.arm_joints, where=self.arm_path
@@ -330,8 +331,8 @@ class Scenario:
             placement = Placement.default(
                 rec, human, robot, base_height_offset=self.base_height_offset
             )
+        from mjcost.sim.build import build_scene
         from mjcost.sim.mounting import choose_home, mount_arm
-        from mjcost.sim.scene import build_scene
 
         arm = self.arm_config()
         mount = mount_arm(arm, placement, self.mount, self.base_yaw_offset)

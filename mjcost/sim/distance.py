@@ -29,7 +29,7 @@ import numpy.typing as npt
 
 from mjcost.errors import InvalidParameterError
 from mjcost.sim import _kernels
-from mjcost.sim.scene import Scene
+from mjcost.sim.compiled_scene import Scene
 from mjcost.sim.skeleton import SpineCylinder
 
 __all__ = [

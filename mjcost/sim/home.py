@@ -28,8 +28,8 @@ import numpy as np
 from mjcost.sim.limits import sampling_bounds
 
 if TYPE_CHECKING:
+    from mjcost.sim.compiled_scene import Scene
     from mjcost.sim.replay import HumanTrajectory
-    from mjcost.sim.scene import Scene
 
 __all__ = ["HomeChoice", "PERSON_MARGIN", "SCENE_MARGIN", "find_safe_home", "home_clearances"]
 

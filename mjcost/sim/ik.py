@@ -16,7 +16,7 @@ import numpy as np
 import numpy.typing as npt
 
 from mjcost.errors import InvalidParameterError
-from mjcost.sim.scene import Scene
+from mjcost.sim.compiled_scene import Scene
 
 __all__ = ["IkResult", "PositionIK"]
 

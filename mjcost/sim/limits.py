@@ -17,7 +17,7 @@ per joint (:meth:`JointLimits.override`).
 
 API (small on purpose, other modules import it): :class:`JointLimits`,
 :func:`read_joint_limits` (from an ``MjModel``), :func:`arm_joint_limits` (from an
-:class:`mjcost.sim.scene.ArmConfig`), :data:`NUMERIC_FIELDS`.
+:class:`mjcost.sim.arm_config.ArmConfig`), :data:`NUMERIC_FIELDS`.
 """
 
 from __future__ import annotations
@@ -217,7 +217,7 @@ def _cached(path: str, mtime: float, joints: tuple[str, ...]) -> JointLimits:
 
 
 def arm_joint_limits(arm: object) -> JointLimits:
-    """The limits of an :class:`mjcost.sim.scene.ArmConfig` (its file and joints), cached;
+    """The limits of an :class:`mjcost.sim.arm_config.ArmConfig` (its file and joints), cached;
     derivative limits the file does not give are filled by
     :func:`mjcost.sim.arm_model.default_limits` (``sources`` says which)."""
     path = Path(arm.path)  # type: ignore[attr-defined]

@@ -18,12 +18,13 @@ from typing import TYPE_CHECKING
 import mujoco
 import numpy as np
 
+from mjcost.sim.arm_config import ArmConfig
 from mjcost.sim.arm_model import OWN_PEDESTAL_MIN_HEIGHT, fixed_extent, load_arm_model
 from mjcost.sim.home import PERSON_MARGIN, HomeChoice, find_safe_home, home_clearances
 
 if TYPE_CHECKING:
+    from mjcost.sim.compiled_scene import Scene
     from mjcost.sim.replay import HumanTrajectory, Placement
-    from mjcost.sim.scene import ArmConfig, Scene
 
 __all__ = ["Mount", "choose_home", "mount_arm"]
 
@@ -70,8 +71,6 @@ def mount_arm(
     arm: ArmConfig | None, placement: Placement, mount: str = "auto", yaw_offset: float = 0.0
 ) -> Mount:
     """The arm's mount for a placement (see the module docstring)."""
-    from mjcost.sim.scene import ArmConfig
-
     arm = ArmConfig.builtin() if arm is None else arm
     z0, z1 = fixed_extent(load_arm_model(arm.path), arm.joints)
     height = z1 - z0 if z1 - z0 >= OWN_PEDESTAL_MIN_HEIGHT else 0.0
