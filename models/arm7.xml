@@ -10,7 +10,7 @@
 
   Collision bits: arm geoms are contype=2 conaffinity=1, so they never collide with each other
   (2 & 1 = 0) but do collide with the world (table, floor: contype=1 conaffinity=2) and with the
-  costmap spheres added by mjcost.sim.scene (contype=1 conaffinity=2).
+  costmap spheres added by mjcost.sim.costmaps (contype=1 conaffinity=2).
 
   Actuators: position servos with the Menagerie gains (kp, kv) plus gravity compensation on every
   link, so commanded joint positions are tracked closely.

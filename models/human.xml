@@ -4,14 +4,14 @@
   Every one of the 25 Kinect joints is a mocap body <joint> (snake case, e.g. hand_right =
   HandRight, joint 11) with a sphere; every one of the 24 bones is a mocap body bone_<child joint>
   (e.g. bone_elbow_right = ShoulderRight-ElbowRight) with a capsule along its local z axis.
-  mjcost.sim.scene attaches this file with the prefix "human_", so the scene's names are
+  mjcost.sim.build attaches this file with the prefix "human_", so the scene's names are
   human_hand_right, human_bone_elbow_right, ... (mjcost.sim.skeleton.JOINT_BODY_NAMES). mjcost.sim.replay computes the bone poses (midpoint, +z along the bone) and
   capsule half-lengths from the joint positions every frame; see mjcost/skeleton.py.
   The default pose below stands at the origin facing +x. No geom collides with anything
   (contype = conaffinity = 0). Geom group 2.
 
   Bone lengths of a standing ~1.75 m adult (as irl.data.synth.standing_pose) and mjcost.sim.skeleton (BONES, BONE_RADII).
-  Standalone it has its own floor and light, which mjcost.sim.scene drops.
+  Standalone it has its own floor and light, which mjcost.sim.build drops.
 -->
 <mujoco model="human">
   <compiler angle="radian" autolimits="true"/>

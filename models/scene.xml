@@ -1,7 +1,7 @@
 <!--
   scene: the room the arm and the replayed human share. Floor, a table, lights and cameras.
 
-  Nominal layout (mjcost.sim.scene.build_scene moves the table and re-aims the cameras for the actual
+  Nominal layout (mjcost.sim.build.build_scene moves the table and re-aims the cameras for the actual
   arm base and human positions): the arm base stands at the origin facing +x, the human about
   1.2 m in front of it facing -x, the table to the arm's left (+y).
   Cameras: front (behind and beside the arm, looking at the human's front), side (profile of the

@@ -17,20 +17,15 @@ One import for the scene's names, each defined in the module of its concept:
 
 from __future__ import annotations
 
-from mjcost.sim.arm_config import ArmConfig
-from mjcost.sim.build import ARM_COLLISION, WORLD_COLLISION, build_scene
-from mjcost.sim.compiled_scene import Scene
-from mjcost.sim.costmaps import COSTMAP_COLLISION, CostmapSphere, sphere_name
-from mjcost.sim.mjcf import model_path
-
-__all__ = [
-    "ARM_COLLISION",
-    "COSTMAP_COLLISION",
-    "WORLD_COLLISION",
-    "ArmConfig",
-    "CostmapSphere",
-    "Scene",
-    "build_scene",
-    "model_path",
-    "sphere_name",
-]
+# Explicit re-exports (``X as X``, so no ``__all__``): each name is documented once, in its own
+# module; with ``__all__`` the API reference would render every object a second time here.
+# ruff: noqa: PLC0414
+from mjcost.sim.arm_config import ArmConfig as ArmConfig
+from mjcost.sim.build import ARM_COLLISION as ARM_COLLISION
+from mjcost.sim.build import WORLD_COLLISION as WORLD_COLLISION
+from mjcost.sim.build import build_scene as build_scene
+from mjcost.sim.compiled_scene import Scene as Scene
+from mjcost.sim.costmaps import COSTMAP_COLLISION as COSTMAP_COLLISION
+from mjcost.sim.costmaps import CostmapSphere as CostmapSphere
+from mjcost.sim.costmaps import sphere_name as sphere_name
+from mjcost.sim.mjcf import model_path as model_path
