@@ -169,7 +169,9 @@ def write_body_tracking_bag(
         stamps_ns: (F,) capture times [ns] (the markers' ``header.stamp``).
         body_ids: (B,) the tracker's body ids (default 1..B, as k4abt numbers them).
         receive_ns: (F,) bag receive times [ns] (default: the stamps).
-        topic, frame_id, storage: Where and how.
+        topic: The body-tracking topic.
+        frame_id: The markers' frame.
+        storage: The bag's storage plugin (``mcap`` or ``sqlite3``).
     """
     pos = np.asarray(xyz, dtype=np.float64)
     n_f, n_b = pos.shape[:2]
