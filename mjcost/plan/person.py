@@ -21,7 +21,7 @@ import numpy.typing as npt
 
 from mjcost.plan.chomp import FieldDistances
 from mjcost.plan.timing import CHECK_SAMPLES_PER_INTERVAL
-from mjcost.sim.body import BONE_LABELS, BodyDistances
+from mjcost.sim.body import BONE_LABELS, BodyDistances, bone_endpoints
 
 if TYPE_CHECKING:
     from mjcost.plan.planner import PlanningProblem
@@ -71,6 +71,16 @@ def _frame_joints(problem: PlanningProblem) -> np.ndarray:
     return cached
 
 
+def _ends(problem: PlanningProblem, joints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The bones' endpoints of ``joints``, kept while the same array is asked for again (CHOMP
+    evaluates every iteration against the same ``body_joints``)."""
+    cached = problem.__dict__.get("_person_ends")
+    if cached is None or cached[0] is not joints:
+        cached = (joints, *bone_endpoints(joints))
+        problem.__dict__["_person_ends"] = cached
+    return cached[1], cached[2]
+
+
 def _point_groups(problem: PlanningProblem) -> np.ndarray:
     """(G + 1,) offsets of the body points' runs on one arm body (culled together)."""
     cached = problem.__dict__.get("_person_groups")
@@ -105,7 +115,14 @@ def person_field(
             joints = joints[k : k + 1 if k != -1 else None]
     # far [m]: beyond it the distances may read far (bones culled, capsules_signed_distance)
     groups = None if far is None else _point_groups(problem)
-    bd = problem.person.distances(positions, problem.point_radii, joints, far=far, groups=groups)
+    bd = problem.person.distances(
+        positions,
+        problem.point_radii,
+        joints,
+        far=far,
+        groups=groups,
+        endpoints=_ends(problem, joints),
+    )
     d, g = bd.distance, bd.normal
     fixed = problem.immovable_points
     if fixed.any():

@@ -38,6 +38,7 @@ __all__ = [
     "BodyDistances",
     "PersonBody",
     "bone_clearances",
+    "bone_endpoints",
     "capsules_signed_distance",
     "worst_contact",
 ]
@@ -192,6 +193,7 @@ def capsules_signed_distance(
     use_kernel: bool = True,
     far: float | None = None,
     groups: np.ndarray | None = None,
+    endpoints: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> BodyDistances:
     """Signed distance of point spheres to the person's bone capsules grown by ``margin``.
 
@@ -205,6 +207,7 @@ def capsules_signed_distance(
             point with every bone skipped reads ``far``, normal 0); None: exact everywhere.
         groups: (G + 1,) offsets of contiguous point groups culled together (e.g. the points
             of one arm body); None: one group.
+        endpoints: ``bone_endpoints(joints)`` when the caller has them already.
     """
     positions = np.ascontiguousarray(positions, dtype=float)
     joints = np.asarray(joints, dtype=float)
@@ -212,8 +215,7 @@ def capsules_signed_distance(
         raise InvalidParameterError(
             f"joints must be ({positions.shape[0]}, {len(JOINT_NAMES)}, 3), got {joints.shape}"
         )
-    a = np.ascontiguousarray(joints[:, _PARENT])
-    b = np.ascontiguousarray(joints[:, _CHILD])
+    a, b = bone_endpoints(joints) if endpoints is None else endpoints
     radii = _RADII + float(margin)
     pr = np.asarray(point_radii, dtype=float)
     kernel = _compiled() if use_kernel else None
@@ -224,6 +226,11 @@ def capsules_signed_distance(
     else:
         d, normal, bone = _capsules_numpy(positions, pr, a, b, radii)
     return BodyDistances(distance=d, normal=normal, bone=bone)
+
+
+def bone_endpoints(joints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(T, 24, 3) [m] parent and child joint of every bone (C-contiguous)."""
+    return np.ascontiguousarray(joints[:, _PARENT]), np.ascontiguousarray(joints[:, _CHILD])
 
 
 def bone_clearances(
@@ -284,10 +291,17 @@ class PersonBody:
         joints: np.ndarray,
         far: float | None = None,
         groups: np.ndarray | None = None,
+        endpoints: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> BodyDistances:
         """:func:`capsules_signed_distance` with this margin."""
         return capsules_signed_distance(
-            positions, point_radii, joints, self.margin, far=far, groups=groups
+            positions,
+            point_radii,
+            joints,
+            self.margin,
+            far=far,
+            groups=groups,
+            endpoints=endpoints,
         )
 
 
