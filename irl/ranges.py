@@ -111,6 +111,10 @@ RANGES: dict[str, Range] = {
     "probability": Range(0.0, 1.0),
     "spread_m": Range(0.0, 2.0, "m"),
     "angle_deg": Range(-90.0, 90.0, "deg"),
+    "lean_deg": Range(0.0, 45.0, "deg", why="people lean in, they do not lie down"),
+    "cameras": Range(1, 100, integer=True),
+    "yaw_rad": Range(-6.3, 6.3, "rad", why="one turn either way"),
+    "body_margin_m": Range(0.0, 0.5, "m", why="beyond it the person fills the arm's reach"),
 }
 
 #: Recording and feature rates [Hz]: below 1 Hz nothing of a reach is left; above 10 kHz no

@@ -50,6 +50,12 @@ OPTION_RANGES: dict[str, str] = {
     "--jitter-spurious": "probability",
     "--teleport-spurious": "probability",
     "--tilt": "angle_deg",
+    "--camera-pitch": "angle_deg",
+    "--cameras": "cameras",
+    "--foot-glitch": "probability",
+    "--lean": "lean_deg",
+    "--base-yaw-offset": "yaw_rad",
+    "--body-margin": "body_margin_m",
 }
 
 #: (section, key) -> row of :data:`irl.ranges.RANGES`. A list value is checked element-wise.
@@ -65,6 +71,8 @@ TASK_RANGES: dict[tuple[str, str], str] = {
     ("robot", "velocity_limit"): "velocity_limit",
     ("robot", "acceleration_limit"): "acceleration_limit",
     ("robot", "jerk_limit"): "jerk_limit",
+    ("robot", "base_yaw_offset"): "yaw_rad",
+    ("human", "body_margin"): "body_margin_m",
     ("human", "base_height_offset"): "offset_m",
     ("human", "human_xy"): "offset_m",
     ("human", "base_height"): "length_m",

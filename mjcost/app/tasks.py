@@ -104,7 +104,7 @@ from mjcost.plan.chomp import ChompConfig
 from mjcost.plan.options import GOAL_POLICIES, INIT_METHODS
 from mjcost.plan.scenario import MOUNTS, PLACEMENTS, Scenario
 from mjcost.plan.verdict import DEFAULT_GOAL_TOLERANCE
-from mjcost.sim.body import BODY_MARGIN_MAX, BODY_MODES
+from mjcost.sim.body import BODY_MODES
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -530,11 +530,6 @@ def _validate(task: Task, where: str) -> None:
         v = getattr(getattr(task, sec), key)
         if not v > 0:
             raise TaskFileError(f"{where}: {sec}.{key} must be > 0, got {v}")
-    if not 0.0 <= task.human.body_margin <= BODY_MARGIN_MAX:
-        raise TaskFileError(
-            f"{where}: human.body_margin must be in [0, {BODY_MARGIN_MAX}] m, got "
-            f"{task.human.body_margin}"
-        )
     if task.costmap.radius is not None and not task.costmap.radius > 0:
         raise TaskFileError(f"{where}: costmap.radius must be > 0 [m], got {task.costmap.radius}")
     for sec, key, low in (

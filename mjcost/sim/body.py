@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from irl.data.recording import JOINT_NAMES
+from irl.ranges import RANGES
 from mjcost.errors import InvalidParameterError
 from mjcost.sim.skeleton import BONE_RADII, BONES
 
@@ -46,7 +47,7 @@ __all__ = [
 #: [m] safety margin added to every bone capsule of the person (see the module docstring).
 BODY_MARGIN = 0.03
 #: [m] the largest margin accepted (beyond it the person fills the arm's reach).
-BODY_MARGIN_MAX = 0.5
+BODY_MARGIN_MAX = RANGES["body_margin_m"].high
 #: ``[human] body``: the person is a hard obstacle, or ignored (the paper's setting).
 BODY_MODES = ("obstacle", "ignore")
 #: Human-readable name of every bone, e.g. ``"ShoulderRight-ElbowRight"`` (the upper arm).
