@@ -6,7 +6,7 @@ per joint), timed in the same run on the same synthetic files, with the same rep
 corpora: the synthetic corpus of ``mjcost synth`` (2-3 bodies, 40-120 frames, ~440 KB per file)
 and files of real NTU size (../shared/reference/mocap-data.md §8: 2 bodies, 52-70 frames,
 ~300 KB), where per-file costs weigh more. irl.data.ntu is timed with its numba token scanner (the
-default) and with the numpy one. Also times :func:`irl.data.ntu.load_corpus` with two worker
+default) and with the numpy one. Also times :func:`irl.data.corpus.load_corpus` with two worker
 processes (cold cache) and from a warm cache.
 
 Run: ``.venv/bin/python benchmarks/bench_ingest.py [--files 40] [--repeat 5]``. Target: the
@@ -22,8 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from irl.data import ntu
-from irl.data.ntu import load_corpus, read_skeleton, write_skeleton
+from irl.data import _ntu_fast
+from irl.data.corpus import load_corpus
+from irl.data.ntu import read_skeleton, write_skeleton
 from irl.data.synth import synth_recording, write_synthetic_corpus
 
 
@@ -96,11 +97,11 @@ def _ntu_size_corpus(out: Path, n_files: int, rng: np.random.Generator) -> list[
 
 def _read_numpy_scan(file: Path):
     """read_skeleton with the numpy token scanner instead of the numba kernel."""
-    use, ntu._USE_KERNEL = ntu._USE_KERNEL, False
+    use, _ntu_fast._USE_KERNEL = _ntu_fast._USE_KERNEL, False
     try:
         return read_skeleton(file)
     finally:
-        ntu._USE_KERNEL = use
+        _ntu_fast._USE_KERNEL = use
 
 
 def main() -> None:

@@ -114,8 +114,8 @@ def bench_recordings(root: Path, n: int, workers: int) -> dict[str, float]:
 
 def bench_bootstrap(root: Path, n_boot: int, workers: int) -> dict[str, float]:
     from irl.costmap.corpus import demonstrations
+    from irl.data.corpus import load_corpus
     from irl.data.demos import feature_trajectory
-    from irl.data.ntu import load_corpus
 
     files = write_synthetic_corpus(
         root / "boot", {107: 0.5}, n_demos=50, rng=np.random.default_rng(12)

@@ -88,7 +88,8 @@ _READER_CHILD = r"""
 import json, signal, sys, traceback
 from pathlib import Path
 from irl.errors import MjcostError
-from irl.data.formats import DataFormat, load_recordings
+from irl.data.corpus import load_recordings
+from irl.data.formats import DataFormat
 from irl.data.resample import resample_recording
 from irl.costmap.corpus import demonstrations
 import numpy as np

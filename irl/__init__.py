@@ -18,7 +18,7 @@ _PUBLIC = {
     # recordings in, demonstrations out
     "Recording": "irl.data.recording",
     "DataFormat": "irl.data.formats",
-    "load_recordings": "irl.data.formats",
+    "load_recordings": "irl.data.corpus",
     "read_skeleton": "irl.data.ntu",
     "write_skeleton": "irl.data.ntu",
     "two_person_demo": "irl.data.demos",

@@ -104,11 +104,14 @@ def test_griffe_extension_turns_roles_into_links_and_comments_into_docstrings() 
     )
     rate = pkg["data.formats.DEFAULT_FEATURE_RATE"]
     assert rate.docstring is not None and rate.docstring.value.startswith("[Hz] rate of the IRL")
-    doc = pkg["data.formats.load_recordings"].docstring.value
+    doc = pkg["data.corpus.load_recordings"].docstring.value
     assert ":func:" not in doc and ":class:" not in doc
-    # a full path stays as written; a name imported inside the function is found by its name
-    assert '<autoref identifier="irl.data.ntu.load_corpus" optional>' in doc
+    # a full path stays as written; a short name is found in the module's scope
     assert (
         '<autoref identifier="irl.data.resample.resample_recording" optional>'
-        "<code>resample_recording</code></autoref>"
+        "<code>irl.data.resample.resample_recording</code></autoref>"
+    ) in doc
+    assert (
+        '<autoref identifier="irl.data.corpus.keep_actions" optional>'
+        "<code>keep_actions</code></autoref>"
     ) in doc

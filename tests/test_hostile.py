@@ -268,7 +268,8 @@ def test_an_unwritable_cache_is_skipped_with_a_warning(tmp_path, caplog) -> None
 
 
 def test_a_parse_cache_entry_copied_from_another_recording_is_not_used(tmp_path, caplog) -> None:
-    from irl.data.ntu import load_corpus, write_skeleton
+    from irl.data.corpus import load_corpus
+    from irl.data.ntu import write_skeleton
 
     a = write_skeleton(tmp_path / "S001C001P001R001A107.skeleton", reach_recording(n_frames=20))
     b = write_skeleton(

@@ -1,5 +1,6 @@
 """The import direction between the stages (see ARCHITECTURE.md): each stage imports only the
-stages below it, and irl never imports mjcost (nor MuJoCo: ``test_package``)."""
+stages below it, irl never imports mjcost (nor MuJoCo: ``test_package``), and no module imports
+itself through others (no import circles)."""
 
 from __future__ import annotations
 
@@ -95,3 +96,114 @@ def test_every_module_is_in_a_stage() -> None:
 def test_stages_import_only_the_stages_below() -> None:
     wrong = [f"{f}: {src} imports {dst}" for f, src, dst in _imports() if dst not in ALLOWED[src]]
     assert not wrong, "\n".join(wrong)
+
+
+def _modules() -> dict[str, Path]:
+    """Dotted module name -> file, for every module of both packages (a package is its
+    ``__init__``)."""
+    mods: dict[str, Path] = {}
+    for pkg in (irl, mjcost):
+        root = Path(pkg.__file__).parent
+        for path in sorted(root.rglob("*.py")):
+            parts = list(path.relative_to(root.parent).with_suffix("").parts)
+            if parts[-1] == "__init__":
+                parts.pop()
+            mods[".".join(parts)] = path
+    return mods
+
+
+def import_graph() -> dict[str, set[str]]:
+    """Module -> the project modules it imports: every import statement counts, at module level,
+    inside functions and under ``TYPE_CHECKING`` (a lazy import does not excuse a circle).
+    ``from pkg import name`` is an import of ``pkg.name`` when that is a module, else of ``pkg``."""
+    mods = _modules()
+    graph: dict[str, set[str]] = {m: set() for m in mods}
+    for mod, path in mods.items():
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+                names = [
+                    f"{node.module}.{a.name}" if f"{node.module}.{a.name}" in mods else node.module
+                    for a in node.names
+                ]
+            elif isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            else:
+                continue
+            for name in names:
+                while name and name not in mods:  # a name inside a module: that module
+                    name = name.rpartition(".")[0]
+                if name and name != mod:
+                    graph[mod].add(name)
+    return graph
+
+
+def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The import circles of ``graph``: its strongly connected components of more than one
+    module (Tarjan's algorithm, iterative), each sorted."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    found: list[list[str]] = []
+    for root in sorted(graph):
+        if root in index:
+            continue
+        work = [(root, iter(sorted(graph[root])))]
+        index[root] = low[root] = len(index)
+        stack.append(root)
+        on_stack.add(root)
+        while work:
+            node, edges = work[-1]
+            nxt = next(edges, None)
+            if nxt is not None:
+                if nxt not in index:
+                    index[nxt] = low[nxt] = len(index)
+                    stack.append(nxt)
+                    on_stack.add(nxt)
+                    work.append((nxt, iter(sorted(graph[nxt]))))
+                elif nxt in on_stack:
+                    low[node] = min(low[node], index[nxt])
+                continue
+            work.pop()
+            if work:
+                low[work[-1][0]] = min(low[work[-1][0]], low[node])
+            if low[node] == index[node]:
+                comp = []
+                while True:
+                    member = stack.pop()
+                    on_stack.discard(member)
+                    comp.append(member)
+                    if member == node:
+                        break
+                if len(comp) > 1:
+                    found.append(sorted(comp))
+    return found
+
+
+def test_the_cycle_finder_finds_circles() -> None:
+    """It must be able to fail: two- and three-module circles, and none in a chain."""
+    assert cycles({"a": {"b"}, "b": {"a"}, "c": {"a"}}) == [["a", "b"]]
+    assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": set()}) == [["a", "b", "c"]]
+    assert cycles({"a": {"b"}, "b": {"c"}, "c": set()}) == []
+
+
+def test_the_graph_counts_every_import() -> None:
+    """Lazy and TYPE_CHECKING imports are edges too (known ones of the packages)."""
+    graph = import_graph()
+    assert "irl.data.corpus" in graph["irl.costmap.corpus"]  # module level
+    assert "mjcost.app.batch" in graph["mjcost.app.runner"]  # inside a function
+    assert "mjcost.sim.scene" in graph["mjcost.plan.person"]  # under TYPE_CHECKING
+
+
+def test_no_import_circles() -> None:
+    """No two modules import each other, directly or through others: a shared thing gets its
+    own home both import."""
+    graph = import_graph()
+    found = cycles(graph)
+    lines = [
+        " <-> ".join(c)
+        + ": "
+        + "; ".join(f"{a} -> {b}" for a in c for b in sorted(graph[a] & set(c)))
+        for c in found
+    ]
+    assert not found, "\n".join(lines)

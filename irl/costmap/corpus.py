@@ -22,10 +22,10 @@ from irl.costmap.identify import Identification
 from irl.costmap.learn import LearnConfig, TaskRadius, learn_radius
 from irl.costmap.profile import task_profile
 from irl.data.actions import TWO_PERSON_ACTIONS, action_name, is_two_person
+from irl.data.corpus import SkippedFile, load_recordings
 from irl.data.demos import DEFAULT_EE_JOINT, TwoPersonDemo, feature_trajectory, two_person_demo
-from irl.data.formats import DataFormat, load_recordings
+from irl.data.formats import DataFormat
 from irl.data.levelling import GroupLevel, level_groups
-from irl.data.ntu import SkippedFile
 from irl.data.recording import Recording
 from irl.errors import InvalidParameterError, MjcostError
 from irl.executors import open_executor, task_seed

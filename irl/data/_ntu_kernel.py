@@ -1,4 +1,4 @@
-"""Numba kernel of the NTU reader's token scan (optional; ``irl.data.ntu._scan_numpy`` is the reference).
+"""Numba kernel of the NTU reader's token scan (optional; ``irl.data._ntu_fast._scan_numpy`` is the reference).
 
 One compiled pass over the bytes finds the tokens and converts the ones the vectorised fast path
 converts, by the same rules (tests compare the two on valid files and on random bytes):
@@ -9,7 +9,7 @@ converts, by the same rules (tests compare the two on valid files and on random 
   rounded division, the same double as ``float()``; the sign is applied last ("-0" is -0.0);
 * an integer of 17-19 digits (bodyIDs) that fits in int64: exact, also as an int64.
 
-Everything else is left to the per-token rules of :mod:`irl.data.ntu` (``ok`` is False). On files of
+Everything else is left to the per-token rules of :mod:`irl.data._ntu_fast` (``ok`` is False). On files of
 real NTU size (~300 KB) the numpy version streams each of some 40 temporaries through memory
 once per operation; this kernel reads each byte once.
 """

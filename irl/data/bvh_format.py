@@ -2,7 +2,7 @@
 
 Read with ``bvhio`` (its forward kinematics gives every joint's world position per frame).
 A BVH file holds one person, so a two-person demonstration is a pair of files
-(:func:`irl.data.formats.pair_files`). Each file becomes one body of the
+(:func:`irl.data.corpus.pair_files`). Each file becomes one body of the
 :class:`irl.data.recording.Recording`; each Kinect joint is the first joint of the mapping's
 candidates (:class:`irl.data.formats.DataFormat`, preset ``mixamo``) that the file has. Units (BVH
 has none: cm by default) and the up axis (y by default) are converted into the Recording frame

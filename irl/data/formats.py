@@ -1,6 +1,6 @@
 """Which recording format a corpus is in, and how its markers or joints map to the two people.
 
-Three formats produce the same :class:`irl.data.recording.Recording` (frames x bodies x 25 Kinect
+Four formats produce the same :class:`irl.data.recording.Recording` (frames x bodies x 25 Kinect
 joints x 3, metres, +Y up, validity, the file's own frame rate):
 
 * ``ntu``: NTU RGB+D ``.skeleton`` files (:mod:`irl.data.ntu`), one file per demonstration;
@@ -17,7 +17,8 @@ joints x 3, metres, +Y up, validity, the file's own frame rate):
 :class:`DataFormat` says how a C3D's markers or a BVH's joints become the Kinect joints the rest
 of the pipeline uses: a preset for a common marker set or skeleton (:data:`C3D_PRESETS`,
 :data:`BVH_PRESETS`), per-joint overrides, the end effector (the marker or joint that becomes
-``HandRight``, the hand whose distance is learned), the units and the up axis.
+``HandRight``, the hand whose distance is learned), the units and the up axis. Reading a corpus
+of any of them is :func:`irl.data.corpus.load_recordings`.
 
 Learning reads the feature trajectories at :data:`DEFAULT_FEATURE_RATE` (30 Hz, the NTU rate the
 method is validated at): faster recordings are decimated to it by
@@ -28,19 +29,13 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import re
-from collections.abc import Iterable, Mapping, Sequence
-from concurrent.futures import Executor
+from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from irl.data.k4abt import DEFAULT_TOPIC, ROSBAG_PRESETS
-from irl.data.recording import JOINT_NAMES, UNITS, UP_AXES, NtuName, Recording, joint_index
-from irl.errors import InvalidParameterError, MjcostError
+from irl.data.recording import JOINT_NAMES, UNITS, UP_AXES, joint_index
+from irl.errors import InvalidParameterError
 from irl.ranges import RATE_HZ
-
-if TYPE_CHECKING:
-    from irl.data.ntu import CorpusResult
 
 __all__ = [
     "AUTO",
@@ -52,11 +47,7 @@ __all__ = [
     "FORMATS",
     "ROSBAG_PRESETS",
     "DataFormat",
-    "collect_files",
     "format_of",
-    "load_recordings",
-    "pair_files",
-    "read_recording",
 ]
 
 #: Recording formats.
@@ -274,225 +265,3 @@ def format_of(path: str | os.PathLike[str], data: DataFormat | None = None) -> s
             + "; or set the format (--format / [data] format)"
         )
     return EXTENSIONS[ext]
-
-
-def collect_files(
-    paths_or_dir: str | os.PathLike[str] | Iterable[str | os.PathLike[str]],
-    data: DataFormat | None = None,
-) -> list[Path]:
-    """Recording files: directories are searched recursively for the format's extension (every
-    known extension with ``format = "auto"``); files are kept as given. Sorted per directory."""
-    items = [paths_or_dir] if isinstance(paths_or_dir, (str, os.PathLike)) else list(paths_or_dir)
-    fmt = AUTO if data is None else data.format
-    exts = {e for e, f in EXTENSIONS.items() if fmt in (AUTO, f)}
-    files: list[Path] = []
-    bags = fmt in (AUTO, "rosbag")
-    for item in items:
-        p = Path(item)
-        if bags and (p / "metadata.yaml").is_file():
-            files.append(p)  # a ROS 2 bag directory is one recording
-        elif p.is_dir():
-            walk = list(p.rglob("*"))  # one walk of the tree
-            found = sorted(f for f in walk if f.suffix.lower() in exts)
-            if bags:  # a bag directory stands for its storage files
-                roots = {f.parent for f in walk if f.name == "metadata.yaml"}
-                found = sorted({*roots, *(f for f in found if f.parent not in roots)})
-            files.extend(found)
-        else:
-            files.append(p)
-    return files
-
-
-def _rule_regex(rule: str) -> re.Pattern[str]:
-    parts = re.split(r"(\{demo\}|\{person\})", rule)
-    body = "".join(
-        "(?P<demo>.+)"
-        if p == "{demo}"
-        else "(?P<person>[^/\\\\]+?)"
-        if p == "{person}"
-        else re.escape(p)
-        for p in parts
-    )
-    return re.compile(f"^{body}$")
-
-
-def pair_files(
-    files: Sequence[Path], data: DataFormat
-) -> tuple[list[tuple[Path, Path]], list[tuple[Path, str]]]:
-    """Group BVH files into demonstrations of two people.
-
-    With ``data.pairs`` the pairs are those (files not listed are left out); otherwise files
-    whose names match ``data.pair_rule`` with the same ``{demo}`` form a pair, ordered by
-    ``{person}``.
-
-    Returns:
-        The pairs (first file first), and the files that could not be paired, with the reason.
-    """
-    if data.pairs:
-        return [(Path(a), Path(b)) for a, b in data.pairs], []
-    rx = _rule_regex(data.pair_rule)
-    groups: dict[tuple[Path, str], list[tuple[str, Path]]] = {}
-    bad: list[tuple[Path, str]] = []
-    for f in files:
-        m = rx.match(f.name)
-        if m is None:
-            bad.append((f, f"file name does not match the BVH pair rule {data.pair_rule!r}"))
-            continue
-        groups.setdefault((f.parent, m["demo"]), []).append((m["person"], f))
-    pairs: list[tuple[Path, Path]] = []
-    for (_, demo), members in sorted(groups.items()):
-        members.sort()
-        if len(members) != 2:
-            names = ", ".join(p.name for _, p in members)
-            for _, p in members:
-                bad.append(
-                    (
-                        p,
-                        f"demonstration {demo!r} has {len(members)} BVH file(s) ({names}); "
-                        f"a pair needs exactly 2 under the rule {data.pair_rule!r}",
-                    )
-                )
-            continue
-        pairs.append((members[0][1], members[1][1]))
-    return pairs, bad
-
-
-def read_recording(
-    path: str | os.PathLike[str],
-    data: DataFormat | None = None,
-    *,
-    partner: str | os.PathLike[str] | None = None,
-) -> Recording:
-    """Read one recording in any format (a BVH demonstration: its first file and ``partner``;
-    without ``partner`` it is found by ``data.pairs`` or ``data.pair_rule``).
-
-    Raises:
-        SkeletonFormatError: The file is malformed or does not have the mapped markers.
-        InvalidParameterError: Unknown format or no partner file for a BVH.
-    """
-    data = DataFormat() if data is None else data
-    p = Path(path)
-    fmt = format_of(p, data)
-    if fmt == "ntu":
-        from irl.data.ntu import read_skeleton
-
-        return read_skeleton(p)
-    if fmt == "c3d":
-        from irl.data.c3d_format import read_c3d
-
-        return read_c3d(p, data)
-    if fmt == "rosbag":
-        from irl.data.rosbag_format import read_rosbag
-
-        return read_rosbag(p, data)
-    from irl.data.bvh_format import read_bvh_pair
-
-    if partner is None:
-        partner = _partner(p, data)
-    return read_bvh_pair(p, Path(partner), data)
-
-
-def _partner(path: Path, data: DataFormat) -> Path:
-    for a, b in data.pairs:
-        for x, y in ((a, b), (b, a)):
-            if Path(x).resolve() == path.resolve():
-                return Path(y)
-    pairs, _ = pair_files(collect_files(path.parent, dataclasses.replace(data, format="bvh")), data)
-    for pa, pb in pairs:
-        if pa.resolve() == path.resolve():
-            return pb
-        if pb.resolve() == path.resolve():
-            return pa
-    raise InvalidParameterError(
-        f"{path}: no partner BVH file (the other person of the demonstration) under the rule "
-        f"{data.pair_rule!r} in {path.parent}; name the pair per the rule or list it in pairs"
-    )
-
-
-def load_recordings(
-    paths_or_dir: str | os.PathLike[str] | Iterable[str | os.PathLike[str]],
-    data: DataFormat | None = None,
-    *,
-    actions: Iterable[int] | None = None,
-    strict: bool = False,
-    jobs: int = 1,
-    cache_dir: str | os.PathLike[str] | None | bool = None,
-    progress: bool = True,
-    rate: float | None = None,
-    executor: Executor | None = None,
-) -> CorpusResult:
-    """Load a corpus in any format: the format dispatch in front of :func:`irl.data.ntu.load_corpus`.
-
-    NTU files go through :func:`irl.data.ntu.load_corpus` (parallel, cached); C3D files, ROS bags and BVH
-    pairs are read here, one recording per demonstration. Bad files are skipped and listed
-    (``strict``: the first one raises).
-
-    Args:
-        paths_or_dir: Directory (searched recursively), files, or both.
-        data: Format and mapping (default: by extension, the presets).
-        actions: Keep only recordings whose file name has one of these NTU action ids.
-        strict: Raise on the first bad file.
-        jobs: Worker processes, as :func:`irl.data.ntu.load_corpus` (NTU files).
-        cache_dir: Parse cache, as :func:`irl.data.ntu.load_corpus` (NTU files).
-        progress: Progress bar, as :func:`irl.data.ntu.load_corpus` (NTU files).
-        rate: [Hz] decimate recordings faster than this to it (:func:`resample_recording`);
-            None keeps every recording at its own rate.
-        executor: Where NTU files are parsed, as :func:`irl.data.ntu.load_corpus`.
-
-    Returns:
-        An :class:`irl.data.ntu.CorpusResult`.
-    """
-    from irl.data.ntu import CorpusResult, SkippedFile, load_corpus
-    from irl.data.resample import resample_recording
-
-    data = DataFormat() if data is None else data
-    files = collect_files(paths_or_dir, data)
-    if data.pairs:
-        files += [Path(f) for pair in data.pairs for f in pair if Path(f) not in files]
-    by_fmt: dict[str, list[Path]] = {}
-    skipped: list[SkippedFile] = []
-    for f in files:
-        try:
-            by_fmt.setdefault(format_of(f, data), []).append(f)
-        except InvalidParameterError as exc:
-            if strict:
-                raise
-            skipped.append(SkippedFile(f, str(exc)))
-    if actions is not None:
-        wanted = {int(a) for a in actions}
-        by_fmt = {
-            k: [f for f in v if (n := NtuName.parse(f.name)) is not None and n.action in wanted]
-            for k, v in by_fmt.items()
-        }
-    recordings: list[Recording] = []
-    if by_fmt.get("ntu"):
-        res = load_corpus(
-            by_fmt["ntu"],
-            strict=strict,
-            jobs=jobs,
-            cache_dir=cache_dir,
-            progress=progress,
-            executor=executor,
-        )
-        recordings += res.recordings
-        skipped += res.skipped
-    jobs_list: list[tuple[Path, Path | None]] = [
-        (f, None) for f in by_fmt.get("c3d", []) + by_fmt.get("rosbag", [])
-    ]
-    if by_fmt.get("bvh"):
-        pairs, bad = pair_files(by_fmt["bvh"], data)
-        if bad and strict:
-            raise InvalidParameterError(f"{bad[0][0]}: {bad[0][1]}")
-        skipped += [SkippedFile(f, why) for f, why in bad]
-        jobs_list += [(a, b) for a, b in pairs]
-    for f, partner in jobs_list:
-        try:
-            recordings.append(read_recording(f, data, partner=partner))
-        except (MjcostError, OSError) as exc:
-            if strict:
-                raise
-            reason = str(exc) if isinstance(exc, MjcostError) else f"{f}: cannot read: {exc}"
-            skipped.append(SkippedFile(f, reason))
-    if rate is not None:
-        recordings = [resample_recording(r, rate) for r in recordings]
-    return CorpusResult(recordings=recordings, skipped=skipped)

@@ -23,6 +23,9 @@ from irl.ranges import RATE_HZ
 __all__ = [
     "JOINT_NAMES",
     "N_JOINTS",
+    "ROLE_DEMONSTRATOR",
+    "ROLE_PARTNER",
+    "ROLE_SPURIOUS",
     "UNITS",
     "UP_AXES",
     "NtuName",
@@ -66,6 +69,9 @@ N_JOINTS = len(JOINT_NAMES)
 UNITS: dict[str, float] = {"m": 1.0, "cm": 0.01, "mm": 0.001}
 #: Up axes a recording can come in: ``"y"`` (Kinect camera space, BVH) or ``"z"`` (C3D labs).
 UP_AXES: tuple[str, ...] = ("y", "z")
+#: Values of ``extra["synth_role"]`` (B,) of a generated recording (:mod:`irl.data.synth`, read
+#: by its format writers): which body plays which part.
+ROLE_DEMONSTRATOR, ROLE_PARTNER, ROLE_SPURIOUS = 1, 0, -1
 
 
 def to_camera_frame(xyz: npt.ArrayLike, *, units: str, up: str) -> np.ndarray:

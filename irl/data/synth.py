@@ -31,16 +31,21 @@ from pathlib import Path
 import numpy as np
 
 from irl.data.actions import TWO_PERSON_ACTIONS, action_name
-from irl.data.recording import N_JOINTS, NtuName, Recording, joint_index
+from irl.data.recording import (
+    N_JOINTS,
+    ROLE_DEMONSTRATOR,
+    ROLE_PARTNER,
+    ROLE_SPURIOUS,
+    NtuName,
+    Recording,
+    joint_index,
+)
 from irl.data.synth_formats import write_synthetic
 from irl.errors import InvalidParameterError
 
 __all__ = ["synth_recording", "synth_name", "write_synthetic_corpus", "ROLE_DEMONSTRATOR",
            "ROLE_PARTNER", "ROLE_SPURIOUS", "SynthOptions", "tilt_rotation", "standing_pose",
            "reach_recording", "keep_away"]  # fmt: skip
-
-#: Values of ``extra["synth_role"]`` (B,): which body plays which part.
-ROLE_DEMONSTRATOR, ROLE_PARTNER, ROLE_SPURIOUS = 1, 0, -1
 
 _UP = np.array([0.0, 1.0, 0.0])
 #: Body height [m] of the scripted people of :func:`reach_recording` and :func:`standing_pose`.

@@ -24,7 +24,7 @@ import numpy as np
 
 from irl.data.bvh_format import write_bvh
 from irl.data.c3d_format import write_c3d
-from irl.data.recording import JOINT_NAMES, Recording, from_camera_frame
+from irl.data.recording import JOINT_NAMES, ROLE_SPURIOUS, Recording, from_camera_frame
 from irl.errors import InvalidParameterError
 
 __all__ = [
@@ -306,7 +306,6 @@ def write_synthetic(
     """Write one generated recording in ``fmt`` (``ntu``, ``c3d``, ``bvh`` or ``rosbag``: a
     bag directory, :func:`irl.data.rosbag_format.write_synthetic_rosbag`); the files."""
     from irl.data.ntu import write_skeleton
-    from irl.data.synth import ROLE_SPURIOUS
 
     role = rec.extra.get("synth_role", np.zeros(rec.n_bodies))
     spurious = tuple(int(b) for b in np.flatnonzero(role == ROLE_SPURIOUS))

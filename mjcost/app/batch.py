@@ -192,7 +192,7 @@ def _report_to_json(report: Any) -> dict[str, Any]:
 
 
 def _report_from_json(data: dict[str, Any], plan_dir: Path) -> Any:
-    from mjcost.app.runner import RecordingReport
+    from mjcost.app.recording import RecordingReport
 
     def at(p: str | None) -> Path | None:
         return None if p is None else plan_dir / p
@@ -258,8 +258,9 @@ def _remove_stale_temporaries(plan_dir: Path) -> None:
 
 def _read_recording(job: RecordingJob) -> tuple[Any, Any, str | None]:
     """The job's recording (read here, by path), the task's data format and the BVH partner."""
-    from irl.data.formats import DataFormat, load_recordings
-    from mjcost.app.runner import task_format
+    from irl.data.corpus import load_recordings
+    from irl.data.formats import DataFormat
+    from mjcost.app.recording import task_format
 
     path = job.recording
     data = task_format(job.task)
@@ -296,7 +297,7 @@ def run_recording(job: RecordingJob) -> Any:
 
 def _run_recording(job: RecordingJob) -> Any:
     from mjcost.app.arm_info import arm_metrics
-    from mjcost.app.runner import (
+    from mjcost.app.recording import (
         RecordingReport,
         _chomp_config,
         _plan_kwargs,

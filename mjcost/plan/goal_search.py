@@ -20,7 +20,7 @@ import dataclasses
 import functools
 from collections.abc import Sequence
 from contextlib import AbstractContextManager
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import mujoco
 import numpy as np
@@ -28,13 +28,16 @@ import numpy.typing as npt
 import scipy.optimize
 import threadpoolctl
 
-from mjcost.plan.person import person_field
+from mjcost.plan.person import PersonProblem, person_field
 from mjcost.sim.distance import spheres_signed_distance
 
-if TYPE_CHECKING:
-    from mjcost.plan.planner import PlanningProblem
-
-__all__ = ["GoalSearchResult", "closest_clear_configuration", "one_blas_thread", "REACH_TOLERANCE"]
+__all__ = [
+    "GoalProblem",
+    "GoalSearchResult",
+    "closest_clear_configuration",
+    "one_blas_thread",
+    "REACH_TOLERANCE",
+]
 
 #: [m] end-effector error at which a goal counts as reached by the goal IK.
 REACH_TOLERANCE = 1e-3
@@ -46,6 +49,19 @@ _SCALE = 100.0
 # the nearest clear configuration (1e-6 of the scaled objective is ~0.1 mm at 10 cm).
 _FTOL = 1e-10
 _FTOL_PROJECTION = 1e-6
+
+
+class GoalProblem(PersonProblem, Protocol):
+    """What the goal search reads of a planning problem
+    (:class:`mjcost.plan.planner.PlanningProblem` is one): the person's field inputs, the
+    costmap centres and the arm's fixed base points."""
+
+    @property
+    def centers(self) -> np.ndarray: ...  # (n, S, 3) [m] costmap sphere centres
+    @property
+    def sphere_radii(self) -> np.ndarray: ...  # (S,) [m]
+    @property
+    def _fixed_points(self) -> np.ndarray: ...  # (P,) bool, the points the base holds
 
 
 @dataclasses.dataclass(frozen=True)
@@ -70,7 +86,7 @@ class _Model:
 
     def __init__(
         self,
-        problem: PlanningProblem,
+        problem: GoalProblem,
         target: np.ndarray,
         k: int,
         costmap: bool,
@@ -146,7 +162,7 @@ class _Model:
 
 
 def closest_clear_configuration(
-    problem: PlanningProblem,
+    problem: GoalProblem,
     target: npt.ArrayLike,
     seeds: Sequence[npt.ArrayLike],
     *,

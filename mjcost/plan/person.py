@@ -14,7 +14,7 @@ for
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -24,9 +24,14 @@ from mjcost.plan.timing import CHECK_SAMPLES_PER_INTERVAL
 from mjcost.sim.body import BONE_LABELS, BodyDistances
 
 if TYPE_CHECKING:
-    from mjcost.plan.planner import PlanningProblem
+    from mjcost.sim.body import PersonBody
+    from mjcost.sim.distance import ArmDistance
+    from mjcost.sim.replay import HumanReplay
+    from mjcost.sim.scene import Scene
+    from mjcost.sim.sdf import GridSDF
 
 __all__ = [
+    "PersonProblem",
     "START_CLEARANCE",
     "blocked_by_body",
     "body_checks",
@@ -48,7 +53,51 @@ _REPORT_STRIDE = 8
 _FIXED_CLEAR = 1.0
 
 
-def joints_at(problem: PlanningProblem, clock: npt.ArrayLike) -> np.ndarray:
+class PersonProblem(Protocol):
+    """What this module reads of a planning problem
+    (:class:`mjcost.plan.planner.PlanningProblem` is one): its scene, arm points and fields."""
+
+    @property
+    def scene(self) -> Scene: ...
+    @property
+    def replay(self) -> HumanReplay: ...
+    @property
+    def times(self) -> np.ndarray: ...  # (n,) [s] the waypoint clock
+    @property
+    def n(self) -> int: ...
+    @property
+    def lower(self) -> np.ndarray: ...  # (J,) joint limits
+    @property
+    def upper(self) -> np.ndarray: ...
+    @property
+    def person(self) -> PersonBody: ...
+    @property
+    def body_joints(self) -> np.ndarray: ...  # (n, 25, 3) [m] the person at each waypoint
+    @property
+    def distance(self) -> ArmDistance: ...
+    @property
+    def point_radii(self) -> np.ndarray: ...  # (P,) [m]
+    @property
+    def immovable_points(self) -> np.ndarray: ...  # (P,) bool
+    @property
+    def hand(self) -> np.ndarray: ...  # (n, 3) [m] the costmap centres
+    @property
+    def sdf(self) -> GridSDF | None: ...
+
+    def fields(
+        self,
+        positions: np.ndarray,
+        *,
+        exact: bool = True,
+        hand: np.ndarray | None = None,
+        inflation: np.ndarray | None = None,
+        body: np.ndarray | None = None,
+    ) -> dict[str, FieldDistances]: ...
+
+    def _static(self, positions: np.ndarray, far: float | None) -> FieldDistances: ...
+
+
+def joints_at(problem: PersonProblem, clock: npt.ArrayLike) -> np.ndarray:
     """(T, 25, 3) [m] the person's joints at recording times ``clock`` [s]: linear between the
     replay's frames and held beyond them, exactly as :meth:`HumanReplay.sample` is."""
     c = np.atleast_1d(np.asarray(clock, dtype=float))
@@ -62,7 +111,7 @@ def joints_at(problem: PlanningProblem, clock: npt.ArrayLike) -> np.ndarray:
     return (1.0 - w) * src[i] + w * src[i + 1]
 
 
-def _frame_joints(problem: PlanningProblem) -> np.ndarray:
+def _frame_joints(problem: PersonProblem) -> np.ndarray:
     """(F, 25, 3) [m] the person's joints at the replay's frames (computed once per replay)."""
     cached = problem.__dict__.get("_person_frames")
     if cached is None:
@@ -71,7 +120,7 @@ def _frame_joints(problem: PlanningProblem) -> np.ndarray:
     return cached
 
 
-def _point_groups(problem: PlanningProblem) -> np.ndarray:
+def _point_groups(problem: PersonProblem) -> np.ndarray:
     """(G + 1,) offsets of the body points' runs on one arm body (culled together)."""
     cached = problem.__dict__.get("_person_groups")
     if cached is None:
@@ -82,14 +131,14 @@ def _point_groups(problem: PlanningProblem) -> np.ndarray:
 
 
 def body_distances(
-    problem: PlanningProblem, positions: np.ndarray, joints: np.ndarray
+    problem: PersonProblem, positions: np.ndarray, joints: np.ndarray
 ) -> BodyDistances:
     """Signed distances of the arm's body points (T, P, 3) to the person at (T, 25, 3)."""
     return problem.person.distances(positions, problem.point_radii, joints)
 
 
 def person_field(
-    problem: PlanningProblem,
+    problem: PersonProblem,
     positions: np.ndarray,
     k: int | None = None,
     *,
@@ -114,7 +163,7 @@ def person_field(
     return FieldDistances(distance=d, normal=g)
 
 
-def _start_clearances(problem: PlanningProblem, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _start_clearances(problem: PersonProblem, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(m,) [m] clearances of the movable body points at ``q`` at t = 0 (the person, the
     costmap, the static obstacles) and their (m, n) joint-space gradients."""
     frames = problem.distance.frames(q[None])
@@ -130,7 +179,7 @@ def _start_clearances(problem: PlanningProblem, q: np.ndarray) -> tuple[np.ndarr
     return np.concatenate(vals), np.concatenate(grads)
 
 
-def default_start(problem: PlanningProblem) -> np.ndarray:
+def default_start(problem: PersonProblem) -> np.ndarray:
     """(n,) [rad] the start used when none is given: the arm's home pose, or, when the person
     (capsules + margin) covers home at t = 0 (in close tasks the person stands within the
     sweep of an arm placed where r stood), the configuration nearest to home (joint space)
@@ -166,7 +215,7 @@ def default_start(problem: PlanningProblem) -> np.ndarray:
 
 
 def blocked_by_body(
-    problem: PlanningProblem,
+    problem: PersonProblem,
     target: npt.ArrayLike | None = None,
     samples_per_interval: int = CHECK_SAMPLES_PER_INTERVAL,
 ) -> tuple[float, str]:
@@ -195,7 +244,7 @@ def blocked_by_body(
 
 
 def body_checks(
-    problem: PlanningProblem,
+    problem: PersonProblem,
     positions: np.ndarray,
     clock: np.ndarray,
     target: np.ndarray | None = None,

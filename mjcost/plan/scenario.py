@@ -71,7 +71,8 @@ def load_recording(
         data: :class:`irl.data.formats.DataFormat` fields (format, mapping, units, up axis).
         partner: A BVH demonstration's second file (default: by the pair rule).
     """
-    from irl.data.formats import DataFormat, read_recording
+    from irl.data.corpus import read_recording
+    from irl.data.formats import DataFormat
 
     p = Path(path)
     if not p.exists():

@@ -9,8 +9,9 @@ from irl.costmap.corpus import learn_corpus
 from irl.costmap.learn import LearnConfig
 from irl.data.bvh_format import read_bvh, read_bvh_pair, write_bvh
 from irl.data.c3d_format import read_c3d, write_c3d
+from irl.data.corpus import load_recordings, pair_files
 from irl.data.demos import two_person_demo
-from irl.data.formats import DataFormat, load_recordings, pair_files
+from irl.data.formats import DataFormat
 from irl.data.recording import JOINT_NAMES, Recording, from_camera_frame, to_camera_frame
 from irl.data.resample import resample_recording
 from irl.data.synth import synth_recording, write_synthetic_corpus

@@ -1,4 +1,4 @@
-"""NTU .skeleton reader/writer and corpus loader (irl.data.ntu) and the action table (irl.data.actions)."""
+"""NTU .skeleton reader/writer (irl.data.ntu), loading an NTU corpus (irl.data.corpus) and the action table (irl.data.actions)."""
 
 from __future__ import annotations
 
@@ -11,16 +11,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from irl.data import _ntu_kernel, ntu
+from irl.data import _ntu_fast, _ntu_kernel, ntu
 from irl.data.actions import TWO_PERSON_ACTIONS, action_name, is_two_person, parse_action_id
-from irl.data.ntu import (
-    CorpusResult,
-    default_cache_dir,
-    load_corpus,
-    parse_skeleton_text,
-    read_skeleton,
-    write_skeleton,
-)
+from irl.data.corpus import CorpusResult, default_cache_dir, load_corpus
+from irl.data.ntu import parse_skeleton_text, read_skeleton, write_skeleton
 from irl.data.recording import NtuName, Recording
 from irl.data.synth import synth_recording, write_synthetic_corpus
 from irl.errors import InvalidParameterError, SkeletonFormatError
@@ -187,7 +181,7 @@ _SCANNERS = [False, True]  # numpy scan, numba kernel (numba is a dependency: no
 
 @pytest.fixture(params=_SCANNERS, ids=lambda k: "kernel" if k else "numpy")
 def scanner(request, monkeypatch):
-    monkeypatch.setattr(ntu, "_USE_KERNEL", request.param)
+    monkeypatch.setattr(_ntu_fast, "_USE_KERNEL", request.param)
     return request.param
 
 
@@ -213,7 +207,7 @@ def test_numbers_convert_exactly_like_float(scanner):
                "1234567890123456", "9007199254740993", "0.9999999999999999",
                "72057594037934592", "-72057594037934592", "9223372036854775807",
                "0000000000000000000001", "12345678901234567890"]  # fmt: skip
-    scanned = ntu._scan(" ".join(tokens).encode())
+    scanned = _ntu_fast._scan(" ".join(tokens).encode())
     for k, tok in enumerate(tokens):
         value = float(tok)
         assert scanned.values[k] == value and np.signbit(scanned.values[k]) == np.signbit(value)
@@ -393,7 +387,7 @@ def test_kernel_scan_equals_numpy_scan(data):
     the same doubles (bit for bit), leaving the same ones to the per-token rules."""
     assert _ntu_kernel.AVAILABLE, "numba is a dependency of mjcost; the kernel must compile"
     got = _ntu_kernel.scan_tokens(data)
-    want = ntu._scan_numpy(data)
+    want = _ntu_fast._scan_numpy(data)
     starts, ends, values, ok, is_int, exact, exact_ok = got
     for name, a, b in zip(("starts", "ends", "ok", "exact", "exact_ok"), (starts, ends, ok, exact, exact_ok), (want[0], want[1], want[3], want[5], want[6]), strict=True):  # fmt: skip
         np.testing.assert_array_equal(a, b, err_msg=name)
@@ -512,7 +506,7 @@ def test_corrupt_cache_entry_is_ignored_and_rewritten(corpus, tmp_path, caplog):
     first = load_corpus(good[:1], cache_dir=cache, progress=False).recordings[0]
     (entry,) = cache.glob("*.npz")
     entry.write_bytes(b"PK\x03\x04 not really a zip")
-    with caplog.at_level(logging.WARNING, logger="irl.data.ntu"):
+    with caplog.at_level(logging.WARNING, logger="irl.data.corpus"):
         again = load_corpus(good[:1], cache_dir=cache, progress=False).recordings[0]
     assert "corrupt cache entry" in caplog.text
     np.testing.assert_array_equal(again.xyz, first.xyz)

@@ -94,7 +94,7 @@ def test_learn_parts_recovers_hand_and_head_radii(tmp_path) -> None:
 def test_a_part_the_handshakes_never_avoid_is_not_identified(tmp_path) -> None:
     """Issue 23: ``--parts hand_right,head`` on handshakes learned a head sphere (0.68 m) that
     covered the arm's start; the demonstrator never avoids the head, so it is no costmap."""
-    from mjcost.app.commands.plan import task_from_radii
+    from mjcost.app.commands._inputs import task_from_radii
 
     data = tmp_path / "data"
     write_synthetic_corpus(data, {107: HAND}, n_demos=30, rng=np.random.default_rng(3))

@@ -12,7 +12,8 @@ import pytest
 
 from irl.costmap.corpus import learn_corpus
 from irl.costmap.learn import LearnConfig
-from irl.data.formats import DataFormat, collect_files, format_of, load_recordings
+from irl.data.corpus import collect_files, load_recordings
+from irl.data.formats import DataFormat, format_of
 from irl.data.k4abt import K4ABT_JOINTS, ROSBAG_PRESETS, k4abt_index
 from irl.data.recording import JOINT_NAMES
 from irl.data.rosbag_format import MARKER_ARRAY, read_rosbag

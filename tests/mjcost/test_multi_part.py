@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from mjcost.app.cli import main
-from mjcost.app.commands.plan import task_from_radii
+from mjcost.app.commands._inputs import task_from_radii
 from mjcost.check import export
 from mjcost.check.config import ValidationConfig
 from mjcost.check.validate import validate_trajectories

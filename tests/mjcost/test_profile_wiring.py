@@ -8,7 +8,7 @@ import pytest
 
 from irl.costmap.profile import RadialProfile
 from mjcost.app.cli import main
-from mjcost.app.runner import _chomp_config
+from mjcost.app.recording import _chomp_config
 from mjcost.app.tasks import CostmapSection, Task, TaskSection
 from mjcost.errors import InvalidParameterError
 from mjcost.plan.files import read_plan_dir

@@ -29,6 +29,7 @@ __all__ = [
     "plan_dir_scenario",
     "recording_path",
     "scenario_from_args",
+    "task_from_radii",
 ]
 
 
@@ -90,6 +91,51 @@ def add_costmap_arguments(p: argparse.ArgumentParser, *, required: bool) -> None
     )
 
 
+def task_from_radii(
+    path: Path, action: str | None
+) -> tuple[str, float, tuple[tuple[str, float], ...]]:
+    """(task, radius, parts) for ``action`` from a radii.json file (version 1 or 2).
+
+    ``parts`` are the (joint name, radius [m]) pairs of a version-2 entry's ``"parts"``, empty
+    for version 1 (one sphere on the right hand); parts written with ``"costmap": false`` (not
+    identified by the demonstrations, :mod:`irl.costmap.identify`) are left out.
+    """
+    import json
+
+    from mjcost.errors import InvalidParameterError
+
+    try:
+        data = json.loads(Path(path).read_text())
+    except FileNotFoundError as exc:
+        raise InvalidParameterError(
+            f"radii file {path} does not exist (run `mjcost learn`)"
+        ) from exc
+    except json.JSONDecodeError as exc:
+        raise InvalidParameterError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg})") from exc
+    tasks = data.get("tasks", {}) if isinstance(data, dict) else {}
+    if not tasks:
+        raise InvalidParameterError(f"{path} lists no tasks")
+    if action is None:
+        if len(tasks) == 1:
+            action = next(iter(tasks))
+        else:
+            raise InvalidParameterError(
+                f"{path} has several tasks; choose one with --action: {', '.join(tasks)}"
+            )
+    key = action if action in tasks else f"A{int(action):03d}" if action.isdigit() else action
+    if key not in tasks:
+        raise InvalidParameterError(
+            f"task {action!r} is not in {path}; valid choices: {', '.join(tasks)}"
+        )
+    entry = tasks[key]
+    parts = tuple(
+        (str(name), float(part["radius_m"]))
+        for name, part in (entry.get("parts") or {}).items()
+        if part.get("radius_m") is not None and part.get("costmap", True) is not False
+    )
+    return key, float(parts[0][1] if parts else entry["radius_m"]), parts
+
+
 def costmap_parts(args: argparse.Namespace) -> tuple[str, float, tuple[tuple[str, float], ...]]:
     """(task, radius, parts) from ``--radius``/``--radii``/``--action`` and ``--part``.
 
@@ -97,7 +143,6 @@ def costmap_parts(args: argparse.Namespace) -> tuple[str, float, tuple[tuple[str
         InvalidParameterError: Inconsistent options or a malformed ``--part``.
     """
     from irl.data.recording import JOINT_NAMES, joint_index
-    from mjcost.app.commands.plan import task_from_radii
     from mjcost.errors import InvalidParameterError
 
     if args.radii is not None:

@@ -76,51 +76,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(run=run)
 
 
-def task_from_radii(
-    path: Path, action: str | None
-) -> tuple[str, float, tuple[tuple[str, float], ...]]:
-    """(task, radius, parts) for ``action`` from a radii.json file (version 1 or 2).
-
-    ``parts`` are the (joint name, radius [m]) pairs of a version-2 entry's ``"parts"``, empty
-    for version 1 (one sphere on the right hand); parts written with ``"costmap": false`` (not
-    identified by the demonstrations, :mod:`irl.costmap.identify`) are left out.
-    """
-    import json
-
-    from mjcost.errors import InvalidParameterError
-
-    try:
-        data = json.loads(Path(path).read_text())
-    except FileNotFoundError as exc:
-        raise InvalidParameterError(
-            f"radii file {path} does not exist (run `mjcost learn`)"
-        ) from exc
-    except json.JSONDecodeError as exc:
-        raise InvalidParameterError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg})") from exc
-    tasks = data.get("tasks", {}) if isinstance(data, dict) else {}
-    if not tasks:
-        raise InvalidParameterError(f"{path} lists no tasks")
-    if action is None:
-        if len(tasks) == 1:
-            action = next(iter(tasks))
-        else:
-            raise InvalidParameterError(
-                f"{path} has several tasks; choose one with --action: {', '.join(tasks)}"
-            )
-    key = action if action in tasks else f"A{int(action):03d}" if action.isdigit() else action
-    if key not in tasks:
-        raise InvalidParameterError(
-            f"task {action!r} is not in {path}; valid choices: {', '.join(tasks)}"
-        )
-    entry = tasks[key]
-    parts = tuple(
-        (str(name), float(part["radius_m"]))
-        for name, part in (entry.get("parts") or {}).items()
-        if part.get("radius_m") is not None and part.get("costmap", True) is not False
-    )
-    return key, float(parts[0][1] if parts else entry["radius_m"]), parts
-
-
 def profile_from_radii(path: Path, action: str | None):
     """The learned :class:`irl.costmap.profile.RadialProfile` of a task in radii.json (its first part's
     with ``"parts"``).
@@ -131,6 +86,7 @@ def profile_from_radii(path: Path, action: str | None):
     import json
 
     from irl.costmap.profile import RadialProfile
+    from mjcost.app.commands._inputs import task_from_radii
     from mjcost.errors import InvalidParameterError
 
     key, _, parts = task_from_radii(path, action)
