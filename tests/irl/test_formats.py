@@ -263,3 +263,25 @@ def test_generated_c3d_has_gaps_and_unlabelled_markers(tmp_path) -> None:
     assert (points[..., 3] < 0).any()  # gaps are written as residual -1
     back = read_c3d(path)
     assert back.n_bodies == rec.n_bodies - 1  # unlabelled markers are no person
+
+
+def test_one_loader_for_every_format(corpora, tmp_path) -> None:
+    """irl.load_recordings is the corpus loader; load_corpus is its NTU case; a mixed list of
+    directories loads every format in one call, NTU first, then C3D, then BVH pairs."""
+    import irl
+    from irl.data import corpus
+
+    assert irl.load_recordings is corpus.load_recordings
+    mixed = corpus.load_recordings(
+        [corpora["bvh"], corpora["c3d"], corpora["ntu"]], cache_dir=False, progress=False
+    )
+    names = [r.path.suffix for r in mixed.recordings]
+    assert names == [".skeleton"] * 10 + [".c3d"] * 10 + [".bvh"] * 10 and not mixed.skipped
+    ntu = corpus.load_corpus(corpora["ntu"], cache_dir=False, progress=False).recordings
+    assert [r.path for r in ntu] == [r.path for r in mixed.recordings[:10]]
+    assert all(np.array_equal(a.xyz, b.xyz, equal_nan=True) for a, b in zip(ntu, mixed.recordings))
+    files = sorted(corpora["ntu"].glob("*.skeleton"))
+    assert corpus.keep_actions(files, [58]) == files and corpus.keep_actions(files, [59]) == []
+    assert corpus.keep_actions([tmp_path / "no_ntu_name.c3d"], [58]) == []
+    with pytest.raises(InvalidParameterError, match="jobs must be >= 1, got 0"):
+        corpus.load_recordings(corpora["c3d"], jobs=0, progress=False)
