@@ -279,7 +279,10 @@ def test_one_loader_for_every_format(corpora, tmp_path) -> None:
     assert names == [".skeleton"] * 10 + [".c3d"] * 10 + [".bvh"] * 10 and not mixed.skipped
     ntu = corpus.load_corpus(corpora["ntu"], cache_dir=False, progress=False).recordings
     assert [r.path for r in ntu] == [r.path for r in mixed.recordings[:10]]
-    assert all(np.array_equal(a.xyz, b.xyz, equal_nan=True) for a, b in zip(ntu, mixed.recordings))
+    assert all(
+        np.array_equal(a.xyz, b.xyz, equal_nan=True)
+        for a, b in zip(ntu, mixed.recordings[:10], strict=True)
+    )
     files = sorted(corpora["ntu"].glob("*.skeleton"))
     assert corpus.keep_actions(files, [58]) == files and corpus.keep_actions(files, [59]) == []
     assert corpus.keep_actions([tmp_path / "no_ntu_name.c3d"], [58]) == []
