@@ -9,7 +9,10 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import re
+import socket
 import tempfile
+import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -17,6 +20,7 @@ from typing import Any
 __all__ = [
     "cache_dir",
     "atomic_path",
+    "remove_stale_temporaries",
     "atomic_write_bytes",
     "atomic_write_text",
     "atomic_write_json",
@@ -37,6 +41,57 @@ def cache_dir(name: str) -> Path:
     return base / "mjcost" / name
 
 
+def _owner() -> str:
+    """``host-pid`` of this process: a temporary file names its writer (see below)."""
+    host = re.sub(r"[^A-Za-z0-9_.]", "_", socket.gethostname())[:40] or "host"
+    return f"{host}-{os.getpid()}"
+
+
+_TEMP_RE = re.compile(r"^\..*\.~(?P<host>[A-Za-z0-9_.]+)-(?P<pid>\d+)~\.")
+#: [s] A temporary file of another host is stale when untouched this long.
+STALE_FOREIGN_S = 24 * 3600.0
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True  # someone else's live process
+    return True
+
+
+def remove_stale_temporaries(folder: str | os.PathLike[str]) -> list[Path]:
+    """Remove the temporary files of :func:`atomic_path` whose writer is gone (killed).
+
+    A temporary file names its writer (``.<stem>.~host-pid~.XXXX<suffix>``): one of this host
+    whose process no longer runs is stale; one of another host is stale after
+    :data:`STALE_FOREIGN_S` untouched. Live writers (a concurrent run) are left alone.
+    Returns the files removed.
+    """
+    removed: list[Path] = []
+    root = Path(folder)
+    if not root.is_dir():
+        return removed
+    here = _owner().rsplit("-", 1)[0]
+    for f in root.rglob(".*"):
+        m = _TEMP_RE.match(f.name)
+        if m is None or not f.is_file():
+            continue
+        try:
+            if m["host"] == here:
+                stale = not _alive(int(m["pid"]))
+            else:
+                stale = time.time() - f.stat().st_mtime > STALE_FOREIGN_S
+            if stale:
+                f.unlink()
+                removed.append(f)
+        except OSError:
+            continue
+    return removed
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike[str], suffix: str | None = None) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; rename it onto ``path`` if the block succeeds.
@@ -47,7 +102,7 @@ def atomic_path(path: str | os.PathLike[str], suffix: str | None = None) -> Iter
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(
-        prefix=f".{target.stem}.",
+        prefix=f".{target.stem}.~{_owner()}~.",
         suffix=suffix if suffix is not None else target.suffix,
         dir=target.parent,
     )

@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from irl.executors import Outcome, fan_out, task_seed
-from irl.io import atomic_write_json
+from irl.io import atomic_write_json, remove_stale_temporaries
 from mjcost.app.tasks import Task
 from mjcost.errors import MjcostError
 
@@ -248,14 +248,6 @@ def _output_hashes(plan_dir: Path) -> dict[str, str]:
     return out
 
 
-def _remove_stale_temporaries(plan_dir: Path) -> None:
-    """Temporary files a killed job left behind (``irl.io.atomic_path``'s ``.<stem>.*``)."""
-    if plan_dir.is_dir():
-        for f in plan_dir.rglob(".*"):
-            if f.is_file():
-                f.unlink(missing_ok=True)
-
-
 def _read_recording(job: RecordingJob) -> tuple[Any, Any, str | None]:
     """The job's recording (read here, by path), the task's data format and the BVH partner."""
     from irl.data.formats import DataFormat, load_recordings
@@ -309,7 +301,7 @@ def _run_recording(job: RecordingJob) -> Any:
     task, path = job.task, job.recording
     marker = job.plan_dir / DONE_MARKER
     marker.unlink(missing_ok=True)  # outputs are about to change: no stale marker vouches
-    _remove_stale_temporaries(job.plan_dir)  # this job owns its directory
+    remove_stale_temporaries(job.plan_dir)  # a killed job's; a concurrent run's stay
     rec, data, partner = _read_recording(job)
     arm = task.robot
     scenario = Scenario(

@@ -34,3 +34,24 @@ def test_json_rejects_nan(tmp_path) -> None:
     with pytest.raises(ValueError):
         atomic_write_json(tmp_path / "x.json", {"v": float("nan")})
     assert not (tmp_path / "x.json").exists()
+
+
+def test_stale_temporaries_of_dead_writers_are_removed_live_ones_kept(tmp_path) -> None:
+    import os
+    import subprocess
+    import sys
+
+    from irl.io import _owner, atomic_path, remove_stale_temporaries
+
+    with atomic_path(tmp_path / "a.png") as tmp:
+        assert f".~{_owner()}~." in tmp.name  # the temporary names its writer
+        host = _owner().rsplit("-", 1)[0]
+        dead = subprocess.Popen([sys.executable, "-c", "pass"])
+        dead.wait()
+        stale = tmp_path / "sub" / f".b.~{host}-{dead.pid}~.x1.png"
+        stale.parent.mkdir()
+        stale.write_bytes(b"")
+        other = tmp_path / ".c.png"  # not ours: never touched
+        other.write_bytes(b"")
+        assert remove_stale_temporaries(tmp_path) == [stale]
+        assert tmp.exists() and other.exists() and os.getpid() > 0

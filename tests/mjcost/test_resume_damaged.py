@@ -5,11 +5,15 @@ files are removed."""
 from __future__ import annotations
 
 import json
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 
 from irl.data.synth import write_synthetic_corpus
+from irl.io import _owner
 from mjcost.app.batch import DONE_MARKER
 from mjcost.app.runner import run_task
 from mjcost.app.tasks import load_task
@@ -39,6 +43,9 @@ def test_resume_redoes_a_recording_whose_outputs_are_damaged(
     marker = json.loads((plan / DONE_MARKER).read_text())
     assert {"trajectory.npz", "metrics.json"} <= set(marker["outputs"])
     q = np.load(plan / "trajectory.npz")["q"]
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    host = _owner().rsplit("-", 1)[0]
 
     assert run_task(task, out, log=lambda m: None).reused == 1  # intact: reused
 
@@ -50,10 +57,13 @@ def test_resume_redoes_a_recording_whose_outputs_are_damaged(
     }
     for what, damage in damages.items():
         damage()
-        stale = plan / ".clearance.abc123.png"  # what a kill inside atomic_path leaves
+        stale = plan / f".clearance.~{host}-{dead.pid}~.abc123.png"  # a killed writer's
         stale.write_bytes(b"")
+        live = plan / f".clearance.~{host}-{os.getpid()}~.def456.png"  # a concurrent run's
+        live.write_bytes(b"")
         again = run_task(task, out, log=lambda m: None)
         assert again.reused == 0 and not again.failed, what
         assert np.array_equal(np.load(plan / "trajectory.npz")["q"], q), what
         assert json.loads((plan / "metrics.json").read_text()), what
-        assert not stale.exists(), what
+        assert not stale.exists() and live.exists(), what
+        live.unlink()
