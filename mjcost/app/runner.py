@@ -51,7 +51,7 @@ __all__ = [
     "learn_cache_dir",
 ]
 
-_CACHE_VERSION = 2  # summaries carry the radial profile
+_CACHE_VERSION = 3  # 2: summaries carry the radial profile; 3: checksummed (irl.cache)
 
 
 def learn_cache_dir() -> Path:

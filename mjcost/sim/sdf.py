@@ -256,7 +256,7 @@ def build_static_sdf(
     key = hashlib.sha256()
     key.update(np.ascontiguousarray(mesh.vertices, dtype=np.float64).tobytes())
     key.update(np.ascontiguousarray(mesh.faces, dtype=np.int64).tobytes())
-    key.update(np.array([*lo, spacing, *n, 3], dtype=np.float64).tobytes())  # 3: layout
+    key.update(np.array([*lo, spacing, *n, 4], dtype=np.float64).tobytes())  # 4: checksummed
     cache = None
     if cache_dir is None or cache_dir:
         cache = Path(cache_dir) if cache_dir else default_cache_dir()
