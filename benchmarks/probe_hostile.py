@@ -162,6 +162,23 @@ def c3d_mutants(good: Path, out: Path, rng_seed: int, n_flips: int) -> list[list
             b[i] = rnd.randrange(256)
         muts.append((f"flip_{k}", bytes(b)))
     files = []
+    # Files whose header and POINT:RATE agree on a bad rate, or whose markers are far away
+
+    from irl.data.c3d_format import read_c3d_points, write_c3d
+
+    labels, pts, rate, units = read_c3d_points(good)
+    ok = pts[..., 3] >= 0
+    for name, r, scale in [
+        ("both_rates_1e30", 1e30, 1.0),
+        ("both_rates_1e-6", 1e-6, 1.0),
+        ("both_rates_0.5", 0.5, 1.0),
+        ("both_rates_2e4", 2e4, 1.0),
+        ("coords_x1e30", rate, 1e30),
+        ("coords_x1e6", rate, 1e6),
+    ]:
+        p = out / f"{good.stem}_{name}.c3d"
+        write_c3d(p, labels, pts[..., :3] * scale, ok, rate=r, units=units.strip() or "mm")
+        files.append([p])
     for name, data in muts:
         p = out / f"{good.stem}_{name}.c3d"
         p.write_bytes(data)
