@@ -10,8 +10,11 @@ runs the long version.
 
 from __future__ import annotations
 
+import atexit
 import math
+import shutil
 import struct
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -37,7 +40,8 @@ FUZZ = settings(
     derandomize=True,  # the same examples on every run: a failure is reproducible
 )
 
-_TMP = Path(__import__("tempfile").mkdtemp(prefix="mjcost-fuzz-"))
+_TMP = Path(tempfile.mkdtemp(prefix="mjcost-fuzz-"))  # the seed files, shared by the properties
+atexit.register(shutil.rmtree, _TMP, ignore_errors=True)
 _REC = reach_recording(n_frames=24)
 _C3D = write_synthetic_c3d(_TMP / "S001C001P001R001A107.c3d", _REC, np.random.default_rng(0))
 _BVH = write_synthetic_bvh(_TMP, "S001C001P001R001A107", _REC, bodies=(0, 1))
