@@ -32,6 +32,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+# Where the probed commands run: set PROBE_CWD (and PYTHONPATH) to probe another checkout.
+CWD = Path(os.environ.get("PROBE_CWD", ROOT))
 MJCOST = [sys.executable, "-m", "mjcost"]
 HOSTILE = ["nan", "inf", "-inf", "-1", "0", "1e-300", "1e300", "1e18", "abc", "1e6", "2.5"]
 
@@ -71,7 +73,7 @@ def run_cli(args: list[str], timeout: float, env: dict[str, str] | None = None) 
             text=True,
             timeout=timeout,
             env={**os.environ, **(env or {})},
-            cwd=ROOT,
+            cwd=CWD,
         )
     except subprocess.TimeoutExpired:
         return "hang"
@@ -227,13 +229,39 @@ def bvh_mutants(a: Path, b: Path, out: Path, rng_seed: int, n_flips: int) -> lis
     return files
 
 
+def ntu_mutants(good: Path, out: Path, rng_seed: int, n: int) -> list[list[Path]]:
+    import random
+
+    rnd = random.Random(rng_seed)
+    lines = good.read_text().splitlines()
+    tokens = ["999999999", "-1", "0", "1e30", "nan", "inf", "abc", "", "2", "26", "100000"]
+    files = []
+    for k in range(n):
+        m = list(lines)
+        for _ in range(rnd.choice((1, 1, 2, 5))):
+            i = rnd.randrange(len(m))
+            tok = rnd.choice(tokens)
+            parts = m[i].split()
+            if rnd.random() < 0.5 or not parts:
+                m[i] = tok
+            else:
+                parts[rnd.randrange(len(parts))] = tok
+                m[i] = " ".join(parts)
+        if rnd.random() < 0.1:
+            m = m[: rnd.randrange(len(m))]
+        p = out / f"{good.stem}_m{k}.skeleton"
+        p.write_text("\n".join(m) + "\n")
+        files.append([p])
+    return files
+
+
 def probe_readers(t: Tally, items: list[list[Path]], family: str) -> None:
     proc = subprocess.Popen(
         [sys.executable, "-c", _READER_CHILD],
         stdin=subprocess.PIPE,
         stdout=subprocess.PIPE,
         text=True,
-        cwd=ROOT,
+        cwd=CWD,
     )
     assert proc.stdin is not None and proc.stdout is not None
     for i, files in enumerate(items):
@@ -466,7 +494,7 @@ def main() -> int:
                 ],
                 check=True,
                 capture_output=True,
-                cwd=ROOT,
+                cwd=CWD,
             )
     ntu = sorted((work / "ntu").rglob("*.skeleton"))[0]
     if not (work / "plan_ok").exists():
@@ -485,7 +513,7 @@ def main() -> int:
             ],
             check=False,
             capture_output=True,
-            cwd=ROOT,
+            cwd=CWD,
         )
     (work / "task.toml").write_text(
         f'[task]\nname = "probe"\nactions = [107]\ndata_dir = "{work / "ntu"}"\n[planner]\nrecordings = 1\nwaypoints = 12\n[render]\nenabled = false\n'
@@ -499,6 +527,9 @@ def main() -> int:
         p1 = sorted((work / "bvh").rglob("*_p1.bvh"))[0]
         p2 = p1.with_name(p1.name.replace("_p1", "_p2"))
         probe_readers(t, bvh_mutants(p1, p2, mut, 2, n_flips), "BVH reader")
+        ntu_dir = work / "mutants_ntu"  # own folder: the NTU names would collide
+        ntu_dir.mkdir(exist_ok=True)
+        probe_readers(t, ntu_mutants(ntu, ntu_dir, 3, n_flips + 20), "NTU reader")
     if "tasks" in only:
         probe_tasks(t, work, work / "ntu", a.quick)
     if "options" in only:
