@@ -508,32 +508,7 @@ def _validate(task: Task, where: str) -> None:
             raise TaskFileError(
                 f"{where}: task.recordings lists {task.path(r)}, which does not exist"
             )
-    positive = [
-        ("features", "z"),
-        ("irl", "threshold"),
-        ("planner", "clearance"),
-    ]
-    for sec, key in positive:
-        v = getattr(getattr(task, sec), key)
-        if not v > 0:
-            raise TaskFileError(f"{where}: {sec}.{key} must be > 0, got {v}")
-    if task.costmap.radius is not None and not task.costmap.radius > 0:
-        raise TaskFileError(f"{where}: costmap.radius must be > 0 [m], got {task.costmap.radius}")
-    for sec, key, low in (
-        ("irl", "max_iter", 1),
-        ("irl", "bootstrap", 0),
-        ("planner", "waypoints", 3),
-        ("planner", "max_iter", 1),
-        ("render", "fps", 1),
-        ("run", "jobs", 1),
-    ):
-        v = getattr(getattr(task, sec), key)
-        if v < low:
-            raise TaskFileError(f"{where}: {sec}.{key} must be >= {low}, got {v}")
-    for key in ("smoothness_weight", "costmap_weight", "static_weight", "goal_tolerance"):
-        v = getattr(task.planner, key)
-        if not v > 0:  # a zero smoothness weight leaves CHOMP's metric singular
-            raise TaskFileError(f"{where}: planner.{key} must be > 0, got {v}")
+    # Numeric keys: their valid ranges are checked last, in one place (mjcost.app.ranges).
     for key in ("velocity_limit", "acceleration_limit", "jerk_limit"):
         v = getattr(task.robot, key)
         values = (v,) if isinstance(v, float) else (() if v is None else v)
@@ -555,8 +530,6 @@ def _validate(task: Task, where: str) -> None:
             parse_dask(task.run.dask)
         except InvalidParameterError as exc:
             raise TaskFileError(f"{where}: run.dask: {exc}") from None
-    if min(task.render.size) < 16:
-        raise TaskFileError(f"{where}: render.size must be [width, height] >= 16 pixels")
     robot = task.robot
     if robot.model != "builtin":
         if not task.path(robot.model).is_file():

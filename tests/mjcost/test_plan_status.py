@@ -160,8 +160,8 @@ def test_an_unreachable_goal_writes_its_outputs_and_exits_3(rec_file, tmp_path, 
 @pytest.mark.parametrize(
     ("line", "message"),
     [
-        ("smoothness_weight = 0", "planner.smoothness_weight must be > 0"),
-        ("costmap_weight = -1.0", "planner.costmap_weight must be > 0"),
+        ("smoothness_weight = 0", "planner.smoothness_weight: 0.0 is out of range"),
+        ("costmap_weight = -1.0", "planner.costmap_weight: -1.0 is out of range"),
         ("clearance = nan", "planner.clearance must be a finite number"),
         ("goal_tolerance = inf", "planner.goal_tolerance must be a finite number"),
     ],

@@ -107,7 +107,7 @@ def test_data_section_errors_name_the_file_and_list_choices(task_dir) -> None:
         ),
         (
             '[task]\nname = "x"\nactions = [107]\ndata_dir = "data"\n[features]\nz = -1\n',
-            r"features\.z must be > 0",
+            r"features\.z: -1.0 is out of range",
         ),
         ('[task\nname = "x"\n', r"not valid TOML"),
     ],
