@@ -46,7 +46,7 @@ import numpy.typing as npt
 
 from irl.io import atomic_path, atomic_write_json
 from mjcost.check.config import ValidationConfig
-from mjcost.check.contact import measure_body
+from mjcost.check.contact import arm_collision_geoms, measure_body
 from mjcost.check.playback import (
     cylinder_clearance,
     interpolate_joints,
@@ -183,19 +183,6 @@ def _resolve_mode(problem: PlanningProblem, mode: str) -> tuple[str, str]:
             f"cannot simulate the arm dynamically: {note.split(':', maxsplit=1)[0]}"
         )
     return "kinematic", note
-
-
-def _arm_collision_geoms(problem: PlanningProblem) -> np.ndarray:
-    """Collision geoms of the arm's movable bodies (the bodies the body points sit on)."""
-    m = problem.scene.model
-    out = []
-    for b in problem.scene.arm_body_ids:
-        if m.body_weldid[b] == 0:
-            continue
-        for g in range(m.body_geomadr[b], m.body_geomadr[b] + m.body_geomnum[b]):
-            if m.geom_contype[g] or m.geom_conaffinity[g]:
-                out.append(g)
-    return np.array(out, dtype=int)
 
 
 def validate_trajectory(
@@ -400,7 +387,7 @@ def _simulate(problem: PlanningProblem, play: _Playback, *, dynamic: bool) -> _S
     sphere_geoms = np.array([sp.geom_id for sp in scene.active_spheres])  # one per body part
     sphere_radii = problem.sphere_radii
     cyl_geom = scene.cylinder_geom_id
-    arm_geoms = _arm_collision_geoms(problem)
+    arm_geoms = arm_collision_geoms(problem.scene)
     qadr, act = scene.arm_qpos_adr, scene.arm_actuator_ids
 
     q_sim = np.empty_like(q_ref)
