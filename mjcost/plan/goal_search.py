@@ -32,7 +32,7 @@ from mjcost.plan.person import person_field
 from mjcost.sim.distance import spheres_signed_distance
 
 if TYPE_CHECKING:
-    from mjcost.plan.planner import PlanningProblem
+    from mjcost.plan.problem import ProblemGeometry as PlanningProblem
 
 __all__ = ["GoalSearchResult", "closest_clear_configuration", "one_blas_thread", "REACH_TOLERANCE"]
 

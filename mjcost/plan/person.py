@@ -24,7 +24,7 @@ from mjcost.plan.timing import CHECK_SAMPLES_PER_INTERVAL
 from mjcost.sim.body import BONE_LABELS, BodyDistances
 
 if TYPE_CHECKING:
-    from mjcost.plan.planner import PlanningProblem
+    from mjcost.plan.problem import ProblemGeometry as PlanningProblem
 
 __all__ = [
     "START_CLEARANCE",

@@ -270,7 +270,7 @@ def test_a_continuous_joints_goal_is_taken_within_half_a_turn_of_the_start(
     the nearest equivalent angle instead of spinning the joint once around."""
     import dataclasses
 
-    from mjcost.plan.planner import PlanningProblem
+    from mjcost.plan import stages
 
     world = Scenario(
         recording=str(recording_file),
@@ -282,13 +282,13 @@ def test_a_continuous_joints_goal_is_taken_within_half_a_turn_of_the_start(
     problem = world.problem()
     continuous = ~np.isfinite(problem.lower)
     assert continuous.tolist() == [True, False, True, False, True, False, False]
-    original = PlanningProblem.goal_from_target
+    original = stages.goal_from_target  # the goal stage's IK
 
-    def wound_up(self, *args, **kwargs):
-        goal = original(self, *args, **kwargs)
+    def wound_up(*args, **kwargs):
+        goal = original(*args, **kwargs)
         return dataclasses.replace(goal, q=goal.q + 4 * np.pi * continuous)
 
-    monkeypatch.setattr(PlanningProblem, "goal_from_target", wound_up)
+    monkeypatch.setattr(stages, "goal_from_target", wound_up)
     outcome = problem.plan(retime_rounds=0, fallback_init=False)
     moved = outcome.optimized[-1] - outcome.optimized[0]
     assert np.all(np.abs(moved[continuous]) <= np.pi + 1e-9)
