@@ -79,12 +79,21 @@ def test_architecture_page_includes_architecture_md() -> None:
     assert '--8<-- "ARCHITECTURE.md"' in page
     arch = (ROOT / "ARCHITECTURE.md").read_text(encoding="utf-8")
     assert "## The planner's stages" in arch
-    # the stage table names the planner methods that exist
+    # the stage table names the stage functions and the planner methods that exist
+    from mjcost.plan import executed, goals, initial, metrics, stages
     from mjcost.plan.planner import PlanningProblem
 
-    for method in re.findall(r"`(\w+)`", arch.split("## The planner's stages", 1)[1]):
-        if method in ("optimize", "retarget", "line", "goal_from_target", "with_costmap_at"):
-            assert hasattr(PlanningProblem, method), method
+    section = arch.split("## The planner's stages", 1)[1].split("\n## ", 1)[0]
+    named = set(re.findall(r"`(\w+)`", section))
+    functions = re.findall(r"^\| \d \| [^|]+ \| ([^|]+) \|", section, flags=re.MULTILINE)
+    assert len(functions) == 7  # one row per stage
+    modules = (stages, goals, initial, executed, metrics)
+    for name in re.findall(r"`(\w+)`", " ".join(functions)):
+        assert any(callable(getattr(m, name, None)) for m in modules), name
+    for method in ("optimize", "retarget", "line", "goal_from_target", "with_costmap_at"):
+        assert method in named and hasattr(PlanningProblem, method), method
+    for method in ("executed_checks", "fields", "evaluate"):
+        assert method in named and hasattr(PlanningProblem, method), method
 
 
 def test_griffe_extension_turns_roles_into_links_and_comments_into_docstrings() -> None:
