@@ -76,14 +76,27 @@ class PlanningProblem(ProblemGeometry):
     ) -> PlanOutcome:
         """The whole pipeline: start, goal, initial trajectory, CHOMP, executed timing, verdict.
 
-        Defaults follow the paper's scenario: start at the arm's home pose, goal = IK of r's
-        terminal hand position, initial trajectory retargeted from r's hand path. The
-        arguments are the fields of :class:`mjcost.plan.stages.PlanRequest` (each documented
-        there); the stages are the functions of :mod:`mjcost.plan.stages`. Bad options raise
-        :class:`mjcost.errors.InvalidParameterError` before any work.
+        Defaults follow the paper's scenario (home start, r's terminal hand as the goal, r's
+        hand path retargeted). The stages are :mod:`mjcost.plan.stages`' functions.
+
+        Args:
+            q_start: (n,) [rad] start (default home, moved clear of the person).
+            goal_q: (n,) [rad] goal configuration (exclusive with ``goal_xyz``).
+            goal_xyz: (3,) [m] end-effector goal (default r's terminal hand).
+            init: ``"retarget"`` or ``"line"``.
+            goal_policy: ``"project"`` or ``"keep"`` for a goal inside the costmap.
+            config: CHOMP parameters.
+            rng: Enables perturbed restarts (the same state gives the same trajectory).
+            n_restarts: Restart budget.
+            restart_sigma: [rad] scale of the restart perturbation.
+            fallback_init: Also optimize from the other initialisation when CHOMP ends inside.
+            goal_tolerance: [m] end-effector goal tolerance of the verdict.
+            retime_rounds: Re-optimizations at the executed timing (each option in full:
+                :class:`mjcost.plan.stages.PlanRequest`).
 
         Returns:
-            The outcome; ``outcome.verdict`` says whether it succeeded and why not.
+            The outcome; ``outcome.verdict`` says whether it succeeded and why not (bad
+            options raise :class:`mjcost.errors.InvalidParameterError` before any work).
         """
         config = ChompConfig() if config is None else config
         request = PlanRequest(
