@@ -72,3 +72,41 @@ def test_handshakes_with_a_head_part_plan_without_a_blocking_head_sphere(tmp_pat
     capsys.readouterr()
     assert all(s == "SUCCESS" for s, _ in statuses["identified"]), statuses
     assert any("start configuration" in why for _, why in statuses["all"]), statuses
+
+
+def test_plan_with_radii_levels_the_recording_by_its_cameras_up_direction(tmp_path, capsys) -> None:
+    """Issue 23: one tilt per camera reaches the plan. ``mjcost learn`` levels every recording
+    of a camera together and writes the camera's up direction to radii.json; ``mjcost plan
+    --radii`` replays a recording of that camera with that direction (printed, kept in
+    scenario.json), not with its own per-recording estimate; without --radii it levels itself."""
+    from irl.data.level import level_rotation
+    from irl.data.synth import SynthOptions
+    from mjcost.plan.scenario import Scenario
+
+    data = tmp_path / "data"
+    opts = SynthOptions(camera_pitch_deg=(17.0, 3.0), foot_glitch=0.05, lean_deg=8.0)
+    files = sorted(
+        write_synthetic_corpus(
+            data, {58: 0.15}, n_demos=6, rng=np.random.default_rng(3), options=opts, cameras=1
+        )
+    )
+    radii = tmp_path / "radii.json"
+    learn = ["learn", str(data), "--bootstrap", "0", "--quiet", "--no-cache"]
+    assert main([*learn, "--out", str(radii)]) == 0
+    doc = json.loads(radii.read_text())
+    assert doc["camera_rule"] == "ntu" and len(doc["cameras"]) == 1
+    ((key, cam),) = doc["cameras"].items()
+    capsys.readouterr()
+    plan = ["plan", "--recording", str(files[0]), "--waypoints", "16"]
+    assert main([*plan, "--radii", str(radii), "--out", str(tmp_path / "p1")]) in (0, 3)
+    assert f"level: camera {key}'s up direction from {radii}" in capsys.readouterr().out
+    s1 = Scenario.load(tmp_path / "p1" / "scenario.json")
+    assert s1.camera_up is not None and np.allclose(s1.camera_up, cam["up"], atol=1e-6)
+    level = np.asarray(s1.build().replay.placement.level).reshape(3, 3)
+    assert np.allclose(level, level_rotation(cam["up"]), atol=1e-9)
+    # without radii.json: the recording's own estimate, which differs from its camera's
+    assert main([*plan, "--radius", "0.15", "--out", str(tmp_path / "p2")]) in (0, 3)
+    s2 = Scenario.load(tmp_path / "p2" / "scenario.json")
+    assert s2.camera_up is None
+    own = np.asarray(s2.build().replay.placement.level).reshape(3, 3)
+    assert not np.allclose(own, level, atol=1e-6)
