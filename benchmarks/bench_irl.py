@@ -5,7 +5,7 @@ walls, horizon 100, start in one corner: S*A*H = 2.25 M (s, a, t). Contenders, t
 run with the same repeat policy (``--repeat`` rounds; in each round every contender runs once,
 in turn, so load from other processes hits them alike; best and median over the rounds):
 
-* mjcost's scaled recursion (:mod:`irl.model.maxent`), numpy path and numba kernel;
+* mjcost's scaled recursion (:mod:`irl.model.passes`), numpy path and numba kernel;
 * a plain sparse numpy ME-IRL (:mod:`irl.model.plain`): the same successor table, one
   ``scipy.special.logsumexp`` per step, the policy stored, a ``np.bincount`` forward pass: the
   way a careful user would write it; and the same with a hand-written max-shifted log-sum-exp
@@ -30,8 +30,8 @@ import numpy as np
 
 from irl.model.dense import dense_soft_value_iteration, dense_state_visitation, dense_transitions
 from irl.model.grid import FeatureGrid
-from irl.model.maxent import soft_value_iteration, state_visitation
 from irl.model.mdp import grid_mdp
+from irl.model.passes import soft_value_iteration, state_visitation
 from irl.model.plain import (
     max_shifted_logsumexp,
     plain_soft_value_iteration,

@@ -17,8 +17,9 @@ from irl.costmap.learn import LearnConfig
 from irl.costmap.radius import PAPER_THRESHOLD, RadiusEstimate, extract_radius, visited_rows
 from irl.errors import InvalidParameterError
 from irl.model.grid import FeatureGrid
-from irl.model.maxent import IrlResult, MaxEntIRL, sample_trajectories, soft_value_iteration
+from irl.model.maxent import IrlResult, MaxEntIRL
 from irl.model.mdp import DeterministicMDP, goal_row_terminals, grid_mdp
+from irl.model.passes import sample_trajectories, soft_value_iteration
 
 __all__ = [
     "GridWorldConfig",

@@ -1,8 +1,8 @@
-"""Numba kernels of the scaled ME-IRL passes (optional; :mod:`irl.model.maxent` has the numpy reference).
+"""Numba kernels of the scaled ME-IRL passes (optional; :mod:`irl.model.passes` has the numpy reference).
 
 The numpy passes spend most of their time in per-step call overhead on grids of a few thousand
 cells; these fused loops do the same arithmetic in one compiled call per pass. They compute the
-exact same recursion as ``irl.model.maxent._scaled_backward`` / ``state_visitation`` (tests compare
+exact same recursion as ``irl.model.passes._scaled_backward`` / ``state_visitation`` (tests compare
 them) and report failure, rather than lose precision, when a value would underflow.
 """
 

@@ -3,7 +3,7 @@
 This is the approach of ``imitation`` 1.0.1 (``mce_partition_fh`` / ``mce_occupancy_measures``):
 a dense ``T[s, a, s']`` tensor, ``Q = r + T V`` by matrix products and a per-action forward
 scatter. It needs O(S² A) memory and time, so it is only for tests (small random MDPs) and for
-the speed benchmark; :mod:`irl.model.maxent` is the implementation to use.
+the speed benchmark; :mod:`irl.model.passes` is the implementation to use.
 """
 
 from __future__ import annotations

@@ -1,11 +1,11 @@
 """Plain sparse ME-IRL passes, written the way a careful user would: the naive baseline.
 
-The same finite-horizon recursions as :mod:`irl.model.maxent` (see its module docstring), on the
+The same finite-horizon recursions as :mod:`irl.model.passes` (see its module docstring), on the
 successor table ``nxt`` (S, A) and never a dense tensor, but in the textbook form: one
 ``scipy.special.logsumexp`` over the actions per step in the backward pass (an exponential and a
 logarithm per state-action), the policy stored explicitly, and a ``np.bincount`` scatter per step
 in the forward pass. It is the baseline ``benchmarks/bench_irl.py`` times beside the scaled
-recursion, and an independent reference for the tests; :mod:`irl.model.maxent` is the implementation
+recursion, and an independent reference for the tests; :mod:`irl.model.passes` is the implementation
 to use.
 """
 

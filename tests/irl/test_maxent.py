@@ -10,16 +10,9 @@ import pytest
 from irl.errors import DemonstrationError, InvalidParameterError
 from irl.model.dense import dense_soft_value_iteration, dense_state_visitation, dense_transitions
 from irl.model.grid import FeatureGrid, StateActionSequence
-from irl.model.maxent import (
-    MaxEntIRL,
-    build_problem,
-    nll_and_gradient,
-    policy,
-    sample_trajectories,
-    soft_value_iteration,
-    state_visitation,
-)
+from irl.model.maxent import MaxEntIRL, build_problem, nll_and_gradient
 from irl.model.mdp import DeterministicMDP, goal_row_terminals, grid_mdp
+from irl.model.passes import policy, sample_trajectories, soft_value_iteration, state_visitation
 from irl.status import Status
 
 
@@ -297,3 +290,11 @@ def test_lbfgs_memory_warm_starts_a_resampled_refit(rng) -> None:
     with pytest.raises(InvalidParameterError, match="memory"):
         bad = dataclasses.replace(full.optimization.memory, s=full.optimization.memory.s[:, :2])
         learner.fit(sample, memory=bad)
+
+
+def test_the_passes_are_still_importable_from_maxent() -> None:
+    """The passes moved to irl.model.passes; the old import path names the same objects."""
+    from irl.model import maxent, passes
+
+    for name in passes.__all__:
+        assert getattr(maxent, name) is getattr(passes, name)

@@ -1,4 +1,4 @@
-"""The plain log-sum-exp baseline agrees with the scaled recursion of irl.model.maxent."""
+"""The plain log-sum-exp baseline agrees with the scaled recursion of irl.model.passes."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from irl.model.grid import FeatureGrid
-from irl.model.maxent import soft_value_iteration, state_visitation
 from irl.model.mdp import DeterministicMDP, goal_row_terminals, grid_mdp
+from irl.model.passes import soft_value_iteration, state_visitation
 from irl.model.plain import (
     max_shifted_logsumexp,
     plain_soft_value_iteration,
