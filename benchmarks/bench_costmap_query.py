@@ -33,9 +33,9 @@ from mjcost.check.validate import (
     validate_trajectory,
 )
 from mjcost.plan.planner import PlanningProblem, sphere_distance_only
-from mjcost.sim.distance import cylinder_distance
 from mjcost.sim.replay import HumanReplay, Placement
 from mjcost.sim.scene import build_scene
+from mjcost.sim.signed_distance import cylinder_distance
 from mjcost.sim.skeleton import spine_cylinder
 
 _RADIUS = 0.6  # [m] as in tests/mjcost/test_validate.py: the initial trajectory enters it

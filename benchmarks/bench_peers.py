@@ -41,7 +41,7 @@ from mjcost.plan.person import person_field  # noqa: E402
 from mjcost.plan.planner import PlanningProblem  # noqa: E402
 from mjcost.plan.verdict import DEFAULT_GOAL_TOLERANCE, judge  # noqa: E402
 from mjcost.sim.body import PersonBody  # noqa: E402
-from mjcost.sim.distance import spheres_signed_distance  # noqa: E402
+from mjcost.sim.signed_distance import spheres_signed_distance  # noqa: E402
 
 
 def validity(problem: PlanningProblem, model: str):

@@ -19,7 +19,7 @@ import scipy.interpolate
 from mjcost.check.config import INTERPOLATIONS
 from mjcost.errors import InvalidParameterError
 from mjcost.plan.planner import PlanningProblem, sphere_distance_only
-from mjcost.sim.distance import cylinder_distance
+from mjcost.sim.signed_distance import cylinder_distance
 from mjcost.sim.skeleton import SpineCylinder
 
 __all__ = [

@@ -55,8 +55,8 @@ from mjcost.check.playback import (
 )
 from mjcost.errors import InvalidParameterError
 from mjcost.plan.planner import PlanningProblem, sphere_distance_only, trajectory_metrics
-from mjcost.sim.distance import cylinder_distance
 from mjcost.sim.replay import HumanTrajectory
+from mjcost.sim.signed_distance import cylinder_distance
 from mjcost.sim.skeleton import spine_cylinder
 
 __all__ = [

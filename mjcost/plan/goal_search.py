@@ -29,7 +29,7 @@ import scipy.optimize
 import threadpoolctl
 
 from mjcost.plan.person import PersonProblem, person_field
-from mjcost.sim.distance import spheres_signed_distance
+from mjcost.sim.signed_distance import spheres_signed_distance
 
 __all__ = [
     "GoalProblem",

@@ -27,12 +27,13 @@ from mjcost.plan.person import joints_at, person_field
 from mjcost.plan.timing import Timing
 from mjcost.sim import _kernels
 from mjcost.sim.body import PersonBody
-from mjcost.sim.distance import ArmDistance, sphere_signed_distance, spheres_signed_distance
+from mjcost.sim.distance import ArmDistance
 from mjcost.sim.ik import PositionIK
 from mjcost.sim.limits import JointLimits, arm_joint_limits, sampling_bounds
 from mjcost.sim.replay import HumanReplay, HumanTrajectory
 from mjcost.sim.scene import Scene
 from mjcost.sim.sdf import GridSDF, build_static_sdf, static_geom_ids
+from mjcost.sim.signed_distance import sphere_signed_distance, spheres_signed_distance
 
 __all__ = ["ProblemGeometry", "sphere_distance_only"]
 
@@ -394,7 +395,7 @@ def sphere_distance_only(
     """Signed distance (n, P) and unit normal (n, P, 3) of point spheres to a moving sphere,
     or with centres (n, S, 3) and radii (S,) to the union of S spheres (one batched query).
 
-    Like :func:`mjcost.sim.distance.sphere_distance` without the joint-space gradient (CHOMP
+    Like :func:`mjcost.sim.signed_distance.sphere_distance` without the joint-space gradient (CHOMP
     forms it from the normals). A point exactly at the centre gets the normal +z.
     """
     # +z rather than a zero normal: CHOMP must still push a point out of the centre.

@@ -5,7 +5,7 @@ numpy the static-SDF lookup and the sphere distances are a dozen temporary array
 costs several times the MuJoCo kinematics they follow. These fused loops do the same arithmetic
 in one compiled pass: :func:`sdf_query` is ``mjcost.sim.sdf.GridSDF._interpolate`` (trilinear value
 and gradient, box culling of ``query(max_distance=...)``), :func:`spheres_distance` is
-``mjcost.sim.distance.spheres_signed_distance``; tests compare them with the numpy paths.
+``mjcost.sim.signed_distance.spheres_signed_distance``; tests compare them with the numpy paths.
 """
 
 from __future__ import annotations

@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 from mjcost.errors import InvalidParameterError
-from mjcost.sim.distance import ArmDistance, ArmPoints, cylinder_distance, sphere_distance
+from mjcost.sim.distance import ArmDistance, ArmPoints
 from mjcost.sim.scene import Scene
+from mjcost.sim.signed_distance import cylinder_distance, sphere_distance
 from mjcost.sim.skeleton import SpineCylinder
 
 _EPS = 1e-6  # [rad] central-difference step
@@ -239,3 +240,11 @@ def test_jacobian_transpose_from_frames_equals_explicit_jacobians(rng) -> None:
     v = rng.standard_normal(frames.positions.shape)
     expected = np.einsum("tpi,tpin->tn", v, kin.jacobians)
     assert np.allclose(dist.apply_jacobian_transpose(frames, v), expected, atol=1e-10)
+
+
+def test_the_distance_functions_are_still_importable_from_distance() -> None:
+    """They moved to mjcost.sim.signed_distance; the old import path names the same objects."""
+    from mjcost.sim import distance, signed_distance
+
+    for name in signed_distance.__all__:
+        assert getattr(distance, name) is getattr(signed_distance, name)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from mjcost.sim import _kernels
-from mjcost.sim.distance import spheres_signed_distance
 from mjcost.sim.sdf import GridSDF
+from mjcost.sim.signed_distance import spheres_signed_distance
 
 
 def test_kernels_are_compiled() -> None:

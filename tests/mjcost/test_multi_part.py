@@ -16,8 +16,8 @@ from mjcost.check.validate import validate_trajectories
 from mjcost.errors import InvalidParameterError, NameNotFoundError
 from mjcost.plan.files import read_plan_dir
 from mjcost.plan.planner import sphere_distance_only
-from mjcost.sim.distance import sphere_signed_distance, spheres_signed_distance
 from mjcost.sim.scene import build_scene
+from mjcost.sim.signed_distance import sphere_signed_distance, spheres_signed_distance
 
 
 def test_scene_puts_one_sphere_per_part_on_the_joint_bodies() -> None:
