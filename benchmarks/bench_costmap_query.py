@@ -25,11 +25,11 @@ import mujoco
 import numpy as np
 
 from irl.data.synth import reach_recording
+from mjcost.check.contact import arm_collision_geoms
 from mjcost.check.playback import interpolate_joints, substep_times
 from mjcost.check.validate import (
     _GEOM_DISTMAX,
     ValidationConfig,
-    _arm_collision_geoms,
     validate_trajectory,
 )
 from mjcost.plan.planner import PlanningProblem, sphere_distance_only
@@ -62,7 +62,7 @@ def main() -> None:
     hand, cyl = human.hand, human.cylinder  # prepared geometry of both costmaps
     no_jac = np.empty((1, len(radii), 3, 0))
     no_jac_all = np.empty(pos.shape + (0,))
-    arm_geoms = _arm_collision_geoms(problem)
+    arm_geoms = arm_collision_geoms(problem.scene)
     sphere_geom, cyl_geom = scene.costmap_geom_ids[scene.active], scene.cylinder_geom_id
     gd = mujoco.mj_geomDistance
 
