@@ -40,7 +40,7 @@ class Status(enum.Enum):
 
 @dataclasses.dataclass(frozen=True)
 class IterLog:
-    """One optimizer iteration (CHOMP adds its terms in :class:`mjcost.plan.chomp.ChompIterLog`).
+    """One optimizer iteration (CHOMP adds its terms in :class:`mjcost.plan.chomp_types.ChompIterLog`).
 
     Attributes:
         iteration: 1-based iteration number.

@@ -33,7 +33,7 @@ _PUBLIC = {
     "Scenario": "mjcost.plan.scenario",
     "build_scene": "mjcost.sim.build",
     "PlanningProblem": "mjcost.plan.planner",
-    "ChompConfig": "mjcost.plan.chomp",
+    "ChompConfig": "mjcost.plan.chomp_types",
     "PlanStatus": "mjcost.plan.verdict",
     "JointLimits": "mjcost.sim.limits",
     # checking and showing it

@@ -77,11 +77,11 @@ def test_one_status_vocabulary() -> None:
     """ME-IRL and CHOMP share one Status enum and one iteration-log base."""
     from irl import status
     from irl.model import optimize
-    from mjcost.plan import chomp
+    from mjcost.plan import chomp, chomp_types
 
     assert not any(
         isinstance(v, type) and issubclass(v, __import__("enum").Enum) and v.__name__ == "Status"
-        for m in (optimize, chomp)
+        for m in (optimize, chomp, chomp_types)
         for v in vars(m).values()
         if getattr(v, "__module__", "") == m.__name__
     )

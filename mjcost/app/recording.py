@@ -17,7 +17,7 @@ from irl.data.formats import DataFormat
 from irl.io import atomic_write_json
 from mjcost.app.tasks import Task
 from mjcost.errors import InvalidParameterError
-from mjcost.plan.chomp import ChompConfig
+from mjcost.plan.chomp_types import ChompConfig
 
 __all__ = ["RecordingReport", "task_format"]
 

@@ -100,7 +100,7 @@ from irl.data.formats import FORMATS, DataFormat
 from irl.errors import MjcostError
 from mjcost.check.config import CAMERAS, RenderConfig
 from mjcost.errors import TaskFileError
-from mjcost.plan.chomp import ChompConfig
+from mjcost.plan.chomp_types import ChompConfig
 from mjcost.plan.options import GOAL_POLICIES, INIT_METHODS
 from mjcost.plan.scenario import MOUNTS, PLACEMENTS, Scenario
 from mjcost.plan.verdict import DEFAULT_GOAL_TOLERANCE

@@ -8,7 +8,7 @@ import dataclasses
 import numpy as np
 
 from mjcost.errors import InvalidParameterError
-from mjcost.plan.chomp import ChompConfig
+from mjcost.plan.chomp_types import ChompConfig
 
 __all__ = ["StreamConfig"]
 

@@ -50,7 +50,8 @@ from mjcost.check.playback import interpolate_joints
 from mjcost.errors import InvalidParameterError
 from mjcost.live.config import StreamConfig
 from mjcost.live.prediction import HandPredictor, Prediction, Track
-from mjcost.plan.chomp import ChompConfig, FieldDistances, chomp_potential, optimize
+from mjcost.plan.chomp import chomp_potential, optimize
+from mjcost.plan.chomp_types import ChompConfig, FieldDistances
 from mjcost.plan.planner import PlanningProblem
 from mjcost.sim.distance import PointFrames
 

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Protocol
 import numpy as np
 import numpy.typing as npt
 
-from mjcost.plan.chomp import FieldDistances
+from mjcost.plan.chomp_types import FieldDistances
 from mjcost.plan.timing import CHECK_SAMPLES_PER_INTERVAL
 from mjcost.sim.body import BONE_LABELS, BodyDistances, bone_endpoints
 

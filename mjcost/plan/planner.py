@@ -26,7 +26,7 @@ import numpy as np
 import numpy.typing as npt
 
 from mjcost.plan import stages
-from mjcost.plan.chomp import ChompConfig
+from mjcost.plan.chomp_types import ChompConfig
 from mjcost.plan.executed import executed_checks, time_and_check
 from mjcost.plan.goals import GOAL_MARGIN, goal_from_target
 from mjcost.plan.goals import GoalInfo as GoalInfo

@@ -22,7 +22,8 @@ import numpy.typing as npt
 
 from irl.data.recording import JOINT_NAMES
 from mjcost.errors import InvalidParameterError
-from mjcost.plan.chomp import ChompConfig, ChompResult, Evaluation, FieldDistances, optimize
+from mjcost.plan.chomp import optimize
+from mjcost.plan.chomp_types import ChompConfig, ChompResult, Evaluation, FieldDistances
 from mjcost.plan.person import joints_at, person_field
 from mjcost.plan.timing import Timing
 from mjcost.sim import _kernels

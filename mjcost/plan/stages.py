@@ -27,7 +27,7 @@ import numpy.typing as npt
 
 from irl.status import Status
 from mjcost.errors import InvalidParameterError
-from mjcost.plan.chomp import ChompConfig, ChompResult
+from mjcost.plan.chomp_types import ChompConfig, ChompResult
 from mjcost.plan.executed import Executed, time_and_check, worst_overlap
 from mjcost.plan.goals import GoalInfo, goal_from_target
 from mjcost.plan.initial import check_init, initial_trajectory, path_ik, smooth_noise

@@ -139,7 +139,7 @@ def run(args: argparse.Namespace) -> int:
             )
         if args.radii is None:
             raise InvalidParameterError("--profile learned reads the profile from --radii FILE")
-        from mjcost.plan.chomp import ChompConfig
+        from mjcost.plan.chomp_types import ChompConfig
 
         config = ChompConfig(profiles=(("costmap", profile_from_radii(args.radii, args.action)),))
     world = scenario.build()
