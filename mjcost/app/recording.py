@@ -117,7 +117,8 @@ def _validate_and_render(
 ) -> tuple[dict[str, dict[str, Any]], dict[str, Path], Path | None, Path | None]:
     from mjcost.check.config import RenderConfig
     from mjcost.check.render import render_video
-    from mjcost.check.validate import validate_trajectories, write_validation
+    from mjcost.check.validate import validate_trajectories
+    from mjcost.check.validation_report import write_validation
 
     results = validate_trajectories(problem, trajs)
     files = write_validation(plan_dir, problem, results)
@@ -136,7 +137,8 @@ def _validate_and_render(
 def _validate_executed(problem: Any, outcome: Any, plan_dir: Path) -> dict[str, Any]:
     """Simulate the executed timing (the person on the recording's clock); writes
     ``validation_executed.json`` and returns its summary."""
-    from mjcost.check.validate import validate_trajectory, validation_report
+    from mjcost.check.validate import validate_trajectory
+    from mjcost.check.validation_report import validation_report
 
     executed, q = problem.executed_problem(outcome.timing)
     result = validate_trajectory(executed, q, label="executed")

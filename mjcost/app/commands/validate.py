@@ -48,7 +48,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Validate and write the report."""
     from mjcost.app.commands._inputs import load_inputs
-    from mjcost.check.validate import validate_trajectories, write_validation
+    from mjcost.check.validate import validate_trajectories
+    from mjcost.check.validation_report import write_validation
 
     config = ValidationConfig(
         interpolation=args.interpolation, penetration_tolerance=args.tolerance, mode=args.mode
