@@ -22,9 +22,9 @@ _PUBLIC = {
     "read_skeleton": "irl.data.ntu",
     "write_skeleton": "irl.data.ntu",
     "two_person_demo": "irl.data.demos",
-    "SynthOptions": "irl.data.synth",
-    "synth_recording": "irl.data.synth",
-    "write_synthetic_corpus": "irl.data.synth",
+    "SynthOptions": "irl.data.synth_options",
+    "synth_recording": "irl.data.synth_demo",
+    "write_synthetic_corpus": "irl.data.synth_corpus",
     # learning a costmap
     "LearnConfig": "irl.costmap.learn",
     "TaskRadius": "irl.costmap.learn",

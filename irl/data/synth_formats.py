@@ -1,7 +1,7 @@
 """The synthetic corpus in the formats real labs record: C3D (optical) and BVH (inertial).
 
-These writers take the generator's joint arrays (:func:`irl.data.synth.synth_recording`: 25 Kinect
-joints at 30 Hz, camera space) and record them the way each kind of system would:
+These writers take the generator's joint arrays (:func:`irl.data.synth_demo.synth_recording`:
+25 Kinect joints at 30 Hz, camera space) and record them the way each kind of system would:
 
 * **C3D** (:func:`write_synthetic_c3d`): upsampled to ``rate`` (default 120 Hz; linearly
   between adjacent valid 30 Hz samples, so a lost joint is a gap of several samples), Vicon

@@ -88,7 +88,7 @@ def run_demo(
 ) -> DemoResult:
     """Generate the data, run both tasks end to end, write and print the summary."""
     from irl.costmap.gridworld import GridWorldConfig, run_gridworld
-    from irl.data.synth import write_synthetic_corpus
+    from irl.data.synth_corpus import write_synthetic_corpus
     from mjcost.app.commands.gridworld import write_gridworld
 
     cfg = DemoConfig() if config is None else config

@@ -73,7 +73,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--demos", type=int, default=50, help="files per action (default: 50)")
     parser.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
-    from irl.data.synth import SynthOptions
+    from irl.data.synth_options import SynthOptions
 
     d, m = SynthOptions(), SynthOptions.messy()
     g = parser.add_argument_group(
@@ -147,10 +147,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def synth_options(args: argparse.Namespace):
-    """The :class:`irl.data.synth.SynthOptions` of the parsed flags (``--messy`` then overrides)."""
+    """The :class:`irl.data.synth_options.SynthOptions` of the parsed flags (``--messy`` then overrides)."""
     import dataclasses
 
-    from irl.data.synth import SynthOptions
+    from irl.data.synth_options import SynthOptions
 
     opts = SynthOptions.messy() if args.messy else SynthOptions()
     over = {
@@ -171,7 +171,8 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from irl.data.actions import action_name
-    from irl.data.synth import SynthOptions, write_synthetic_corpus
+    from irl.data.synth_corpus import write_synthetic_corpus
+    from irl.data.synth_options import SynthOptions
     from irl.errors import InvalidParameterError
 
     if args.demos < 1:
