@@ -147,7 +147,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def synth_options(args: argparse.Namespace):
-    """The :class:`irl.data.synth_options.SynthOptions` of the parsed flags (``--messy`` then overrides)."""
+    """The :class:`~irl.data.synth_options.SynthOptions` of the flags (``--messy``, then each)."""
     import dataclasses
 
     from irl.data.synth_options import SynthOptions
