@@ -2,7 +2,8 @@
 
 Each returns (xyz (T, 25, 3) [m], extra with ``present`` (T,) bool, ``lean``, ``axes``, role
 :data:`~irl.data.recording.ROLE_SPURIOUS`): a short false detection (always possible), a
-jittering figure behind the pair and a teleporting body (:class:`~irl.data.synth_options.SynthOptions`).
+jittering figure behind the pair and a teleporting body (the last two per
+:class:`~irl.data.synth_options.SynthOptions`).
 """
 
 from __future__ import annotations
