@@ -70,8 +70,6 @@ class LearnedCorpus:
         parts_all: Unidentified parts are costmaps too (``--parts-all``).
         cameras: Camera group -> its up direction (:mod:`irl.data.levelling`); every
             demonstration's ``level`` is its camera's.
-        camera_rule: The rule that grouped them (:func:`irl.data.levelling.camera_key`; None:
-            ``"ntu"``).
     """
 
     tasks: dict[str, TaskRadius]
@@ -82,7 +80,6 @@ class LearnedCorpus:
     identified: dict[str, dict[str, Identification]] = dataclasses.field(default_factory=dict)
     parts_all: bool = False
     cameras: dict[str, GroupLevel] = dataclasses.field(default_factory=dict)
-    camera_rule: str | None = None
 
 
 def demonstrations(
@@ -284,7 +281,6 @@ def _learn_corpus(
         identified=identified,
         parts_all=parts_all,
         cameras=cameras,
-        camera_rule=camera_group,
     )
 
 
@@ -367,7 +363,6 @@ def radii_document(result: LearnedCorpus) -> dict[str, object]:
         "version": RADII_VERSION_PARTS if result.parts else RADII_VERSION,
         "tasks": tasks,
         "cameras": cameras,
-        "camera_rule": "ntu" if result.camera_rule is None else result.camera_rule,
         "skipped": [{"file": str(s.file), "reason": s.reason} for s in result.skipped],
     }
 

@@ -40,7 +40,7 @@ import numpy as np
 
 from irl.data.level import Level, level_rotation
 from irl.data.plausibility import implausible_samples
-from irl.data.recording import NtuName, Recording
+from irl.data.recording import Recording
 from irl.errors import InvalidParameterError
 
 __all__ = [
@@ -55,7 +55,6 @@ __all__ = [
     "LevelEvidence",
     "camera_key",
     "estimate_group_up",
-    "group_key",
     "level_evidence",
     "level_groups",
 ]
@@ -85,18 +84,13 @@ def camera_key(recording: Recording, rule: str | None = None) -> str:
     Raises:
         InvalidParameterError: The rule is not a named rule nor a valid regular expression.
     """
-    label = str(recording.path) if recording.path is not None else str(recording.name or "")
-    return group_key(label, recording.name, rule)
-
-
-def group_key(label: str, name: NtuName | None, rule: str | None = None) -> str:
-    """The camera group of a recording known by its path ``label`` and NTU ``name`` (None when
-    its file name is not an NTU name) under ``rule`` (:func:`camera_key`)."""
     rule = "ntu" if rule is None else rule
+    label = str(recording.path) if recording.path is not None else str(recording.name or "")
     if rule == "all":
         return "all"
     if rule == "ntu":
-        return f"S{name.setup:03d}C{name.camera:03d}" if name is not None else label
+        n = recording.name
+        return f"S{n.setup:03d}C{n.camera:03d}" if n is not None else label
     if rule == "recording":
         return label
     try:

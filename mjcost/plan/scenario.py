@@ -127,9 +127,6 @@ class Scenario:
         body: ``"obstacle"`` (the person's bone capsules are a hard constraint) or ``"ignore"``
             (the paper's setting: only the costmap), :data:`mjcost.sim.body.BODY_MODES`.
         body_margin: [m] safety margin on the person's capsules (:data:`mjcost.sim.body.BODY_MARGIN`).
-        camera_up: (3,) the recording camera's up direction in camera coordinates, levelled
-            once over every recording of that camera (radii.json's ``cameras``,
-            :mod:`irl.data.levelling`); None: estimated from this recording alone.
     """
 
     recording: str
@@ -158,7 +155,6 @@ class Scenario:
     parts: tuple[tuple[str, float], ...] = ()
     body: str = BODY_MODES[0]
     body_margin: float = BODY_MARGIN
-    camera_up: tuple[float, float, float] | None = None
 
     def __post_init__(self) -> None:
         parts = self.parts
@@ -224,13 +220,6 @@ class Scenario:
             raise InvalidParameterError(
                 f"unknown limits_from {self.limits_from!r}; valid choices: {', '.join(LIMIT_GIVERS)}"
             )
-        if self.camera_up is not None:
-            up = tuple(float(v) for v in self.camera_up)
-            if len(up) != 3 or not all(np.isfinite(up)) or not np.linalg.norm(up) > 0.5:
-                raise InvalidParameterError(
-                    f"camera_up must be a (3,) unit direction, got {list(self.camera_up)}"
-                )
-            object.__setattr__(self, "camera_up", up)
         if not np.isfinite(self.base_yaw_offset):
             raise InvalidParameterError(
                 f"base_yaw_offset must be finite [rad], got {self.base_yaw_offset}"
@@ -267,7 +256,6 @@ class Scenario:
         d["radii"] = dict(self.radii)
         d["arm_joints"] = None if self.arm_joints is None else list(self.arm_joints)
         d["arm_home"] = None if self.arm_home is None else list(self.arm_home)
-        d["camera_up"] = None if self.camera_up is None else list(self.camera_up)
         d["human_xy"] = list(self.human_xy)
         d["parts"] = dict(self.parts)
         return d
@@ -284,14 +272,7 @@ class Scenario:
         kw = dict(d)
         if isinstance(kw.get("radii"), Mapping):
             kw["radii"] = tuple(kw["radii"].items())
-        for key in (
-            "arm_joints",
-            "arm_home",
-            "velocity_limit",
-            "acceleration_limit",
-            "jerk_limit",
-            "camera_up",
-        ):
+        for key in ("arm_joints", "arm_home", "velocity_limit", "acceleration_limit", "jerk_limit"):
             if kw.get(key) is not None:
                 kw[key] = tuple(kw[key])
         if isinstance(kw.get("parts"), Mapping):
@@ -345,15 +326,11 @@ class Scenario:
             )
         if self.placement == "facing":
             placement = Placement.facing_robot(
-                rec,
-                human,
-                human_xy=self.human_xy,
-                base_pos=(0.0, 0.0, self.base_height),
-                up=self.camera_up,
+                rec, human, human_xy=self.human_xy, base_pos=(0.0, 0.0, self.base_height)
             )
         else:
             placement = Placement.default(
-                rec, human, robot, base_height_offset=self.base_height_offset, up=self.camera_up
+                rec, human, robot, base_height_offset=self.base_height_offset
             )
         from mjcost.sim.build import build_scene
         from mjcost.sim.mounting import choose_home, mount_arm

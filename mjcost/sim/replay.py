@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from irl.data.level import estimate_up, level_points, level_rotation
+from irl.data.level import estimate_up, level_points
 from irl.data.recording import N_JOINTS, Recording, joint_index
 from irl.errors import MjcostError
 from mjcost.errors import InvalidParameterError
@@ -128,14 +128,10 @@ def floor_height(recording: Recording, bodies: Sequence[int] | None = None) -> f
     return float(min(lows))
 
 
-def levelled(
-    recording: Recording, bodies: Sequence[int], up: npt.ArrayLike | None = None
-) -> tuple[Recording, np.ndarray]:
+def levelled(recording: Recording, bodies: Sequence[int]) -> tuple[Recording, np.ndarray]:
     """The recording rotated so that ``bodies`` stand upright, and that (3, 3) rotation.
 
-    The up direction is ``up`` (camera coordinates: e.g. the recording's camera group's, learned
-    over every recording of that camera, :mod:`irl.data.levelling`) when given; otherwise it
-    comes from :func:`irl.data.level.estimate_up` (feet over the clip, else the
+    The up direction comes from :func:`irl.data.level.estimate_up` (feet over the clip, else the
     mean spine); a recording without a valid spine is left as it is (identity). Implausible
     samples (:mod:`irl.data.plausibility`: foot glitches, swapped torso samples) are marked
     untracked first, so the up direction ignores them and the replay interpolates over them.
@@ -143,9 +139,6 @@ def levelled(
     from irl.data.plausibility import clean_recording
 
     recording = clean_recording(recording)[0]
-    if up is not None:
-        rot = level_rotation(up)
-        return dataclasses.replace(recording, xyz=level_points(recording.xyz, rot)), rot
     try:
         rot = estimate_up(recording, list(bodies)).rotation
     except MjcostError:
@@ -220,7 +213,6 @@ class Placement:
         base_height_offset: float = 0.0,
         shoulder_joint: int | str = _SHOULDER_RIGHT,
         at: str = "last",
-        up: npt.ArrayLike | None = None,
     ) -> Placement:
         """The robot takes the demonstrator's place.
 
@@ -243,8 +235,6 @@ class Placement:
             at: ``"last"``: where r stands at the end, when its hand reaches the goal (a
                 demonstrator who steps towards h keeps the goal within the arm's reach);
                 ``"first"``: where r starts.
-            up: (3,) the camera's up direction in camera coordinates (e.g. its camera group's
-                from radii.json); None: estimated from this recording (:func:`levelled`).
 
         Raises:
             InvalidParameterError: Bad body indices, or missing shoulder/spine/foot samples.
@@ -253,7 +243,7 @@ class Placement:
         r = _check_body(recording, robot_body, "robot_body")
         if h == r:
             raise InvalidParameterError(f"human_body and robot_body must differ, both are {h}")
-        recording, level = levelled(recording, [h, r], up)
+        recording, level = levelled(recording, [h, r])
         floor = floor_height(recording)
         if at not in ("first", "last"):
             raise InvalidParameterError(f"at must be 'first' or 'last', got {at!r}")
@@ -290,7 +280,6 @@ class Placement:
         human_xy: npt.ArrayLike = FACING_HUMAN_XY,
         base_pos: npt.ArrayLike = (0.0, 0.0, PEDESTAL_HEIGHT),
         base_yaw: float | None = None,
-        up: npt.ArrayLike | None = None,
     ) -> Placement:
         """Put h at a chosen spot, facing the arm base.
 
@@ -303,10 +292,9 @@ class Placement:
             human_xy: (2,) [m] world position of h's mean SpineBase.
             base_pos: (3,) [m] arm base position (z = pedestal height).
             base_yaw: Arm heading [rad]; default: facing h.
-            up: As for :meth:`default`.
         """
         h = _check_body(recording, human_body, "human_body")
-        recording, level = levelled(recording, [h], up)
+        recording, level = levelled(recording, [h])
         floor = floor_height(recording, [h])
         valid = (
             recording.valid_joint(_SHOULDER_LEFT)[:, h]

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import math
 import zipfile
 from pathlib import Path
 from typing import Any
@@ -90,36 +89,6 @@ def add_costmap_arguments(p: argparse.ArgumentParser, *, required: bool) -> None
         "repeatable; with --radius the right hand keeps R, with --radii the file's parts are "
         "replaced)",
     )
-
-
-def camera_up_from_radii(path: Path, recording: Path) -> tuple[tuple[float, ...], str] | None:
-    """``(up, line)``: the up direction that ``mjcost learn`` levelled ``recording``'s camera
-    group with over every recording of that camera (radii.json's ``cameras``, grouped by its
-    ``camera_rule``), and a line saying so; None when the file has no entry for that camera
-    (an older radii.json, or a camera the corpus did not hold: the recording levels itself)."""
-    import json
-
-    from irl.data.levelling import group_key
-    from irl.data.recording import NtuName
-
-    try:
-        data = json.loads(Path(path).read_text())
-        cameras = data.get("cameras") or {}
-        rule = data.get("camera_rule")
-        key = group_key(str(recording), NtuName.parse(Path(recording).name), rule)
-        entry = cameras.get(key) if isinstance(cameras, dict) else None
-        up = tuple(float(v) for v in entry["up"]) if isinstance(entry, dict) else None
-    except (OSError, ValueError, TypeError, KeyError):  # task_from_radii names a bad file
-        return None
-    if up is None or not isinstance(entry, dict) or len(up) != 3:
-        return None
-    if not all(math.isfinite(v) for v in up):
-        return None
-    line = (
-        f"level: camera {key}'s up direction from {path} (tilt {entry.get('tilt_deg')} deg, "
-        f"{entry.get('recordings')} recording(s), {entry.get('method')})"
-    )
-    return up, line
 
 
 def task_from_radii(
@@ -273,11 +242,6 @@ def scenario_from_args(args: argparse.Namespace, **kwargs: Any) -> Any:
         data = format_from_args(args)
         if data != DataFormat():
             kwargs["data"] = data.to_dict()
-    if getattr(args, "radii", None) is not None and "camera_up" not in kwargs:
-        level = camera_up_from_radii(args.radii, Path(args.recording))
-        if level is not None:
-            kwargs["camera_up"], line = level
-            print(line)
     return Scenario(
         recording=str(args.recording),
         radii=((task, radius),),
