@@ -147,16 +147,25 @@ def parse_skeleton_text(text: str | bytes, path: str | os.PathLike[str] | None =
     except _Reject:
         parsed = _parse_reference(data, path)  # raises the precise error
     rec = _assemble(parsed, path)
-    finite = rec.xyz[np.isfinite(rec.xyz)]
-    worst = float(np.abs(finite).max()) if finite.size else 0.0
-    if worst > COORDINATE_LIMIT_M:  # a Kinect sees a few metres; this is damage
+    far = np.where(np.isfinite(rec.xyz), np.abs(rec.xyz), 0.0).max(axis=-1)  # (F, B, 25) [m]
+    if far.size and far.max() > COORDINATE_LIMIT_M:  # a Kinect sees a few metres: damage
+        f, b, j = (int(i) for i in np.argwhere(far > COORDINATE_LIMIT_M)[0])
         raise SkeletonFormatError(
             path,
-            None,
-            f"a joint coordinate is {worst:.3g} m from the camera; valid: up to "
+            _joint_line(rec, f, b, j),
+            f"a joint coordinate is {far[f, b, j]:.3g} m from the camera; valid: up to "
             f"{COORDINATE_LIMIT_M:g} m (a damaged file)",
         )
     return rec
+
+
+def _joint_line(rec: Recording, frame: int, body: int, joint: int) -> int:
+    """1-based line of ``joint`` of ``body`` in ``frame`` of a parsed file: after the frame
+    count, each frame has its body count and, per body, its info line, joint count and 25 joint
+    lines (the layout the parser accepted)."""
+    slot = np.asarray(rec.extra["body_slot"])  # (F, B), -1 where absent
+    per_frame = 1 + (slot >= 0).sum(axis=1) * (2 + N_JOINTS)  # (F,) lines
+    return int(1 + per_frame[:frame].sum() + 1 + slot[frame, body] * (2 + N_JOINTS) + 2 + joint + 1)
 
 
 def read_skeleton(path: str | os.PathLike[str]) -> Recording:

@@ -18,6 +18,7 @@ from irl.data.ntu import parse_skeleton_text, read_skeleton, write_skeleton
 from irl.data.recording import NtuName, Recording
 from irl.data.synth import synth_recording, write_synthetic_corpus
 from irl.errors import InvalidParameterError, SkeletonFormatError
+from irl.ranges import COORDINATE_LIMIT_M
 
 # ---------------------------------------------------------------------------------------------
 # A real-format file written by hand: 4 frames (one with no body), bodies A, B, C (C only in
@@ -352,7 +353,12 @@ def test_fuzz_reader_raises_only_its_own_error(data):
         rec = parse_skeleton_text(data, "fuzz.skeleton")
     except SkeletonFormatError as exc:
         assert exc.line is not None and 1 <= exc.line <= n_lines + 1, (exc.line, n_lines)
-        assert ref is None and str(exc) == str(ref_err)
+        if ref is not None:  # parsed, but a coordinate no camera sees: the line that holds it
+            assert "from the camera" in str(exc)
+            xyz = [float(v) for v in data.splitlines()[exc.line - 1].split()[:3]]
+            assert max(abs(v) for v in xyz) > COORDINATE_LIMIT_M
+            return
+        assert str(exc) == str(ref_err)
         return
     assert ref is not None, "the fast path accepted what the reference rejects"
     assert isinstance(rec, Recording) and rec.n_frames == ref.n_frames
@@ -543,3 +549,26 @@ def test_two_person_action_table():
     assert parse_action_id("A107") == 107 and parse_action_id("058") == 58
     with pytest.raises(InvalidParameterError):
         parse_action_id("knife")
+
+
+def test_a_far_coordinate_is_reported_on_its_own_line(tmp_path) -> None:
+    """A parsed file with a joint 1e30 m from the camera names the line that holds it."""
+    rec = synth_recording(0.3, np.random.default_rng(5), action=58, n_frames=30, p_dropped=0.0)
+    path = tmp_path / "S001C001P001R001A058.skeleton"
+    write_skeleton(path, rec)
+    lines = path.read_bytes().split(b"\r\n")
+    # frame 3's second body, joint 7: lines are counted as the NTU layout lays them out
+    at = 1
+    for _ in range(3):
+        nb = int(lines[at])
+        at += 1 + nb * 27
+    nb = int(lines[at])
+    assert nb >= 2
+    target = at + 1 + 1 * 27 + 2 + 7  # 0-based index of the joint line
+    parts = lines[target].split(b" ")
+    parts[0] = b"1e30"
+    lines[target] = b" ".join(parts)
+    path.write_bytes(b"\r\n".join(lines))
+    with pytest.raises(SkeletonFormatError, match="from the camera") as exc:
+        read_skeleton(path)
+    assert exc.value.line == target + 1
