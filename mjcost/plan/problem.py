@@ -28,6 +28,7 @@ from mjcost.plan.person import joints_at, person_field
 from mjcost.plan.timing import Timing
 from mjcost.sim import _kernels
 from mjcost.sim.body import PersonBody
+from mjcost.sim.body import warm_up as body_warm_up
 from mjcost.sim.distance import ArmDistance
 from mjcost.sim.ik import PositionIK
 from mjcost.sim.limits import JointLimits, arm_joint_limits, sampling_bounds
@@ -116,6 +117,7 @@ class ProblemGeometry:
         self._fixed_points = self._immovable_points()
         self.sdf = self._static_sdf(sdf_spacing, sdf_cache_dir)
         _kernels.warm_up()  # once per process: the compiled geometry kernels
+        body_warm_up()  # and the person's capsule kernel
 
     def _immovable_points(self) -> np.ndarray:
         """(P,) bool: body points whose Jacobian vanishes (< 1e-9 m/rad for every joint) at the

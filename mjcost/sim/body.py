@@ -41,6 +41,7 @@ __all__ = [
     "bone_clearances",
     "bone_endpoints",
     "capsules_signed_distance",
+    "warm_up",
     "worst_contact",
 ]
 
@@ -183,6 +184,18 @@ def _compiled() -> Callable[..., Any] | None:
         return None
     kernel: Callable[..., Any] = _kernels.numba.njit(cache=True, nogil=True)(_capsules_kernel)
     return kernel
+
+
+@functools.cache
+def warm_up() -> None:
+    """Load the capsule kernel for the argument types the planner passes (numba's on-disk cache
+    after the first run, compiled once otherwise: ~1.3 s), so that a process's first plan does
+    not count it as planning time. Idempotent and cheap after the first call."""
+    if _compiled() is None:
+        return
+    joints = np.zeros((1, len(JOINT_NAMES), 3))
+    joints[..., 2] = np.linspace(0.0, 1.0, len(JOINT_NAMES))  # bones of some length
+    capsules_signed_distance(np.zeros((1, 2, 3)), np.full(2, 0.05), joints, BODY_MARGIN)
 
 
 def capsules_signed_distance(
