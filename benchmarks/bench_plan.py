@@ -53,7 +53,7 @@ from irl.data.recording import Recording
 from irl.data.synth import ROLE_DEMONSTRATOR, ROLE_PARTNER, synth_recording
 from mjcost.check.contact import measure_body
 from mjcost.check.validate import validate_trajectory
-from mjcost.plan.person import blocked_by_body
+from mjcost.plan.person import blocked_by_body, body_distances
 from mjcost.plan.planner import PlanningProblem
 from mjcost.plan.scenario import DEFAULT_BASE_HEIGHT_OFFSET
 from mjcost.sim.body import PersonBody
@@ -98,12 +98,12 @@ def _walk(rec: Recording, body: int, other: int, metres: float) -> Recording:
     return Recording(xyz, rec.tracking, rec.present, rec.body_ids, rec.fps)
 
 
-def _start_clear(problem: PlanningProblem, q: np.ndarray) -> bool:
+def start_clear(problem: PlanningProblem, q: np.ndarray) -> bool:
     """The start keeps 2 cm from the costmap and is clear of the person at t = 0."""
     if problem.costmap_clearance(q, 0) < 0.02:
         return False
     pos = problem.distance.frames(q[None]).positions
-    body = problem.person.distances(pos, problem.point_radii, problem.body_joints[:1])
+    body = body_distances(problem, pos, problem.body_joints[:1])
     return bool(body.distance[0, ~problem.immovable_points].min() >= 0.0)
 
 
@@ -143,12 +143,12 @@ def scenarios(n: int, seed: int, waypoints: int = 64, body: str = "obstacle"):
         problem = PlanningProblem(scene, replay, replay.time_grid(waypoints))  # body: obstacle
         kw: dict = {"init": "line" if kind == "line" else "retarget"}
         start = scene.home_q
-        if kind in ("random-start", "spurious") or not _start_clear(problem, start):
+        if kind in ("random-start", "spurious") or not start_clear(problem, start):
             for _ in range(100):
                 start = np.clip(
                     scene.home_q + rng.uniform(-0.6, 0.6, scene.n_arm), problem.lower, problem.upper
                 )
-                if _start_clear(problem, start):
+                if start_clear(problem, start):
                     break
             else:
                 continue  # no clear start for this recording: draw another

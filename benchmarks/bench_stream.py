@@ -39,7 +39,9 @@ Run by hand: ``.venv/bin/python benchmarks/bench_stream.py [--recordings 24] [--
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -56,6 +58,9 @@ from mjcost.plan.planner import PlanningProblem
 from mjcost.plan.scenario import DEFAULT_BASE_HEIGHT_OFFSET
 from mjcost.sim.replay import HumanReplay, Placement
 from mjcost.sim.scene import build_scene
+
+sys.path.insert(0, str(Path(__file__).parent))
+from bench_plan import start_clear  # noqa: E402
 
 _RADII = (0.2, 0.35, 0.5)
 _HAND_CHAIN = (10, 11, 23, 24)  # WristRight, HandRight, HandTipRight, ThumbRight
@@ -113,22 +118,13 @@ def clear_start(problem: PlanningProblem, rng: np.random.Generator) -> np.ndarra
     """Home, or (as in bench_plan.py) a perturbed home when home starts inside the costmap,
     where every plan fails by construction."""
     home = problem.scene.home_q
-    if _start_clear(problem, home):
+    if start_clear(problem, home):
         return home
     for _ in range(100):
         q = np.clip(home + rng.uniform(-0.6, 0.6, len(home)), problem.lower, problem.upper)
-        if _start_clear(problem, q):
+        if start_clear(problem, q):
             return q
     return home
-
-
-def _start_clear(problem: PlanningProblem, q: np.ndarray) -> bool:
-    """2 cm from the costmap and clear of the person at t = 0 (as in bench_plan.py)."""
-    if problem.costmap_clearance(q, 0) < 0.02:
-        return False
-    pos = problem.distance.frames(q[None]).positions
-    body = problem.person.distances(pos, problem.point_radii, problem.body_joints[:1])
-    return bool(body.distance[0, ~problem.immovable_points].min() >= 0.0)
 
 
 def naive_plan_once(problem: PlanningProblem, start: np.ndarray, goal: np.ndarray) -> dict:
