@@ -17,6 +17,7 @@ import numpy as np
 from mjcost.sim.body import BONE_LABELS, bone_clearances
 from mjcost.sim.compiled_scene import Scene
 from mjcost.sim.distance import ArmDistance
+from mjcost.sim.posing import human_bodies, pose_human
 from mjcost.sim.skeleton import bone_poses
 
 __all__ = ["SCREEN_M", "BodyContact", "arm_collision_geoms", "body_contact", "measure_body"]
@@ -103,21 +104,16 @@ def body_contact(
     m = scene.model
     d = mujoco.MjData(m)
     arm = arm_collision_geoms(scene)
-    bones = scene.human_bone_geom_ids
+    human = human_bodies(m)
+    bones = human.bone_geom_ids
     saved = (m.geom_size[bones].copy(), m.geom_rbound[bones].copy(), m.geom_aabb[bones].copy())
     poses = bone_poses(joints)
-    radii = m.geom_size[bones, 0].copy()
     out = np.full((len(q), len(bones)), _DISTMAX)
     fromto = np.zeros(6)
     try:
         for t in range(len(q)):
             d.qpos[scene.arm_qpos_adr] = q[t]
-            d.mocap_pos[scene.human_bone_mocap_ids] = poses.pos[t]
-            d.mocap_quat[scene.human_bone_mocap_ids] = poses.quat[t]
-            half = np.maximum(poses.half_length[t], 1e-4)
-            m.geom_size[bones, 1] = half
-            m.geom_rbound[bones] = half + radii
-            m.geom_aabb[bones, 5] = half + radii
+            pose_human(m, d, human, joints[t], poses.pos[t], poses.quat[t], poses.half_length[t])
             mujoco.mj_kinematics(m, d)
             for j, bg in enumerate(bones):
                 if screen is not None and screen[t, j] > SCREEN_M:
