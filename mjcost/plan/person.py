@@ -252,12 +252,19 @@ def blocked_by_body(
         if bd.distance[t, p] < 0:
             worst, what = float(-bd.distance[t, p]), BONE_LABELS[int(bd.bone[t, p])]
     if target is not None:
-        tb = problem.person.distances(
-            np.asarray(target, dtype=float)[None, None], np.zeros(1), joints[-1:]
-        )
-        if -tb.distance[0, 0] > worst:
-            worst, what = float(-tb.distance[0, 0]), BONE_LABELS[int(tb.bone[0, 0])]
+        depth, bone = _target_depth(problem, target, joints[-1:])
+        if depth > worst:
+            worst, what = depth, bone
     return worst, what
+
+
+def _target_depth(
+    problem: PersonProblem, target: npt.ArrayLike, joints: np.ndarray
+) -> tuple[float, str]:
+    """``(depth [m], bone)``: how deep the point ``target`` (3,) [m] is in the person at
+    ``joints`` (1, 25, 3) [m] (negative: its clearance) and the nearest bone."""
+    tb = problem.person.distances(np.asarray(target, dtype=float)[None, None], np.zeros(1), joints)
+    return float(-tb.distance[0, 0]), BONE_LABELS[int(tb.bone[0, 0])]
 
 
 def body_checks(
@@ -292,11 +299,9 @@ def body_checks(
     goal_in = ""
     goal_depth = 0.0
     if target is not None:
-        tb = problem.person.distances(
-            np.asarray(target, dtype=float)[None, None], np.zeros(1), joints[-1:]
-        )
-        if tb.distance[0, 0] < 0:
-            goal_in, goal_depth = BONE_LABELS[int(tb.bone[0, 0])], float(-tb.distance[0, 0])
+        depth, part = _target_depth(problem, target, joints[-1:])
+        if depth > 0:
+            goal_in, goal_depth = part, depth
     d = bd.distance
     fixed = problem.immovable_points
     movable = d[:, ~fixed] if fixed.any() else d
