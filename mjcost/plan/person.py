@@ -187,10 +187,9 @@ def _start_clearances(problem: PersonProblem, q: np.ndarray) -> tuple[np.ndarray
     pos = frames.positions
     jac = problem.distance.jacobians(frames)[0]  # (P, 3, n)
     mv = ~problem.immovable_points
-    person = person_field(problem, pos, 0)
-    fields = [person, problem.fields(pos[:, :, :], exact=True, hand=problem.hand[:1])["costmap"]]
-    if problem.sdf is not None:
-        fields.append(problem._static(pos, None))
+    # the first pose's person, costmap and (with an SDF) static fields, each computed once
+    at0 = problem.fields(pos, exact=True, hand=problem.hand[:1])
+    fields = [at0[k] for k in ("person", "costmap", "static") if k in at0]
     vals = [f.distance[0, mv] for f in fields]
     grads = [np.einsum("pk,pkn->pn", f.normal[0, mv], jac[mv]) for f in fields]
     return np.concatenate(vals), np.concatenate(grads)
