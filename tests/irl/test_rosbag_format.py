@@ -293,31 +293,7 @@ def test_a_ros1_bag_of_the_melodic_driver_reads_the_same(tmp_path) -> None:
                 stamp=t["builtin_interfaces/msg/Time"](sec=sec, nanosec=nsec),
                 frame_id="depth_camera_link",
             )
-            point, q = t["geometry_msgs/msg/Point"], t["geometry_msgs/msg/Quaternion"]
-            markers = [
-                t["visualization_msgs/msg/Marker"](
-                    header=header,
-                    ns="",
-                    id=(b + 1) * 100 + j,
-                    type=2,
-                    action=0,
-                    pose=t["geometry_msgs/msg/Pose"](
-                        position=point(x=pos[f, b, j, 0], y=pos[f, b, j, 1], z=pos[f, b, j, 2]),
-                        orientation=q(x=0.0, y=0.0, z=0.0, w=1.0),
-                    ),
-                    scale=t["geometry_msgs/msg/Vector3"](x=0.05, y=0.05, z=0.05),
-                    color=t["std_msgs/msg/ColorRGBA"](r=1.0, g=0.0, b=0.0, a=1.0),
-                    lifetime=t["builtin_interfaces/msg/Duration"](sec=0, nanosec=250_000_000),
-                    frame_locked=False,
-                    points=[],
-                    colors=[],
-                    text="",
-                    mesh_resource="",
-                    mesh_use_embedded_materials=False,
-                )
-                for b in range(2)
-                for j in range(32)
-            ]
+            markers = _old_markers(t, header, pos[f])
             raw = ts.serialize_ros1(t[MARKER_ARRAY](markers=markers), MARKER_ARRAY)
             w.write(conn, stamp, raw)
     assert format_of(bag) == "rosbag"
@@ -369,6 +345,36 @@ def test_a_zstd_compressed_bag_reads_the_same(tmp_path, storage, mode) -> None:
     assert np.array_equal(zstd.xyz, plain.xyz, equal_nan=True) and zstd.fps == plain.fps
 
 
+def _old_markers(t, header, pos: np.ndarray) -> list:
+    """The Markers of one frame (2 bodies x 32 joints, ``pos``: (2, 32, 3) [m]) in the field set
+    ROS 1 and Foxy share (:func:`make_marker` builds Humble's, which has more fields)."""
+    point, q = t["geometry_msgs/msg/Point"], t["geometry_msgs/msg/Quaternion"]
+    return [
+        t["visualization_msgs/msg/Marker"](
+            header=header,
+            ns="",
+            id=(b + 1) * 100 + j,
+            type=2,
+            action=0,
+            pose=t["geometry_msgs/msg/Pose"](
+                position=point(x=pos[b, j, 0], y=pos[b, j, 1], z=pos[b, j, 2]),
+                orientation=q(x=0.0, y=0.0, z=0.0, w=1.0),
+            ),
+            scale=t["geometry_msgs/msg/Vector3"](x=0.05, y=0.05, z=0.05),
+            color=t["std_msgs/msg/ColorRGBA"](r=1.0, g=0.0, b=0.0, a=1.0),
+            lifetime=t["builtin_interfaces/msg/Duration"](sec=0, nanosec=250_000_000),
+            frame_locked=False,
+            points=[],
+            colors=[],
+            text="",
+            mesh_resource="",
+            mesh_use_embedded_materials=False,
+        )
+        for b in range(2)
+        for j in range(32)
+    ]
+
+
 def _raw_messages(path: Path) -> list[tuple[int, bytes]]:
     """(receive time, raw CDR) of every message of a bag."""
     from rosbags.highlevel import AnyReader
@@ -407,31 +413,7 @@ def test_a_sqlite3_bag_without_message_definitions_of_an_older_distro(tmp_path, 
                     for j in range(32)
                 ]
             else:
-                point, q = t["geometry_msgs/msg/Point"], t["geometry_msgs/msg/Quaternion"]
-                markers = [
-                    t["visualization_msgs/msg/Marker"](
-                        header=header,
-                        ns="",
-                        id=(b + 1) * 100 + j,
-                        type=2,
-                        action=0,
-                        pose=t["geometry_msgs/msg/Pose"](
-                            position=point(x=pos[f, b, j, 0], y=pos[f, b, j, 1], z=pos[f, b, j, 2]),
-                            orientation=q(x=0.0, y=0.0, z=0.0, w=1.0),
-                        ),
-                        scale=t["geometry_msgs/msg/Vector3"](x=0.05, y=0.05, z=0.05),
-                        color=t["std_msgs/msg/ColorRGBA"](r=1.0, g=0.0, b=0.0, a=1.0),
-                        lifetime=t["builtin_interfaces/msg/Duration"](sec=0, nanosec=250_000_000),
-                        frame_locked=False,
-                        points=[],
-                        colors=[],
-                        text="",
-                        mesh_resource="",
-                        mesh_use_embedded_materials=False,
-                    )
-                    for b in range(2)
-                    for j in range(32)
-                ]
+                markers = _old_markers(t, header, pos[f])
             raw = ts.serialize_cdr(t[MARKER_ARRAY](markers=markers), MARKER_ARRAY)
             w.write(conn, stamp + 3_000_000, raw)
     db = next(bag.glob("*.db3"))
