@@ -63,6 +63,11 @@ class Tally:
         return "\n".join(lines)
 
 
+def _on_recording(command: str, ntu: Path, *more: str) -> list[str]:
+    """``mjcost <command>`` on one recording at a given radius (0.3 m: no learning), then ``more``."""
+    return [command, "--recording", str(ntu), "--radius", "0.3", *more]
+
+
 def run_cli(args: list[str], timeout: float, env: dict[str, str] | None = None) -> str:
     """'clean', 'traceback' or 'hang' for one mjcost invocation."""
     try:
@@ -291,8 +296,8 @@ def probe_options(t: Tally, work: Path, ntu: Path, quick: bool) -> None:
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
     base = {
         "learn": ["learn", str(ntu.parent), "--bootstrap", "0", "--quiet", "--no-cache"],
-        "plan": ["plan", "--recording", str(ntu), "--radius", "0.3", "--waypoints", "12"],
-        "stream": ["stream", "--recording", str(ntu), "--radius", "0.3"],
+        "plan": _on_recording("plan", ntu, "--waypoints", "12"),
+        "stream": _on_recording("stream", ntu),
         "synth": ["synth", "--action", "107=0.3", "--demos", "1"],
         "gridworld": ["gridworld", "--demos", "50"],
         "validate": ["validate", "--plan-dir", str(work / "plan_ok")],
@@ -372,46 +377,14 @@ def probe_state(t: Tally, work: Path, ntu: Path, data_dir: Path) -> None:
             "--out",
             str(afile / "r.json"),
         ],
-        "plan --out file": [
-            "plan",
-            "--recording",
-            str(ntu),
-            "--radius",
-            "0.3",
-            "--out",
-            str(afile),
-        ],
-        "stream --out file": [
-            "stream",
-            "--recording",
-            str(ntu),
-            "--radius",
-            "0.3",
-            "--out",
-            str(afile),
-        ],
-        "stream --video dir": [
-            "stream",
-            "--recording",
-            str(ntu),
-            "--radius",
-            "0.3",
-            "--out",
-            str(work / "st"),
-            "--video",
-            str(work),
-        ],
+        "plan --out file": _on_recording("plan", ntu, "--out", str(afile)),
+        "stream --out file": _on_recording("stream", ntu, "--out", str(afile)),
+        "stream --video dir": _on_recording(
+            "stream", ntu, "--out", str(work / "st"), "--video", str(work)
+        ),
         "synth into file": ["synth", "--action", "107=0.3", "--demos", "1", str(afile)],
         "run --out file": ["run", str(work / "task.toml"), "--out", str(afile)],
-        "plan --out read-only": [
-            "plan",
-            "--recording",
-            str(ntu),
-            "--radius",
-            "0.3",
-            "--out",
-            str(ro / "p"),
-        ],
+        "plan --out read-only": _on_recording("plan", ntu, "--out", str(ro / "p")),
         "render --out dir": ["render", "--plan-dir", str(work / "plan_ok"), "--out", str(work)],
     }
     for what, args in cases.items():
@@ -430,17 +403,7 @@ def probe_state(t: Tally, work: Path, ntu: Path, data_dir: Path) -> None:
     t.add(
         "state",
         run_cli(
-            [
-                "plan",
-                "--recording",
-                str(ntu),
-                "--radius",
-                "0.3",
-                "--waypoints",
-                "12",
-                "--out",
-                str(work / "p_cache"),
-            ],
+            _on_recording("plan", ntu, "--waypoints", "12", "--out", str(work / "p_cache")),
             300,
             env,
         ),
@@ -502,15 +465,7 @@ def main() -> int:
         subprocess.run(
             [
                 *MJCOST,
-                "plan",
-                "--recording",
-                str(ntu),
-                "--radius",
-                "0.3",
-                "--waypoints",
-                "12",
-                "--out",
-                str(work / "plan_ok"),
+                *_on_recording("plan", ntu, "--waypoints", "12", "--out", str(work / "plan_ok")),
             ],
             check=False,
             capture_output=True,
