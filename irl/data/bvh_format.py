@@ -30,7 +30,6 @@ from irl.data.formats import DataFormat
 from irl.data.recording import (
     JOINT_NAMES,
     N_JOINTS,
-    NtuName,
     Recording,
     joint_index,
     to_camera_frame,
@@ -260,19 +259,7 @@ def read_bvh_pair(
                 f"a joint is {worst:.3g} m from the origin; valid: up to {COORDINATE_LIMIT_M:g} m "
                 "(damaged channels or wrong units)",
             )
-    present = np.asarray(good.any(axis=2))  # (F, B)
-    tracking = np.where(good, 2, 0).astype(np.int8)
-    tracking[~present] = -1
-    p = Path(path_a)
-    return Recording(
-        xyz=xyz,
-        tracking=tracking,
-        present=present,
-        body_ids=np.arange(2, dtype=np.int64),
-        fps=float(rates[0]),
-        path=p,
-        name=NtuName.parse(str(p)),
-    )
+    return Recording.from_tracked(xyz, good, fps=rates[0], path=Path(path_a))
 
 
 def _euler_zxy(rot: np.ndarray) -> np.ndarray:

@@ -28,7 +28,6 @@ from irl.data.recording import (
     JOINT_NAMES,
     N_JOINTS,
     UNITS,
-    NtuName,
     Recording,
     joint_index,
     to_camera_frame,
@@ -224,18 +223,7 @@ def read_c3d(path: str | os.PathLike[str], data: DataFormat | None = None) -> Re
     out = to_camera_frame(out, units=units, up=up)
     out[~good] = np.nan
     _check_coordinates(p, out)
-    present = np.asarray(good.any(axis=2))  # (F, B)
-    tracking = np.where(good, 2, 0).astype(np.int8)
-    tracking[~present] = -1
-    return Recording(
-        xyz=out,
-        tracking=tracking,
-        present=present,
-        body_ids=np.arange(n_b, dtype=np.int64),
-        fps=rate,
-        path=p,
-        name=NtuName.parse(str(p)),
-    )
+    return Recording.from_tracked(out, good, fps=rate, path=p)
 
 
 def write_c3d(

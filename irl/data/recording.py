@@ -271,15 +271,37 @@ class Recording:
         good = np.zeros((n_f, n_b, N_JOINTS), dtype=bool)
         good[:, :, cols] = ok
         out[~good] = np.nan
+        return cls.from_tracked(out, good, fps=fps, path=path)
+
+    @classmethod
+    def from_tracked(
+        cls,
+        xyz: np.ndarray,
+        good: np.ndarray,
+        *,
+        fps: float,
+        path: str | Path | None,
+        body_ids: np.ndarray | None = None,
+    ) -> Recording:
+        """The recording of a reader's camera-frame points and which of them are real.
+
+        Args:
+            xyz: (F, B, 25, 3) [m] camera-frame points, NaN where ``good`` is False.
+            good: (F, B, 25) bool, the real samples (tracked, state 2); a body with none in a
+                frame is absent there (state -1).
+            fps: Sampling rate [Hz].
+            path: Where the data came from (an NTU-style name in it gives the action).
+            body_ids: (B,) the source's body ids (default 0..B-1).
+        """
         present = np.asarray(good.any(axis=2))  # (F, B)
         tracking = np.where(good, 2, 0).astype(np.int8)
         tracking[~present] = -1
         p = None if path is None else Path(path)
         return cls(
-            xyz=out,
+            xyz=xyz,
             tracking=tracking,
             present=present,
-            body_ids=np.arange(n_b, dtype=np.int64),
+            body_ids=np.arange(xyz.shape[1], dtype=np.int64) if body_ids is None else body_ids,
             fps=float(fps),
             path=p,
             name=None if p is None else NtuName.parse(str(p)),

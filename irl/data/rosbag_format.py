@@ -51,7 +51,7 @@ from irl.data.k4abt import (
     K4ABT_JOINTS,
     k4abt_index,
 )
-from irl.data.recording import JOINT_NAMES, N_JOINTS, NtuName, Recording, to_camera_frame
+from irl.data.recording import JOINT_NAMES, N_JOINTS, Recording, to_camera_frame
 from irl.errors import (
     MissingDependencyError,
     MjcostError,
@@ -414,15 +414,10 @@ def read_rosbag(path: str | os.PathLike[str], data: Any = None) -> Recording:
     else:
         xyz = to_camera_frame(xyz, units=units, up=up)
     xyz[~good] = np.nan
-    present = np.asarray(good.any(axis=2))
-    tracking = np.where(good, 2, 0).astype(np.int8)
-    tracking[~present] = -1
-    return Recording(
-        xyz=xyz,
-        tracking=tracking,
-        present=present,
-        body_ids=np.array([body_ids[b] for b in keep], dtype=np.int64),
+    return Recording.from_tracked(
+        xyz,
+        good,
         fps=float(np.round(1e9 / step, 3)),  # stamps are whole ns: 33333333 ns is 30 Hz
         path=p,
-        name=NtuName.parse(str(p)),
+        body_ids=np.array([body_ids[b] for b in keep], dtype=np.int64),
     )
