@@ -59,11 +59,9 @@ from irl.errors import (
 )
 
 __all__ = [
-    "BAG_SUFFIXES",
     "MARKER_ARRAY",
     "MAX_BODIES",
     "bag_root",
-    "is_bag",
     "read_body_markers",
     "read_rosbag",
     "ros_typestore",
@@ -71,8 +69,6 @@ __all__ = [
 
 _log = logging.getLogger(__name__)
 
-#: Files that are (part of) a bag: ROS 2 storage files and ROS 1 bags.
-BAG_SUFFIXES = (".mcap", ".db3", ".bag")
 #: The body tracking message type.
 MARKER_ARRAY = "visualization_msgs/msg/MarkerArray"
 _SHAPES = (0, 1, 2, 3)  # ARROW, CUBE, SPHERE, CYLINDER: one pose per marker
@@ -108,14 +104,6 @@ def ros_typestore(store: str = "ROS2_HUMBLE") -> Any:
 #: bags before Iron): Humble's Marker (Humble..Jazzy), then Foxy's (Foxy, Galactic: no texture
 #: or mesh_file fields; the Azure Kinect driver's ROS 2 port started on Foxy).
 _FALLBACK_STORES = ("ROS2_HUMBLE", "ROS2_FOXY")
-
-
-def is_bag(path: str | os.PathLike[str]) -> bool:
-    """A bag directory (with ``metadata.yaml``) or a bag file (:data:`BAG_SUFFIXES`)."""
-    p = Path(path)
-    if p.is_dir():
-        return (p / "metadata.yaml").is_file()
-    return p.suffix.lower() in BAG_SUFFIXES
 
 
 def bag_root(path: str | os.PathLike[str]) -> Path:
