@@ -51,6 +51,16 @@ class Level:
     method: str
     tilt_deg: float
 
+    @classmethod
+    def of(cls, up: np.ndarray, method: str) -> Level:
+        """The level of the unit direction ``up`` (found by ``method``)."""
+        return cls(
+            up=up,
+            rotation=level_rotation(up),
+            method=method,
+            tilt_deg=float(np.degrees(np.arccos(np.clip(up @ _Y, -1.0, 1.0)))),
+        )
+
 
 def _valid(rec: Recording, joint: int, bodies: list[int]) -> np.ndarray:
     return rec.valid_joint(joint, min_tracking=1)[:, bodies]  # (F, b)
@@ -90,12 +100,7 @@ def estimate_up(recording: Recording, bodies: npt.ArrayLike | None = None) -> Le
             # A near-vertical "floor" (feet in one line along the spine) is no floor.
             if normal @ spine_up > np.cos(np.deg2rad(30.0)):
                 up, method = normal, "feet"
-    return Level(
-        up=up,
-        rotation=level_rotation(up),
-        method=method,
-        tilt_deg=float(np.degrees(np.arccos(np.clip(up @ _Y, -1.0, 1.0)))),
-    )
+    return Level.of(up, method)
 
 
 def level_rotation(up: npt.ArrayLike) -> np.ndarray:

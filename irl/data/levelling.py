@@ -38,7 +38,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from irl.data.level import Level, level_rotation
+from irl.data.level import Level
 from irl.data.plausibility import implausible_samples
 from irl.data.recording import Recording
 from irl.errors import InvalidParameterError
@@ -61,7 +61,6 @@ __all__ = [
 
 _FEET = (14, 15, 18, 19)  # AnkleLeft, FootLeft, AnkleRight, FootRight
 _SPINE_BASE, _SPINE_SHOULDER = 0, 20
-_Y = np.array([0.0, 1.0, 0.0])
 #: Named camera rules; anything else is a regular expression over the file path.
 CAMERA_RULES = ("ntu", "recording", "all")
 #: [m/s] a foot sample is on the floor while it moves slower than this.
@@ -223,10 +222,6 @@ def _plane_irls(
     return n, sv, w
 
 
-def _tilt(up: np.ndarray) -> float:
-    return float(np.degrees(np.arccos(np.clip(up @ _Y, -1.0, 1.0))))
-
-
 def estimate_group_up(key: str, evidence: Sequence[LevelEvidence]) -> GroupLevel:
     """The up direction of one camera group from its recordings' evidence (module docstring).
 
@@ -282,7 +277,7 @@ def estimate_group_up(key: str, evidence: Sequence[LevelEvidence]) -> GroupLevel
                 f"feet plane of {int((w > 0).sum())} stance samples ({floor}), spread "
                 f"{spread:.3f} m, thickness {thick:.3f} m, {angle:.1f} deg from the mean spine"
             )
-    level = Level(up=up, rotation=level_rotation(up), method=method, tilt_deg=_tilt(up))
+    level = Level.of(up, method)
     return GroupLevel(
         key=key,
         level=level,
