@@ -51,7 +51,7 @@ from irl.data.k4abt import (
     K4ABT_JOINTS,
     k4abt_index,
 )
-from irl.data.recording import JOINT_NAMES, N_JOINTS, NtuName, Recording, to_camera_frame
+from irl.data.recording import JOINT_NAMES, N_JOINTS, Recording, to_camera_frame
 from irl.errors import (
     MissingDependencyError,
     MjcostError,
@@ -59,11 +59,9 @@ from irl.errors import (
 )
 
 __all__ = [
-    "BAG_SUFFIXES",
     "MARKER_ARRAY",
     "MAX_BODIES",
     "bag_root",
-    "is_bag",
     "read_body_markers",
     "read_rosbag",
     "ros_typestore",
@@ -71,8 +69,6 @@ __all__ = [
 
 _log = logging.getLogger(__name__)
 
-#: Files that are (part of) a bag: ROS 2 storage files and ROS 1 bags.
-BAG_SUFFIXES = (".mcap", ".db3", ".bag")
 #: The body tracking message type.
 MARKER_ARRAY = "visualization_msgs/msg/MarkerArray"
 _SHAPES = (0, 1, 2, 3)  # ARROW, CUBE, SPHERE, CYLINDER: one pose per marker
@@ -108,14 +104,6 @@ def ros_typestore(store: str = "ROS2_HUMBLE") -> Any:
 #: bags before Iron): Humble's Marker (Humble..Jazzy), then Foxy's (Foxy, Galactic: no texture
 #: or mesh_file fields; the Azure Kinect driver's ROS 2 port started on Foxy).
 _FALLBACK_STORES = ("ROS2_HUMBLE", "ROS2_FOXY")
-
-
-def is_bag(path: str | os.PathLike[str]) -> bool:
-    """A bag directory (with ``metadata.yaml``) or a bag file (:data:`BAG_SUFFIXES`)."""
-    p = Path(path)
-    if p.is_dir():
-        return (p / "metadata.yaml").is_file()
-    return p.suffix.lower() in BAG_SUFFIXES
 
 
 def bag_root(path: str | os.PathLike[str]) -> Path:
@@ -414,15 +402,10 @@ def read_rosbag(path: str | os.PathLike[str], data: Any = None) -> Recording:
     else:
         xyz = to_camera_frame(xyz, units=units, up=up)
     xyz[~good] = np.nan
-    present = np.asarray(good.any(axis=2))
-    tracking = np.where(good, 2, 0).astype(np.int8)
-    tracking[~present] = -1
-    return Recording(
-        xyz=xyz,
-        tracking=tracking,
-        present=present,
-        body_ids=np.array([body_ids[b] for b in keep], dtype=np.int64),
+    return Recording.from_tracked(
+        xyz,
+        good,
         fps=float(np.round(1e9 / step, 3)),  # stamps are whole ns: 33333333 ns is 30 Hz
         path=p,
-        name=NtuName.parse(str(p)),
+        body_ids=np.array([body_ids[b] for b in keep], dtype=np.int64),
     )
